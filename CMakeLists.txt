@@ -1,0 +1,87 @@
+cmake_minimum_required(VERSION 3.16)
+# C is enabled on purpose: PCL's config pulls in VTK, whose config needs MPI::MPI_C.
+project(landscape_slam VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(LANDSCAPE_BUILD_TESTS "Build the tests" ON)
+option(LANDSCAPE_BUILD_BENCHMARKS "Build the benchmarks" ON)
+set(LANDSCAPE_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Folder of the real data sets used by tests and benchmarks")
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search filters registration io)
+find_package(octomap REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+# Per-target warnings, used by every target of the project.
+add_library(landscape_warnings INTERFACE)
+target_compile_options(landscape_warnings INTERFACE -Wall -Wextra -Wpedantic)
+
+# ---- core library -----------------------------------------------------------
+add_library(landscape_slam
+  src/error.cpp
+  src/line_source.cpp
+  src/format.cpp
+  src/log_readers.cpp
+  src/cloud_io.cpp
+  src/frame_reader.cpp
+  src/atomic_output.cpp
+)
+add_library(landscape_slam::landscape_slam ALIAS landscape_slam)
+target_compile_features(landscape_slam PUBLIC cxx_std_17)
+target_include_directories(landscape_slam PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/filters/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# PCL's targets are not exported under a namespace: pass its include dirs and
+# libraries on so that downstream projects see them through find_dependency(PCL).
+target_include_directories(landscape_slam SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
+target_link_libraries(landscape_slam
+  PUBLIC ${PCL_LIBRARIES} Eigen3::Eigen
+  PRIVATE ZLIB::ZLIB $<BUILD_INTERFACE:landscape_warnings>)
+target_compile_definitions(landscape_slam PUBLIC ${PCL_DEFINITIONS})
+set_target_properties(landscape_slam PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# ---- command-line tool ------------------------------------------------------
+add_executable(landscape
+  tools/landscape.cpp
+  tools/cmd_info.cpp
+  tools/cmd_convert.cpp
+)
+target_link_libraries(landscape PRIVATE landscape_slam CLI11::CLI11
+  nlohmann_json::nlohmann_json landscape_warnings)
+
+# ---- install + export -------------------------------------------------------
+install(TARGETS landscape_slam landscape EXPORT landscape_slamTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/landscape filters/include/landscape
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT landscape_slamTargets NAMESPACE landscape_slam::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/landscape_slam)
+configure_package_config_file(cmake/landscape_slamConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/landscape_slamConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/landscape_slam)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/landscape_slamConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/landscape_slamConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/landscape_slamConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/landscape_slam)
+
+if(LANDSCAPE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

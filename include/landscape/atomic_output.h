@@ -1,0 +1,58 @@
+#pragma once
+/// \file atomic_output.h  Outputs that appear whole or not at all.
+
+#include <string>
+#include <vector>
+
+namespace landscape {
+
+/// \brief A file written under a temporary name in the same folder and renamed into place by
+/// commit(). If commit() is never called (an exception, an interruption) the temporary file is
+/// removed, so no half-written output is left behind.
+class AtomicFile {
+public:
+  /// \throws OutputError when the target folder does not exist or is not writable.
+  explicit AtomicFile(std::string path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  const std::string& temporaryPath() const { return temporary_; }
+  const std::string& path() const { return path_; }
+  /// Renames the temporary file to path(). \throws OutputError on failure.
+  void commit();
+
+private:
+  std::string path_;
+  std::string temporary_;
+  bool committed_ = false;
+};
+
+/// \brief Writes `text` to `path` atomically. \throws OutputError (e.g. on a full disk).
+void writeTextAtomic(const std::string& path, const std::string& text);
+
+/// \brief A set of output files staged in a hidden folder inside `folder` and moved into it
+/// together by commit(); without commit() the staging folder is removed.
+class StagedFolder {
+public:
+  /// Creates `folder` if needed. \throws OutputError when it cannot be created or written.
+  explicit StagedFolder(std::string folder);
+  ~StagedFolder();
+  StagedFolder(const StagedFolder&) = delete;
+  StagedFolder& operator=(const StagedFolder&) = delete;
+
+  /// Where to write the staged file `name`.
+  std::string stagedPath(const std::string& name);
+  /// The final path of `name` after commit().
+  std::string finalPath(const std::string& name) const;
+  /// Moves every staged file into the folder. \throws OutputError on failure.
+  void commit();
+
+private:
+  std::string folder_;
+  std::string staging_;
+  std::vector<std::string> names_;
+  bool committed_ = false;
+};
+
+}  // namespace landscape

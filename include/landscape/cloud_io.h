@@ -1,0 +1,48 @@
+#pragma once
+/// \file cloud_io.h  Single-cloud readers (PCD, PLY, CSV, KITTI) and PCD/cloud writers.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <pcl/point_cloud.h>
+
+#include "landscape/format.h"
+#include "landscape/point_types.h"
+
+namespace landscape {
+
+using Cloud = pcl::PointCloud<BeamPoint>;
+
+/// \brief Loads one cloud. `beam` is the point's index in the file; `sensor_origin_` /
+/// `sensor_orientation_` come from the PCD VIEWPOINT (identity for other formats).
+/// \throws InputError on a missing, malformed or non-finite input.
+Cloud loadCloud(const std::string& path, Format format = Format::Auto);
+
+/// \brief CSV: `x,y,z[,...]` rows, with or without a header naming the columns (x, y, z are
+/// then found by name), comma or whitespace separated.
+Cloud loadCsvCloud(const std::string& path);
+
+/// \brief KITTI velodyne `.bin`: little-endian float32 records (x, y, z, reflectance).
+Cloud loadKittiCloud(const std::string& path);
+
+/// \brief SemanticKITTI `.label`: one little-endian uint32 per point; semantic class is
+/// `label & 0xFFFF`, instance `label >> 16`. \throws InputError when the count differs from
+/// `expected_points` (pass 0 to skip the check).
+std::vector<std::uint32_t> loadKittiLabels(const std::string& path, std::size_t expected_points);
+
+/// True for SemanticKITTI's moving classes (252-259).
+inline bool isMovingKittiClass(std::uint32_t label) {
+  const std::uint32_t semantic = label & 0xFFFFu;
+  return semantic >= 252 && semantic <= 259;
+}
+
+/// \brief The PCD files of a DynamicMap-layout folder (`DIR/pcd/*.pcd`), sorted by name.
+/// \throws InputError when the folder has none.
+std::vector<std::string> listDynamicMapFrames(const std::string& folder);
+
+/// \brief Writes a binary PCD atomically (temporary file, then rename); VIEWPOINT is the
+/// cloud's sensor pose. \throws OutputError when it cannot be written.
+void savePcdAtomic(const std::string& path, const Cloud& cloud);
+
+}  // namespace landscape

@@ -1,0 +1,49 @@
+#pragma once
+/// \file frame_reader.h  Any input as a stream of clouds with their sensor poses.
+
+#include <memory>
+#include <string>
+
+#include "landscape/cloud_io.h"
+#include "landscape/format.h"
+#include "landscape/log_reader.h"
+
+namespace landscape {
+
+/// \brief One frame of any input: a cloud in the sensor frame whose `sensor_origin_` /
+/// `sensor_orientation_` hold the sensor pose in the odometry (or world) frame.
+struct Frame {
+  std::size_t index = 0;
+  double timestamp = 0.0;
+  std::size_t beams = 0;  ///< beams of the scan (laser logs) or points of the cloud
+  Cloud cloud;
+};
+
+/// \brief Streams frames from a laser log (one per scan), a single cloud (one frame) or a
+/// DynamicMap PCD folder (one per file, loaded when reached).
+class FrameReader {
+public:
+  /// \throws InputError for a missing or unreadable input.
+  explicit FrameReader(const std::string& path, Format format = Format::Auto);
+  ~FrameReader();
+
+  /// Next frame; false at the end. \throws InputError on bad input.
+  bool next(Frame& frame);
+  Format format() const { return format_; }
+  /// The underlying laser log reader, or nullptr for clouds.
+  const LogReader* log() const { return log_.get(); }
+  /// Frames the input holds, when known before reading (clouds and folders), else 0.
+  std::size_t knownFrameCount() const { return files_.size(); }
+  /// The last scan read (laser logs only).
+  const Scan& lastScan() const { return scan_; }
+
+private:
+  std::string path_;
+  Format format_;
+  std::unique_ptr<LogReader> log_;
+  Scan scan_;
+  std::vector<std::string> files_;
+  std::size_t next_file_ = 0;
+};
+
+}  // namespace landscape

@@ -1,0 +1,234 @@
+#include "landscape/cloud_io.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/conversions.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+
+#include "landscape/atomic_output.h"
+#include "landscape/error.h"
+#include "landscape/line_source.h"
+
+namespace landscape {
+namespace fs = std::filesystem;
+
+namespace {
+
+void setFlat(Cloud& cloud);
+
+void finishCloud(Cloud& cloud) {
+  for (std::size_t i = 0; i < cloud.size(); ++i) cloud[i].beam = static_cast<std::uint32_t>(i);
+  setFlat(cloud);
+}
+
+void setFlat(Cloud& cloud) {
+  cloud.width = static_cast<std::uint32_t>(cloud.size());
+  cloud.height = 1;
+  cloud.is_dense = true;
+}
+
+void requireFinite(const Cloud& cloud, const std::string& path) {
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const auto& p = cloud[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      throw InputError(path, 0, "point " + std::to_string(i) + " has a non-finite coordinate");
+  }
+}
+
+bool hasField(const pcl::PCLPointCloud2& blob, const std::string& name) {
+  return std::any_of(blob.fields.begin(), blob.fields.end(), [&](const pcl::PCLPointField& f) { return f.name == name; });
+}
+
+/// Copies a PCL cloud of type P into BeamPoint (intensity 0 when P has none).
+template <typename P>
+Cloud fromBlob(const pcl::PCLPointCloud2& blob) {
+  pcl::PointCloud<P> in;
+  pcl::fromPCLPointCloud2(blob, in);
+  Cloud cloud;
+  cloud.resize(in.size());
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    cloud[i].x = in[i].x;
+    cloud[i].y = in[i].y;
+    cloud[i].z = in[i].z;
+    if constexpr (pcl::traits::has_field<P, pcl::fields::intensity>::value) cloud[i].intensity = in[i].intensity;
+    else cloud[i].intensity = 0.0f;
+  }
+  return cloud;
+}
+
+/// PCD and PLY: read through PCL's own readers into a blob, then into BeamPoint.
+Cloud loadWithPcl(const std::string& path, Format format) {
+  pcl::PCLPointCloud2 blob;
+  Eigen::Vector4f origin = Eigen::Vector4f::Zero();
+  Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
+  int version = 0;
+  const int status = format == Format::Pcd ? pcl::PCDReader().read(path, blob, origin, orientation, version)
+                                           : pcl::PLYReader().read(path, blob, origin, orientation, version);
+  if (status < 0)
+    throw InputError(path, 0, "not a readable " + formatName(format) + " file (PCL's reader rejected it)");
+  if (!hasField(blob, "x") || !hasField(blob, "y") || !hasField(blob, "z"))
+    throw InputError(path, 0, "cloud has no x, y, z fields");
+  Cloud cloud = hasField(blob, "intensity") ? fromBlob<pcl::PointXYZI>(blob) : fromBlob<pcl::PointXYZ>(blob);
+  cloud.sensor_origin_ = origin;
+  cloud.sensor_orientation_ = orientation;
+  finishCloud(cloud);
+  // NaN policy: PCL marks no-return pixels of organised clouds with NaN; they are not points.
+  // The survivors keep their index in the file as `beam`.
+  Cloud finite;
+  finite.sensor_origin_ = cloud.sensor_origin_;
+  finite.sensor_orientation_ = cloud.sensor_orientation_;
+  finite.reserve(cloud.size());
+  for (const auto& p : cloud)
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) finite.push_back(p);
+  return finite;
+}
+
+std::vector<std::string_view> splitCsv(std::string_view line, std::vector<std::string_view>& fields) {
+  if (line.find(',') == std::string_view::npos) {
+    splitFields(line, fields);
+    return fields;
+  }
+  fields.clear();
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = line.find(',', start);
+    std::string_view f = line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+    while (!f.empty() && (f.front() == ' ' || f.front() == '\t')) f.remove_prefix(1);
+    while (!f.empty() && (f.back() == ' ' || f.back() == '\t' || f.back() == '\r')) f.remove_suffix(1);
+    fields.push_back(f);
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return fields;
+}
+
+bool isHeader(const std::vector<std::string_view>& fields) {
+  for (auto f : fields) {
+    if (f.empty()) continue;
+    const char c = f[0];
+    if (!(std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+' || c == '.')) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+Cloud loadCsvCloud(const std::string& path) {
+  LineSource source(path);
+  std::vector<std::string_view> fields;
+  std::size_t columns = 0, ix = 0, iy = 1, iz = 2;
+  std::ptrdiff_t ii = -1;
+  Cloud cloud;
+  std::string_view line;
+  bool first = true;
+  while (source.next(line)) {
+    splitCsv(line, fields);
+    if (fields.empty() || (fields.size() == 1 && fields[0].empty())) continue;
+    if (first) {
+      first = false;
+      columns = fields.size();
+      if (columns < 3) throw InputError(path, source.lineNumber(), "CSV row has " + std::to_string(columns) + " columns, expected at least 3 (x, y, z)");
+      if (isHeader(fields)) {
+        auto find = [&](const char* name) -> std::ptrdiff_t {
+          for (std::size_t i = 0; i < fields.size(); ++i)
+            if (fields[i] == name) return static_cast<std::ptrdiff_t>(i);
+          return -1;
+        };
+        const auto fx = find("x"), fy = find("y"), fz = find("z");
+        if (fx < 0 || fy < 0 || fz < 0) throw InputError(path, source.lineNumber(), "CSV header has no x, y and z columns");
+        ix = static_cast<std::size_t>(fx);
+        iy = static_cast<std::size_t>(fy);
+        iz = static_cast<std::size_t>(fz);
+        ii = find("intensity");
+        continue;
+      }
+    }
+    if (fields.size() != columns)
+      throw InputError(path, source.lineNumber(), "CSV row has " + std::to_string(fields.size()) + " columns, expected " + std::to_string(columns));
+    BeamPoint p;
+    p.x = static_cast<float>(parseNumber(fields[ix], source, "x"));
+    p.y = static_cast<float>(parseNumber(fields[iy], source, "y"));
+    p.z = static_cast<float>(parseNumber(fields[iz], source, "z"));
+    p.intensity = ii >= 0 ? static_cast<float>(parseNumber(fields[static_cast<std::size_t>(ii)], source, "intensity")) : 0.0f;
+    cloud.push_back(p);
+  }
+  if (source.lineNumber() == 0) throw InputError(path, 0, "empty file");
+  finishCloud(cloud);
+  return cloud;
+}
+
+Cloud loadKittiCloud(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "cannot open: " + std::string(std::strerror(errno)));
+  const auto bytes = static_cast<std::size_t>(fs::file_size(path));
+  if (bytes == 0) throw InputError(path, 0, "empty file");
+  if (bytes % 16 != 0)
+    throw InputError(path, 0, "size " + std::to_string(bytes) + " bytes is not a multiple of 16 (x, y, z, reflectance float32)");
+  std::vector<float> raw(bytes / 4);
+  in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(bytes));
+  if (!in) throw InputError(path, 0, "read failed (truncated file?)");
+  Cloud cloud;
+  cloud.resize(bytes / 16);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    cloud[i].x = raw[4 * i];
+    cloud[i].y = raw[4 * i + 1];
+    cloud[i].z = raw[4 * i + 2];
+    cloud[i].intensity = raw[4 * i + 3];
+  }
+  requireFinite(cloud, path);
+  finishCloud(cloud);
+  return cloud;
+}
+
+std::vector<std::uint32_t> loadKittiLabels(const std::string& path, std::size_t expected_points) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "cannot open: " + std::string(std::strerror(errno)));
+  const auto bytes = static_cast<std::size_t>(fs::file_size(path));
+  if (bytes % 4 != 0) throw InputError(path, 0, "size " + std::to_string(bytes) + " bytes is not a multiple of 4 (uint32 labels)");
+  if (expected_points != 0 && bytes / 4 != expected_points)
+    throw InputError(path, 0, std::to_string(bytes / 4) + " labels for " + std::to_string(expected_points) + " points");
+  std::vector<std::uint32_t> labels(bytes / 4);
+  in.read(reinterpret_cast<char*>(labels.data()), static_cast<std::streamsize>(bytes));
+  if (!in) throw InputError(path, 0, "read failed (truncated file?)");
+  return labels;
+}
+
+Cloud loadCloud(const std::string& path, Format format) {
+  if (format == Format::Auto) format = detectFormat(path);
+  Cloud cloud;
+  switch (format) {
+    case Format::Pcd:
+    case Format::Ply: cloud = loadWithPcl(path, format); break;  // drops NaN points
+    case Format::Csv: cloud = loadCsvCloud(path); break;
+    case Format::Kitti: cloud = loadKittiCloud(path); break;
+    default: throw InputError(path, 0, "format '" + formatName(format) + "' is not a single cloud");
+  }
+  requireFinite(cloud, path);
+  return cloud;
+}
+
+std::vector<std::string> listDynamicMapFrames(const std::string& folder) {
+  std::vector<std::string> frames;
+  const fs::path dir = fs::path(folder) / "pcd";
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec))
+    if (entry.is_regular_file() && entry.path().extension() == ".pcd") frames.push_back(entry.path().string());
+  if (ec) throw InputError(folder, 0, "cannot list pcd/: " + ec.message());
+  if (frames.empty()) throw InputError(folder, 0, "pcd/ holds no .pcd files");
+  std::sort(frames.begin(), frames.end());
+  return frames;
+}
+
+void savePcdAtomic(const std::string& path, const Cloud& cloud) {
+  AtomicFile file(path);
+  if (pcl::PCDWriter().writeBinary(file.temporaryPath(), cloud) != 0) throw OutputError(path, "cannot write PCD");
+  file.commit();
+}
+
+}  // namespace landscape

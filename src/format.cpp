@@ -1,0 +1,137 @@
+#include "landscape/format.h"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+#include <string_view>
+
+#include "landscape/error.h"
+
+namespace landscape {
+namespace fs = std::filesystem;
+
+namespace {
+const std::vector<std::pair<Format, std::string>>& formatTable() {
+  static const std::vector<std::pair<Format, std::string>> table = {
+      {Format::Auto, "auto"}, {Format::Cmu, "cmu"},   {Format::Carmen, "carmen"},
+      {Format::Dpslam, "dpslam"}, {Format::Pcd, "pcd"}, {Format::Ply, "ply"},
+      {Format::Csv, "csv"},   {Format::Kitti, "kitti"}, {Format::DynamicMap, "dynamicmap"}};
+  return table;
+}
+
+/// The first bytes of the file, decompressed when it is gzip.
+std::string readHead(const std::string& path, std::size_t bytes) {
+  gzFile gz = gzopen(path.c_str(), "rb");
+  if (gz == nullptr) throw InputError(path, 0, "cannot open: " + std::string(std::strerror(errno)));
+  std::string head(bytes, '\0');
+  const int n = gzread(gz, head.data(), static_cast<unsigned>(bytes));
+  gzclose(gz);
+  head.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
+  return head;
+}
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  std::transform(out.begin(), out.end(), out.begin(), [](unsigned char c) { return std::tolower(c); });
+  return out;
+}
+
+bool startsWith(std::string_view s, std::string_view prefix) { return s.substr(0, prefix.size()) == prefix; }
+
+/// First word of each of the first lines that are not blank.
+std::vector<std::string> firstWords(const std::string& head) {
+  std::vector<std::string> words;
+  std::size_t pos = 0;
+  while (pos < head.size() && words.size() < 50) {
+    std::size_t end = head.find('\n', pos);
+    if (end == std::string::npos) end = head.size();
+    std::string_view line(head.data() + pos, end - pos);
+    const std::size_t a = line.find_first_not_of(" \t\r");
+    if (a != std::string_view::npos) {
+      const std::size_t b = line.find_first_of(" \t\r,", a);
+      words.emplace_back(line.substr(a, b == std::string_view::npos ? std::string_view::npos : b - a));
+    }
+    pos = end + 1;
+  }
+  return words;
+}
+
+bool looksNumeric(const std::string& w) {
+  return !w.empty() && (std::isdigit(static_cast<unsigned char>(w[0])) || w[0] == '-' || w[0] == '+' || w[0] == '.');
+}
+
+Format detectText(const std::string& path, const std::string& head) {
+  if (startsWith(head, "ply")) return Format::Ply;
+  const auto words = firstWords(head);
+  for (const auto& w : words) {
+    const std::string k = lower(w);
+    if (k == "version" || k == "fields") return Format::Pcd;  // PCD header lines
+    if (k.rfind("#", 0) == 0) {
+      if (head.find(".PCD") != std::string::npos && startsWith(head, "#")) return Format::Pcd;
+      continue;  // CARMEN comment
+    }
+    if (w == "L" || w == "O") return Format::Cmu;
+    if (k == "odometry" || k == "laser") return Format::Dpslam;
+    if (k == "flaser" || k == "rlaser" || k == "odom" || k == "param" || k == "robotlaser1" ||
+        k == "sync" || k == "truepos" || k == "neff")
+      return Format::Carmen;
+    if (looksNumeric(w) || k == "x") return Format::Csv;
+    const std::size_t first_line_end = head.find('\n');
+    if (head.substr(0, first_line_end).find(',') != std::string::npos) return Format::Csv;  // a named header
+    break;
+  }
+  throw InputError(path, 0, "unknown format (not a CMU, CARMEN, DP-SLAM, PCD, PLY, CSV or KITTI file); use --format");
+}
+}  // namespace
+
+std::string formatName(Format format) {
+  for (const auto& [f, name] : formatTable())
+    if (f == format) return name;
+  return "unknown";
+}
+
+std::vector<std::string> formatNames() {
+  std::vector<std::string> names;
+  for (const auto& entry : formatTable()) names.push_back(entry.second);
+  return names;
+}
+
+Format parseFormat(const std::string& name) {
+  for (const auto& [f, n] : formatTable())
+    if (n == lower(name)) return f;
+  throw std::invalid_argument("unknown format '" + name + "'");
+}
+
+bool isLaserLog(Format format) {
+  return format == Format::Cmu || format == Format::Carmen || format == Format::Dpslam;
+}
+
+Format detectFormat(const std::string& path) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) throw InputError(path, 0, "cannot open: no such file or folder");
+  if (fs::is_directory(st)) {
+    if (fs::is_directory(fs::path(path) / "pcd")) return Format::DynamicMap;
+    throw InputError(path, 0, "folder without a pcd/ sub-folder (not a DynamicMap sequence)");
+  }
+  const std::string head = readHead(path, 4096);
+  if (head.empty()) throw InputError(path, 0, "empty file");
+  const bool binary = std::any_of(head.begin(), head.end(), [](char c) {
+    const auto u = static_cast<unsigned char>(c);
+    return u == 0 || (u < 32 && c != '\n' && c != '\r' && c != '\t');
+  });
+  if (binary) {
+    if (startsWith(head, "ply")) return Format::Ply;
+    if (startsWith(head, "# .PCD") || startsWith(head, "VERSION")) return Format::Pcd;
+    if (fs::path(path).extension() == ".bin") return Format::Kitti;
+    throw InputError(path, 0, "unknown binary format (KITTI clouds need the .bin extension or --format kitti)");
+  }
+  return detectText(path, head);
+}
+
+}  // namespace landscape

@@ -1,0 +1,35 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(LANDSCAPE_TEST_DEFINITIONS
+  LANDSCAPE_SHARED_DATA="${LANDSCAPE_SHARED_DATA}"
+  LANDSCAPE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  LANDSCAPE_CLI="$<TARGET_FILE:landscape>")
+
+# One gtest executable per file.
+function(landscape_test name)
+  add_executable(${name} ${name}.cpp test_support.cpp)
+  target_link_libraries(${name} PRIVATE landscape_slam GTest::gtest GTest::gtest_main landscape_warnings)
+  target_compile_definitions(${name} PRIVATE ${LANDSCAPE_TEST_DEFINITIONS})
+  add_dependencies(${name} landscape)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+landscape_test(test_log_readers)
+landscape_test(test_scan_cloud)
+landscape_test(test_cloud_io)
+landscape_test(test_cli)
+
+# The installed package, used from a separate project through find_package().
+add_test(NAME downstream_find_package
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+    -DBUILD_DIR=${CMAKE_BINARY_DIR}
+    -DWORK_DIR=${CMAKE_BINARY_DIR}/downstream-test
+    -DLOG=${LANDSCAPE_SHARED_DATA}/cmu16833/robotdata1.log
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run.cmake)
+set_tests_properties(downstream_find_package PROPERTIES TIMEOUT 900)
+
+if(LANDSCAPE_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

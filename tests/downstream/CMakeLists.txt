@@ -1,0 +1,6 @@
+# A tiny downstream project: proves that find_package(landscape_slam) and the exported target work.
+cmake_minimum_required(VERSION 3.16)
+project(landscape_downstream C CXX)
+find_package(landscape_slam REQUIRED)
+add_executable(downstream_app main.cpp)
+target_link_libraries(downstream_app PRIVATE landscape_slam::landscape_slam)

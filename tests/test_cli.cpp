@@ -1,0 +1,170 @@
+// The `landscape` CLI end to end: info and convert on real data, and every bad-input case.
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <pcl/io/pcd_io.h>
+
+#include "landscape/log_reader.h"
+#include "landscape/point_types.h"
+#include "landscape/scan_cloud.h"
+#include "test_support.h"
+
+using namespace landscape;
+using landscape::test::countEntries;
+using landscape::test::runCli;
+using landscape::test::sharedData;
+using landscape::test::TempDir;
+namespace fs = std::filesystem;
+
+namespace {
+nlohmann::json infoJson(const std::string& path) {
+  const auto r = runCli("info --json - '" + path + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return nlohmann::json::parse(r.out);
+}
+
+std::string cmuScanLine(const std::string& ranges_tail = "", int beams = 180, const std::string& ts = "0.5") {
+  std::string line = "L 0 0 0 25 0 0";
+  for (int i = 0; i < beams; ++i) line += " 300";
+  return line + ranges_tail + " " + ts + "\n";
+}
+}  // namespace
+
+TEST(CliInfo, ReportsScanCountsAndBeams) {
+  const auto cmu = infoJson(sharedData("cmu16833/robotdata1.log"));
+  EXPECT_EQ(cmu["format"], "cmu");
+  EXPECT_EQ(cmu["scans"], 713);
+  EXPECT_EQ(cmu["beams_per_scan"]["max"], 180.0);
+  EXPECT_GT(cmu["path_length_m"].get<double>(), 1.0);
+  const auto intel = infoJson(sharedData("carmen-corrected/intel-corrected.log.gz"));
+  EXPECT_EQ(intel["format"], "carmen");
+  EXPECT_EQ(intel["scans"], 910);
+  EXPECT_EQ(intel["beams_per_scan"]["min"], 180.0);
+  EXPECT_EQ(intel["timestamp_regressions"], 4);
+  const auto loop = infoJson(sharedData("dpslam-loop5/loop5.log"));
+  EXPECT_EQ(loop["format"], "dpslam");
+  EXPECT_EQ(loop["scans"], 551);
+  EXPECT_EQ(loop["beams_per_scan"]["max"], 181.0);
+  const auto koide = infoJson(sharedData("registration-pairs/koide/251370668.pcd"));
+  EXPECT_EQ(koide["format"], "pcd");
+  EXPECT_EQ(koide["scans"], 1);
+}
+
+TEST(CliInfo, PrintsATableAndWarnsOnOutOfOrderTime) {
+  TempDir dir;
+  const auto log = dir.write("t.log", cmuScanLine("", 180, "2.0") + cmuScanLine("", 180, "1.0"));
+  const auto r = runCli("info " + log);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("scans"), std::string::npos);
+  EXPECT_NE(r.err.find("t.log:2: timestamp"), std::string::npos) << r.err;
+}
+
+TEST(CliConvert, WritesOnePcdPerScanWithThePoseInViewpoint) {
+  TempDir dir;
+  const auto log_path = sharedData("cmu16833/robotdata4.log");
+  const auto r = runCli("convert '" + log_path + "' --out " + dir.file("out") + " --merged");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto reader = openLog(log_path);
+  Scan scan;
+  std::size_t scans = 0, points = 0;
+  while (reader->next(scan)) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/%06zu.pcd", scan.index);
+    pcl::PointCloud<BeamPoint> cloud;
+    ASSERT_EQ(pcl::io::loadPCDFile(dir.file("out") + name, cloud), 0) << name;
+    ASSERT_EQ(cloud.size(), scan.returnCount());
+    EXPECT_NEAR(cloud.sensor_origin_.x(), scan.sensor.x, 1e-4);
+    EXPECT_NEAR(cloud.sensor_origin_.y(), scan.sensor.y, 1e-4);
+    EXPECT_NEAR(yawOf(cloud.sensor_orientation_), scan.sensor.theta, 1e-5);
+    if (!cloud.empty()) {
+      EXPECT_NEAR(std::hypot(cloud[0].x, cloud[0].y), scan.ranges[cloud[0].beam], 1e-4);
+    }
+    ++scans;
+    points += cloud.size();
+  }
+  EXPECT_EQ(scans, 600u);
+  pcl::PointCloud<pcl::PointXYZ> merged;
+  ASSERT_EQ(pcl::io::loadPCDFile(dir.file("out/merged.pcd"), merged), 0);
+  EXPECT_EQ(merged.size(), points);
+  EXPECT_EQ(countEntries(dir.file("out")), 601u);  // no staging folder left behind
+}
+
+// ---- bad input: one sentence with file and line, exit code 2, no output left -------------
+struct BadCase {
+  const char* name;
+  std::string content;
+  std::string expected;  // part of the message, e.g. "bad.log:2:"
+  std::string extra_args = "";
+};
+
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+
+class CliBadInput : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(CliBadInput, ExitsTwoNamingFileAndLineAndWritesNothing) {
+  const BadCase& c = GetParam();
+  TempDir dir;
+  const auto path = dir.write("bad.log", c.content);
+  const auto r = runCli("convert " + path + " --out " + dir.file("out") + " " + c.extra_args);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find(c.expected), std::string::npos) << "stderr: " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one sentence: " << r.err;
+  if (fs::exists(dir.file("out"))) {
+    EXPECT_EQ(countEntries(dir.file("out")), 0u) << "partial output left";
+  }
+  const auto info = runCli("info " + path + " " + c.extra_args);
+  EXPECT_EQ(info.exit_code, 2);
+}
+
+const std::string kGoodLine = cmuScanLine();
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, CliBadInput,
+    ::testing::Values(
+        BadCase{"truncated_line", kGoodLine + kGoodLine.substr(0, 300) + "\n", "bad.log:2: L (laser) record has"},
+        BadCase{"over_long_line", kGoodLine + cmuScanLine(" 300", 180), "bad.log:2: L (laser) record has 189 fields"},
+        BadCase{"huge_line", kGoodLine + "O " + std::string(2 << 20, '1') + "\n", "bad.log:2: line longer than"},
+        BadCase{"wrong_field_count", "O 1 2 3\n", "bad.log:1: O (odometry) record has 4 fields, expected 5"},
+        BadCase{"not_a_number", kGoodLine + "O 1 2 abc 4\n", "bad.log:2: odometry value 'abc' is not a number"},
+        BadCase{"nan", "O 1 2 nan 4\n", "bad.log:1: odometry value 'nan' is not finite"},
+        BadCase{"inf", kGoodLine + "L 0 0 0 25 0 inf " + kGoodLine.substr(15), "bad.log:2: laser theta 'inf' is not finite"},
+        BadCase{"negative_range", cmuScanLine(" -5", 179), "bad.log:1: negative range -5 at beam 179"},
+        BadCase{"empty_file", "", "bad.log: empty file"},
+        BadCase{"unknown_format", "hello world\n", "bad.log: unknown format"},
+        BadCase{"binary_garbage", std::string("\x01\x02\x00\x7f garbage", 12), "bad.log: unknown binary format"},
+        BadCase{"wrong_format_forced", kGoodLine, "bad.log:1: unknown record type 'L'", "--format dpslam"},
+        BadCase{"carmen_wrong_count", "FLASER 3 1 1 0 0 0 0 0 0 h 0\n", "bad.log:1: FLASER record has 12 fields, expected 14"}),
+    [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
+
+TEST(CliBadInputFiles, MissingFile) {
+  const auto r = runCli("info /nonexistent/robot.log");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/nonexistent/robot.log: cannot open"), std::string::npos) << r.err;
+}
+
+TEST(CliBadInputFiles, UnwritableOutputFolder) {
+  TempDir dir;
+  const auto log = dir.write("ok.log", kGoodLine);
+  const auto file = dir.write("a_file", "x");
+  // A folder inside a regular file cannot be created, even by root.
+  const auto r = runCli("convert " + log + " --out " + file + "/out");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("cannot create the output folder"), std::string::npos) << r.err;
+  const auto proc = runCli("convert " + log + " --out /proc/landscape-out");
+  EXPECT_EQ(proc.exit_code, 2) << proc.err;
+}
+
+TEST(CliBadInputFiles, FullDiskForJson) {
+  const auto r = runCli("info " + sharedData("dpslam-loop5/loop5.log") + " --json /dev/full");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/dev/full"), std::string::npos) << r.err;
+}
+
+TEST(CliBadInputFiles, UsageErrorsExitTwo) {
+  EXPECT_EQ(runCli("convert").exit_code, 2);
+  EXPECT_EQ(runCli("no-such-command").exit_code, 2);
+  EXPECT_EQ(runCli("info x --format nonsense").exit_code, 2);
+  EXPECT_EQ(runCli("--help").exit_code, 0);
+}

@@ -1,0 +1,120 @@
+// Single-cloud readers (PCD, PLY, CSV, KITTI), format detection, DynamicMap folders.
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/common/point_tests.h>
+#include <pcl/io/ply_io.h>
+
+#include "landscape/cloud_io.h"
+#include "landscape/error.h"
+#include "landscape/frame_reader.h"
+#include "landscape/scan_cloud.h"
+#include "test_support.h"
+
+using namespace landscape;
+using landscape::test::sharedData;
+using landscape::test::TempDir;
+
+TEST(CloudIo, ReadsTheKoidePcdPair) {
+  const auto target = sharedData("registration-pairs/koide/251370668.pcd");
+  EXPECT_EQ(detectFormat(target), Format::Pcd);
+  const Cloud cloud = loadCloud(target);
+  EXPECT_EQ(cloud.size(), 69088u);
+  EXPECT_EQ(cloud.back().beam, 69087u);
+  EXPECT_EQ(loadCloud(sharedData("registration-pairs/koide/251371071.pcd")).size(), 69792u);
+}
+
+TEST(CloudIo, ReadsEveryPclTestCloud) {
+  for (const char* name : {"bun0.pcd", "bun4.pcd", "bunny.pcd", "car6.pcd", "lamppost.pcd", "milk.pcd", "five_people.pcd"}) {
+    const auto path = sharedData(std::string("pcl-test/") + name);
+    pcl::PointCloud<pcl::PointXYZ> reference;
+    ASSERT_EQ(pcl::io::loadPCDFile(path, reference), 0) << name;
+    std::size_t finite = 0;
+    for (const auto& p : reference) finite += pcl::isFinite(p) ? 1 : 0;
+    // NaN points of organised clouds (five_people) are not points; the rest keep their index.
+    const Cloud cloud = loadCloud(path);
+    EXPECT_EQ(cloud.size(), finite) << name;
+    for (const auto& p : cloud) EXPECT_FLOAT_EQ(p.x, reference[p.beam].x);
+  }
+}
+
+TEST(CloudIo, ReadsTheCarCsvWithAndWithoutHeader) {
+  const auto with_header = sharedData("registration-pairs/libpointmatcher-car/car_cloud400.csv");
+  const auto without = sharedData("registration-pairs/libpointmatcher-car/car_cloud401.csv");
+  EXPECT_EQ(detectFormat(with_header), Format::Csv);
+  EXPECT_EQ(detectFormat(without), Format::Csv);
+  const Cloud a = loadCloud(with_header), b = loadCloud(without);
+  EXPECT_GT(a.size(), 10000u);
+  EXPECT_GT(b.size(), 10000u);
+  TempDir dir;
+  const Cloud c = loadCloud(dir.write("c.csv", "a,z,y,x\n0,3,2,1\n0, 6 ,5,4\n"));
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_FLOAT_EQ(c[1].x, 4.0f);
+  EXPECT_FLOAT_EQ(c[1].z, 6.0f);
+  EXPECT_THROW(loadCloud(dir.write("d.csv", "1,2,3\n4,5\n")), InputError);
+  EXPECT_THROW(loadCloud(dir.write("e.csv", "1 2 3\n4 5 nan\n")), InputError);
+}
+
+TEST(CloudIo, ReadsKittiBinAndLabels) {
+  const auto bin = sharedData("kitti-format/semantickitti_seq00_000000.bin");
+  const Cloud cloud = loadCloud(bin);
+  EXPECT_EQ(detectFormat(bin), Format::Kitti);
+  EXPECT_EQ(cloud.size(), 50u);
+  const auto labels = loadKittiLabels(sharedData("kitti-format/semantickitti_seq00_000000.label"), cloud.size());
+  EXPECT_EQ(labels.size(), 50u);
+  EXPECT_EQ(loadCloud(sharedData("kitti-format/kitti_training_velodyne_000000.bin")).size(), 800u);
+  EXPECT_THROW(loadKittiLabels(sharedData("kitti-format/semantickitti_seq00_000000.label"), 51), InputError);
+  EXPECT_TRUE(isMovingKittiClass(252u | (7u << 16)));
+  EXPECT_FALSE(isMovingKittiClass(40u));
+}
+
+TEST(CloudIo, ReadsPlyWrittenByPcl) {
+  TempDir dir;
+  pcl::PointCloud<pcl::PointXYZ> bunny;
+  ASSERT_EQ(pcl::io::loadPCDFile(sharedData("pcl-test/bunny.pcd"), bunny), 0);
+  const std::string ply = dir.file("bunny.ply");
+  ASSERT_EQ(pcl::io::savePLYFileBinary(ply, bunny), 0);
+  EXPECT_EQ(detectFormat(ply), Format::Ply);
+  const Cloud cloud = loadCloud(ply);
+  ASSERT_EQ(cloud.size(), bunny.size());
+  EXPECT_FLOAT_EQ(cloud[10].y, bunny[10].y);
+}
+
+TEST(CloudIo, ReadsADynamicMapFolderWithPosesFromViewpoint) {
+  TempDir dir;
+  std::filesystem::create_directory(dir.file("pcd"));
+  for (int i = 0; i < 3; ++i) {
+    Cloud c;
+    c.push_back(BeamPoint{});
+    c.back().x = static_cast<float>(i);
+    c.sensor_origin_ = Eigen::Vector4f(1.0f + i, 2.0f, 0.5f, 0.0f);
+    c.sensor_orientation_ = sensorOrientation({0, 0, 0.1 * i});
+    char name[32];
+    std::snprintf(name, sizeof name, "pcd/%06d.pcd", i);
+    savePcdAtomic(dir.file(name), c);
+  }
+  EXPECT_EQ(detectFormat(dir.path()), Format::DynamicMap);
+  FrameReader reader(dir.path());
+  EXPECT_EQ(reader.knownFrameCount(), 3u);
+  Frame frame;
+  int n = 0;
+  while (reader.next(frame)) {
+    EXPECT_FLOAT_EQ(frame.cloud.sensor_origin_.x(), 1.0f + n);
+    EXPECT_NEAR(yawOf(frame.cloud.sensor_orientation_), 0.1 * n, 1e-6);
+    EXPECT_FLOAT_EQ(frame.cloud[0].x, static_cast<float>(n));
+    ++n;
+  }
+  EXPECT_EQ(n, 3);
+}
+
+TEST(CloudIo, DetectsFormatFromContentNotExtension) {
+  TempDir dir;
+  EXPECT_EQ(detectFormat(dir.write("x.txt", "O 1 2 3 4\n")), Format::Cmu);
+  EXPECT_EQ(detectFormat(dir.write("y.dat", "# comment\nFLASER 1 1 0 0 0 0 0 0 0 h 0\n")), Format::Carmen);
+  EXPECT_EQ(detectFormat(dir.write("z.log", "Odometry 1 2 3\n")), Format::Dpslam);
+  EXPECT_EQ(detectFormat(dir.write("w.log", "1 2 3\n")), Format::Csv);
+  EXPECT_THROW(detectFormat(dir.write("v.log", "hello world\n")), InputError);
+  EXPECT_THROW(detectFormat(dir.write("u.log", "")), InputError);
+  EXPECT_THROW(detectFormat(dir.file("missing.log")), InputError);
+}

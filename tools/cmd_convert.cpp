@@ -1,0 +1,75 @@
+// `landscape convert FILE --out DIR`: one PCD per scan (VIEWPOINT = sensor pose) and, with
+// --merged, all scans in the odometry frame in one PCD.
+#include <cstdio>
+#include <iostream>
+
+#include <pcl/common/transforms.h>
+
+#include "commands.h"
+#include "landscape/atomic_output.h"
+#include "landscape/frame_reader.h"
+#include "landscape/scan_cloud.h"
+
+namespace landscape::cli {
+namespace {
+
+struct ConvertOptions {
+  std::string input;
+  std::string out;
+  Format format = Format::Auto;
+  bool merged = false;
+};
+
+std::string frameName(std::size_t index) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06zu.pcd", index);
+  return name;
+}
+
+/// Appends `frame` mapped into the odometry frame by its sensor pose.
+void appendInOdometryFrame(const Cloud& frame, Cloud& merged) {
+  Cloud moved;
+  pcl::transformPointCloud(frame, moved, sensorPose(frame).cast<float>().matrix());
+  merged += moved;
+}
+
+void runConvert(const ConvertOptions& opt) {
+  FrameReader reader(opt.input, opt.format);
+  StagedFolder out(opt.out);  // every file appears together, or none does
+  Cloud merged;
+  Frame frame;
+  std::size_t frames = 0, points = 0;
+  Progress progress("convert: frame", reader.knownFrameCount());
+  while (reader.next(frame)) {
+    savePcdAtomic(out.stagedPath(frameName(frame.index)), frame.cloud);
+    if (opt.merged) appendInOdometryFrame(frame.cloud, merged);
+    ++frames;
+    points += frame.cloud.size();
+    progress.update(frames);
+  }
+  progress.finish();
+  if (opt.merged) {
+    merged.sensor_origin_.setZero();
+    merged.sensor_orientation_.setIdentity();
+    merged.width = static_cast<std::uint32_t>(merged.size());
+    merged.height = 1;
+    savePcdAtomic(out.stagedPath("merged.pcd"), merged);
+  }
+  out.commit();
+  std::cout << "converted " << frames << " frames (" << points << " points, " << formatName(reader.format())
+            << ") into " << opt.out << "/NNNNNN.pcd" << (opt.merged ? " and merged.pcd" : "") << "\n";
+}
+
+}  // namespace
+
+void addConvertCommand(CLI::App& app) {
+  auto opt = std::make_shared<ConvertOptions>();
+  CLI::App* cmd = app.add_subcommand("convert", "write one PCD per scan (VIEWPOINT = sensor pose)");
+  cmd->add_option("input", opt->input, "laser log, cloud or DynamicMap folder")->required();
+  cmd->add_option("--out", opt->out, "output folder (created if missing)")->required();
+  addFormatOption(*cmd, opt->format);
+  cmd->add_flag("--merged", opt->merged, "also write merged.pcd: every scan in the odometry frame");
+  cmd->callback([opt] { runConvert(*opt); });
+}
+
+}  // namespace landscape::cli

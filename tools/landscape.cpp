@@ -1,0 +1,80 @@
+// The `landscape` command line: one program, one subcommand per job.
+#include <iostream>
+
+#include <pcl/console/print.h>
+
+#include "commands.h"
+#include "landscape/error.h"
+
+#include <chrono>
+#include <unistd.h>
+
+namespace landscape::cli {
+
+void addFormatOption(CLI::App& command, Format& format) {
+  std::string names;
+  for (const auto& n : formatNames()) names += (names.empty() ? "" : ", ") + n;
+  command
+      .add_option_function<std::string>(
+          "--format", [&format](const std::string& name) { format = parseFormat(name); },
+          "input format, detected from the content by default: " + names)
+      ->check(CLI::IsMember(formatNames()));
+}
+
+bool stderrIsTerminal() { return ::isatty(2) != 0; }
+
+namespace {
+double nowSeconds() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+Progress::Progress(std::string label, std::size_t total)
+    : label_(std::move(label)), total_(total), enabled_(stderrIsTerminal()) {}
+
+void Progress::update(std::size_t done) {
+  if (!enabled_) return;
+  const double t = nowSeconds();
+  if (t - last_ < 0.1) return;
+  last_ = t;
+  std::cerr << "\r" << label_ << " " << done;
+  if (total_ > 0) std::cerr << "/" << total_;
+  std::cerr << std::flush;
+}
+
+void Progress::finish() {
+  if (enabled_ && last_ >= 0.0) std::cerr << "\r\033[K" << std::flush;
+}
+
+}  // namespace landscape::cli
+
+int main(int argc, char** argv) {
+  // PCL's readers print their own messages; the CLI prints one sentence per problem instead.
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+
+  CLI::App app{"landscape: SLAM among moving people and cars (landscape theory of aggregation)"};
+  app.require_subcommand(1);
+  landscape::cli::addInfoCommand(app);
+  landscape::cli::addConvertCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  } catch (const landscape::InputError& e) {
+    std::cerr << "landscape: " << e.what() << "\n";
+    return 2;
+  } catch (const landscape::OutputError& e) {
+    std::cerr << "landscape: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "landscape: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
