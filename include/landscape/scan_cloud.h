@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 #include <pcl/point_cloud.h>
 #include <algorithm>
@@ -11,6 +12,23 @@
 #include "landscape/scan.h"
 
 namespace landscape {
+
+/// \brief Unit beam directions (cos a_i, sin a_i) of a scan geometry, computed once per thread
+/// and reused while the geometry (beam count, first angle, step) stays the same.
+inline const std::vector<Eigen::Vector2f>& beamDirections(const Scan& scan) {
+  thread_local std::vector<Eigen::Vector2f> directions;
+  thread_local float angle_min = 0.0f, angle_increment = 0.0f;
+  if (directions.size() != scan.size() || angle_min != scan.angle_min || angle_increment != scan.angle_increment) {
+    directions.resize(scan.size());
+    for (std::size_t i = 0; i < scan.size(); ++i) {
+      const double a = scan.angle(i);
+      directions[i] = Eigen::Vector2f(static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a)));
+    }
+    angle_min = scan.angle_min;
+    angle_increment = scan.angle_increment;
+  }
+  return directions;
+}
 
 /// \brief Converts a scan into a cloud in the sensor frame (z = 0).
 ///
@@ -21,15 +39,14 @@ namespace landscape {
 /// `header.stamp` the timestamp in microseconds.
 template <typename PointT>
 void scanToCloud(const Scan& scan, pcl::PointCloud<PointT>& cloud) {
+  const auto& directions = beamDirections(scan);
   cloud.clear();
   cloud.reserve(scan.returnCount());
   for (std::size_t i = 0; i < scan.size(); ++i) {
     if (!scan.hasReturn(i)) continue;
-    const double a = scan.angle(i);
-    const double r = scan.ranges[i];
     PointT p;
-    p.x = static_cast<float>(r * std::cos(a));
-    p.y = static_cast<float>(r * std::sin(a));
+    p.x = scan.ranges[i] * directions[i].x();
+    p.y = scan.ranges[i] * directions[i].y();
     p.z = 0.0f;
     if constexpr (pcl::traits::has_field<PointT, pcl::fields::beam>::value)
       p.beam = static_cast<std::uint32_t>(i);
