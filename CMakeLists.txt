@@ -38,6 +38,12 @@ add_library(landscape_slam
   src/cloud_io.cpp
   src/frame_reader.cpp
   src/atomic_output.cpp
+  src/occupancy_grid.cpp
+  src/labels.cpp
+  src/trajectory.cpp
+  src/image.cpp
+  src/simulation.cpp
+  src/evaluation.cpp
 )
 add_library(landscape_slam::landscape_slam ALIAS landscape_slam)
 target_compile_features(landscape_slam PUBLIC cxx_std_17)
@@ -50,7 +56,7 @@ target_include_directories(landscape_slam PUBLIC
 target_include_directories(landscape_slam SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 target_link_libraries(landscape_slam
   PUBLIC ${PCL_LIBRARIES} Eigen3::Eigen
-  PRIVATE ZLIB::ZLIB $<BUILD_INTERFACE:landscape_warnings>)
+  PRIVATE ZLIB::ZLIB PNG::PNG $<BUILD_INTERFACE:landscape_warnings>)
 target_compile_definitions(landscape_slam PUBLIC ${PCL_DEFINITIONS})
 set_target_properties(landscape_slam PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
@@ -59,6 +65,8 @@ add_executable(landscape
   tools/landscape.cpp
   tools/cmd_info.cpp
   tools/cmd_convert.cpp
+  tools/cmd_simulate.cpp
+  tools/cmd_eval.cpp
 )
 target_link_libraries(landscape PRIVATE landscape_slam CLI11::CLI11
   nlohmann_json::nlohmann_json landscape_warnings)

@@ -12,6 +12,8 @@ namespace landscape::cli {
 
 void addInfoCommand(CLI::App& app);
 void addConvertCommand(CLI::App& app);
+void addSimulateCommand(CLI::App& app);
+void addEvalCommand(CLI::App& app);
 
 /// Adds `--format` (auto, cmu, carmen, ...) bound to `format`.
 void addFormatOption(CLI::App& command, Format& format);

@@ -57,6 +57,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   landscape::cli::addInfoCommand(app);
   landscape::cli::addConvertCommand(app);
+  landscape::cli::addSimulateCommand(app);
+  landscape::cli::addEvalCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -70,6 +72,9 @@ int main(int argc, char** argv) {
     std::cerr << "landscape: " << e.what() << "\n";
     return 2;
   } catch (const landscape::OutputError& e) {
+    std::cerr << "landscape: " << e.what() << "\n";
+    return 2;
+  } catch (const std::invalid_argument& e) {
     std::cerr << "landscape: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {

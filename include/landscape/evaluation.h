@@ -1,0 +1,79 @@
+#pragma once
+/// \file evaluation.h  Metrics against ground truth: per-beam labels, trajectories, maps.
+
+#include <string>
+#include <vector>
+
+#include "landscape/labels.h"
+#include "landscape/occupancy_grid.h"
+#include "landscape/trajectory.h"
+
+namespace landscape {
+
+// ---- labels --------------------------------------------------------------------------------
+/// \brief Dynamic-class confusion counts and the METHOD.md section 6 metrics.
+/// Beams that are invalid in the ground truth are excluded; a predicted `invalid` on a valid
+/// ground-truth beam counts as "not dynamic".
+struct LabelMetrics {
+  std::size_t true_positive = 0, false_positive = 0, false_negative = 0, true_negative = 0;
+  std::size_t excluded = 0;  ///< ground-truth invalid beams
+  double precision = 0, recall = 0, f1 = 0;
+  double iou = 0;              ///< TP / (TP + FP + FN); 1 when there is nothing dynamic at all
+  double static_accuracy = 0;  ///< TN / (TN + FP)
+  double predicted_dynamic_rate = 0, true_dynamic_rate = 0;  ///< over evaluated beams
+};
+
+/// Fills the rates from the counts (empty denominators give 1: nothing to find, nothing wrong).
+void finishLabelMetrics(LabelMetrics& m);
+
+/// \brief Compares two label sets matched on (scan, beam).
+/// \throws InputError naming the file and line of a row missing from, or extra to, the other.
+LabelMetrics evaluateLabels(const std::vector<LabelRow>& predicted, const std::vector<LabelRow>& truth,
+                            const std::string& predicted_path, const std::string& truth_path);
+
+// ---- trajectories ----------------------------------------------------------------------------
+/// \brief Least-squares rigid SE(2) transform T minimising sum_i |T a_i - b_i|^2 (Kabsch in 2D).
+Pose2D alignSE2(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b);
+
+struct RelativeError {
+  double delta = 0;      ///< path length between the pose pairs (m)
+  std::size_t pairs = 0;
+  double translation_rmse = 0, rotation_rmse_deg = 0;
+};
+
+struct TrajectoryMetrics {
+  std::size_t matched = 0, unmatched = 0;
+  Pose2D alignment;  ///< applied to the prediction (identity with --no-align)
+  double ate_rmse = 0, ate_mean = 0, ate_max = 0;
+  std::vector<RelativeError> rpe;  ///< one per requested delta
+};
+
+/// \brief ATE (after alignment unless `align` is false) and RPE over the given path lengths.
+/// Poses are matched by timestamp within `max_time_difference`. \throws std::invalid_argument
+/// when no pose matches.
+TrajectoryMetrics evaluateTrajectory(const Trajectory& predicted, const Trajectory& truth, bool align,
+                                     const std::vector<double>& rpe_deltas = {1.0, 5.0},
+                                     double max_time_difference = 0.02);
+
+// ---- maps ------------------------------------------------------------------------------------
+/// Default tolerance for a predicted wall to count as on a reference wall.
+constexpr double kMapTolerance = 0.15;  // m
+
+struct MapMetrics {
+  std::size_t predicted_occupied = 0, reference_occupied = 0;
+  std::size_t matched_predicted = 0;  ///< predicted occupied within tolerance of a reference wall
+  std::size_t observed_reference = 0, matched_reference = 0;  ///< reference walls the prediction saw / hit
+  std::size_t ghosts = 0;  ///< predicted occupied where the reference is confidently free
+  double precision = 0, recall = 0, ghost_fraction = 0;
+  Pose2D alignment;  ///< predicted frame -> reference frame
+  double alignment_score = 0;  ///< mean truncated distance of predicted walls to reference walls (m)
+};
+
+/// \brief Occupied precision and recall within `tolerance`, and the ghost fraction (predicted
+/// occupied cells where the reference is confidently free and no reference wall is within
+/// tolerance). With `search_alignment`, first searches the rigid transform that best lays the
+/// predicted walls onto the reference walls (coarse grid over yaw and shift, then local refinement).
+MapMetrics evaluateMap(const OccupancyGrid& predicted, const OccupancyGrid& reference, double tolerance,
+                       bool search_alignment);
+
+}  // namespace landscape

@@ -1,0 +1,307 @@
+#include "landscape/evaluation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "landscape/error.h"
+
+namespace landscape {
+namespace {
+using Vec2 = Eigen::Vector2d;
+
+double ratioOr(double num, double den, double empty) { return den > 0 ? num / den : empty; }
+
+std::uint64_t key(const LabelRow& r) { return (static_cast<std::uint64_t>(r.scan) << 32) | r.beam; }
+}  // namespace
+
+// ---- labels ----------------------------------------------------------------------------------
+void finishLabelMetrics(LabelMetrics& m) {
+  const double tp = static_cast<double>(m.true_positive), fp = static_cast<double>(m.false_positive);
+  const double fn = static_cast<double>(m.false_negative), tn = static_cast<double>(m.true_negative);
+  const double n = tp + fp + fn + tn;
+  m.precision = ratioOr(tp, tp + fp, fn == 0 ? 1.0 : 0.0);
+  m.recall = ratioOr(tp, tp + fn, 1.0);
+  m.f1 = ratioOr(2 * m.precision * m.recall, m.precision + m.recall, 0.0);
+  m.iou = ratioOr(tp, tp + fp + fn, 1.0);
+  m.static_accuracy = ratioOr(tn, tn + fp, 1.0);
+  m.predicted_dynamic_rate = ratioOr(tp + fp, n, 0.0);
+  m.true_dynamic_rate = ratioOr(tp + fn, n, 0.0);
+}
+
+LabelMetrics evaluateLabels(const std::vector<LabelRow>& predicted, const std::vector<LabelRow>& truth,
+                            const std::string& predicted_path, const std::string& truth_path) {
+  std::unordered_map<std::uint64_t, std::size_t> truth_index;
+  truth_index.reserve(truth.size());
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    if (!truth_index.emplace(key(truth[i]), i).second)
+      throw InputError(truth_path, truth[i].line, "duplicate row scan " + std::to_string(truth[i].scan) + " beam " + std::to_string(truth[i].beam));
+  std::vector<std::uint8_t> used(truth.size(), 0);
+  LabelMetrics m;
+  for (const auto& p : predicted) {
+    const auto it = truth_index.find(key(p));
+    if (it == truth_index.end())
+      throw InputError(predicted_path, p.line, "row scan " + std::to_string(p.scan) + " beam " + std::to_string(p.beam) + " is not in " + truth_path);
+    if (used[it->second]++)
+      throw InputError(predicted_path, p.line, "duplicate row scan " + std::to_string(p.scan) + " beam " + std::to_string(p.beam));
+    const Label t = truth[it->second].label;
+    if (t == Label::Invalid) {
+      ++m.excluded;
+      continue;
+    }
+    const bool pd = p.label == Label::Dynamic, td = t == Label::Dynamic;
+    if (pd && td) ++m.true_positive;
+    else if (pd) ++m.false_positive;
+    else if (td) ++m.false_negative;
+    else ++m.true_negative;
+  }
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    if (!used[i])
+      throw InputError(truth_path, truth[i].line, "row scan " + std::to_string(truth[i].scan) + " beam " + std::to_string(truth[i].beam) + " is missing from " + predicted_path);
+  finishLabelMetrics(m);
+  return m;
+}
+
+// ---- trajectories ------------------------------------------------------------------------------
+Pose2D alignSE2(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+  if (a.empty() || a.size() != b.size()) return {};
+  Vec2 ca = Vec2::Zero(), cb = Vec2::Zero();
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ca += a[i];
+    cb += b[i];
+  }
+  ca /= static_cast<double>(a.size());
+  cb /= static_cast<double>(b.size());
+  // The rotation maximising sum b'_i . R a'_i: theta = atan2(sum a' x b', sum a' . b').
+  double s_dot = 0, s_cross = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const Vec2 p = a[i] - ca, q = b[i] - cb;
+    s_dot += p.dot(q);
+    s_cross += p.x() * q.y() - p.y() * q.x();
+  }
+  const double theta = std::atan2(s_cross, s_dot);
+  const Eigen::Rotation2Dd R(theta);
+  const Vec2 t = cb - R * ca;
+  return {t.x(), t.y(), theta};
+}
+
+namespace {
+Vec2 apply(const Pose2D& T, const Vec2& p) {
+  const double c = std::cos(T.theta), s = std::sin(T.theta);
+  return {T.x + c * p.x() - s * p.y(), T.y + s * p.x() + c * p.y()};
+}
+
+RelativeError relativeError(const std::vector<Pose2D>& pred, const std::vector<Pose2D>& gt, double delta) {
+  RelativeError e;
+  e.delta = delta;
+  std::vector<double> along(gt.size(), 0.0);
+  for (std::size_t i = 1; i < gt.size(); ++i) along[i] = along[i - 1] + std::hypot(gt[i].x - gt[i - 1].x, gt[i].y - gt[i - 1].y);
+  double sum_t = 0, sum_r = 0;
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < gt.size(); ++i) {
+    j = std::max(j, i + 1);
+    while (j < gt.size() && along[j] - along[i] < delta) ++j;
+    if (j >= gt.size()) break;
+    // E = (G_i^-1 G_j)^-1 (P_i^-1 P_j)
+    const Pose2D E = between(between(gt[i], gt[j]), between(pred[i], pred[j]));
+    sum_t += E.x * E.x + E.y * E.y;
+    sum_r += E.theta * E.theta;
+    ++e.pairs;
+  }
+  if (e.pairs > 0) {
+    e.translation_rmse = std::sqrt(sum_t / e.pairs);
+    e.rotation_rmse_deg = std::sqrt(sum_r / e.pairs) * 180.0 / M_PI;
+  }
+  return e;
+}
+}  // namespace
+
+TrajectoryMetrics evaluateTrajectory(const Trajectory& predicted, const Trajectory& truth, bool align,
+                                     const std::vector<double>& rpe_deltas, double max_time_difference) {
+  Trajectory gt_sorted = truth;
+  std::stable_sort(gt_sorted.begin(), gt_sorted.end(), [](const StampedPose& a, const StampedPose& b) { return a.t < b.t; });
+  std::vector<Pose2D> pred, gt;
+  TrajectoryMetrics m;
+  for (const auto& p : predicted) {
+    const auto it = std::lower_bound(gt_sorted.begin(), gt_sorted.end(), p.t, [](const StampedPose& s, double t) { return s.t < t; });
+    const StampedPose* best = nullptr;
+    if (it != gt_sorted.end()) best = &*it;
+    if (it != gt_sorted.begin() && (best == nullptr || std::abs((it - 1)->t - p.t) < std::abs(best->t - p.t))) best = &*(it - 1);
+    if (best == nullptr || std::abs(best->t - p.t) > max_time_difference) {
+      ++m.unmatched;
+      continue;
+    }
+    pred.push_back(p.pose);
+    gt.push_back(best->pose);
+  }
+  m.matched = pred.size();
+  if (m.matched == 0) throw std::invalid_argument("no predicted pose has a ground-truth pose within " + std::to_string(max_time_difference) + " s");
+  if (align) {
+    std::vector<Vec2> a, b;
+    for (std::size_t i = 0; i < pred.size(); ++i) {
+      a.emplace_back(pred[i].x, pred[i].y);
+      b.emplace_back(gt[i].x, gt[i].y);
+    }
+    m.alignment = alignSE2(a, b);
+  }
+  double sum = 0;
+  for (std::size_t i = 0; i < pred.size(); ++i) {
+    const Vec2 e = apply(m.alignment, {pred[i].x, pred[i].y}) - Vec2(gt[i].x, gt[i].y);
+    sum += e.squaredNorm();
+    m.ate_mean += e.norm();
+    m.ate_max = std::max(m.ate_max, e.norm());
+  }
+  m.ate_rmse = std::sqrt(sum / m.matched);
+  m.ate_mean /= static_cast<double>(m.matched);
+  for (double d : rpe_deltas) m.rpe.push_back(relativeError(pred, gt, d));
+  return m;
+}
+
+// ---- maps ------------------------------------------------------------------------------------
+namespace {
+
+std::vector<Vec2> occupiedCentres(const OccupancyGrid& g) {
+  std::vector<Vec2> out;
+  for (int r = 0; r < g.height; ++r)
+    for (int c = 0; c < g.width; ++c)
+      if (classify(g.at(c, r)) == CellClass::Occupied) out.push_back(g.centre(c, r));
+  return out;
+}
+
+/// A distance field over a grid, looked up at world points (outside: `outside`).
+struct Field {
+  const OccupancyGrid* grid;
+  std::vector<float> d;
+  float lookup(const Vec2& p, float outside) const {
+    const Eigen::Vector2i c = grid->cellOf(p);
+    if (!grid->inside(c.x(), c.y())) return outside;
+    return d[static_cast<std::size_t>(c.y()) * grid->width + c.x()];
+  }
+};
+
+double score(const Field& f, const std::vector<Vec2>& pts, const Pose2D& T, double cap) {
+  double s = 0;
+  for (const auto& p : pts) s += std::min<double>(f.lookup(apply(T, p), static_cast<float>(cap)), cap);
+  return s / static_cast<double>(std::max<std::size_t>(1, pts.size()));
+}
+
+std::vector<Vec2> subsample(const std::vector<Vec2>& pts, std::size_t max_count) {
+  if (pts.size() <= max_count) return pts;
+  std::vector<Vec2> out;
+  const double step = static_cast<double>(pts.size()) / max_count;
+  for (std::size_t k = 0; k < max_count; ++k) out.push_back(pts[static_cast<std::size_t>(k * step)]);
+  return out;
+}
+
+/// Pattern search around T: shrink steps until they are below 1 mm / 0.01 degree.
+Pose2D refine(const Field& f, const std::vector<Vec2>& pts, Pose2D T, double cap, double step_xy, double step_theta) {
+  double best = score(f, pts, T, cap);
+  while (step_xy > 1e-3 || step_theta > 1.7e-4) {
+    bool improved = false;
+    const Pose2D moves[6] = {{step_xy, 0, 0}, {-step_xy, 0, 0}, {0, step_xy, 0}, {0, -step_xy, 0}, {0, 0, step_theta}, {0, 0, -step_theta}};
+    for (const auto& d : moves) {
+      const Pose2D c{T.x + d.x, T.y + d.y, T.theta + d.theta};
+      const double s = score(f, pts, c, cap);
+      if (s < best - 1e-12) {
+        best = s;
+        T = c;
+        improved = true;
+      }
+    }
+    if (!improved) {
+      step_xy *= 0.5;
+      step_theta *= 0.5;
+    }
+  }
+  return T;
+}
+
+/// Coarse exhaustive search over yaw and shift, then refinement of the best candidates.
+Pose2D searchAlignment(const Field& ref_field, const OccupancyGrid& ref, const std::vector<Vec2>& pred_walls) {
+  if (pred_walls.empty()) return {};
+  const auto coarse_pts = subsample(pred_walls, 200);
+  const auto fine_pts = subsample(pred_walls, 2000);
+  Vec2 centroid = Vec2::Zero();
+  for (const auto& p : coarse_pts) centroid += p;
+  centroid /= static_cast<double>(coarse_pts.size());
+  const auto ref_walls = occupiedCentres(ref);
+  Vec2 lo = ref_walls.empty() ? ref.origin : ref_walls.front(), hi = lo;
+  for (const auto& p : ref_walls) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  struct Candidate {
+    double score;
+    Pose2D T;
+  };
+  std::vector<Candidate> best;
+  const double step_xy = 0.5, step_theta = 3.0 * M_PI / 180.0, coarse_cap = 1.0;
+  for (double theta = 0; theta < 2 * M_PI - 1e-9; theta += step_theta) {
+    const Eigen::Rotation2Dd R(theta);
+    const Vec2 rc = R * centroid;
+    for (double x = lo.x(); x <= hi.x(); x += step_xy) {
+      for (double y = lo.y(); y <= hi.y(); y += step_xy) {
+        const Pose2D T{x - rc.x(), y - rc.y(), theta};  // puts the centroid at (x, y)
+        const double s = score(ref_field, coarse_pts, T, coarse_cap);
+        if (best.size() < 8 || s < best.back().score) {
+          best.push_back({s, T});
+          std::sort(best.begin(), best.end(), [](const Candidate& a, const Candidate& b) { return a.score < b.score; });
+          if (best.size() > 8) best.pop_back();
+        }
+      }
+    }
+  }
+  Pose2D winner;
+  double winner_score = std::numeric_limits<double>::max();
+  for (const auto& c : best) {
+    const Pose2D T = refine(ref_field, fine_pts, c.T, 0.5, step_xy / 2, step_theta / 2);
+    const double s = score(ref_field, fine_pts, T, 0.5);
+    if (s < winner_score) {
+      winner_score = s;
+      winner = T;
+    }
+  }
+  return {winner.x, winner.y, normalizeAngle(winner.theta)};
+}
+
+}  // namespace
+
+MapMetrics evaluateMap(const OccupancyGrid& predicted, const OccupancyGrid& reference, double tolerance,
+                       bool search_alignment) {
+  const auto is_occupied = [](float v) { return classify(v) == CellClass::Occupied; };
+  const auto is_known = [](float v) { return v >= 0.0f; };
+  const Field ref_walls{&reference, distanceTransform(reference, is_occupied)};
+  const Field pred_walls{&predicted, distanceTransform(predicted, is_occupied)};
+  const Field pred_known{&predicted, distanceTransform(predicted, is_known)};
+  const auto pred_cells = occupiedCentres(predicted);
+  MapMetrics m;
+  if (search_alignment) m.alignment = searchAlignment(ref_walls, reference, pred_cells);
+  m.alignment_score = score(ref_walls, subsample(pred_cells, 2000), m.alignment, 0.5);
+  const float tol = static_cast<float>(tolerance);
+  const float far = std::numeric_limits<float>::max();
+  m.predicted_occupied = pred_cells.size();
+  for (const auto& p : pred_cells) {
+    const Vec2 q = apply(m.alignment, p);
+    const bool near_wall = ref_walls.lookup(q, far) <= tol;
+    m.matched_predicted += near_wall;
+    const Eigen::Vector2i c = reference.cellOf(q);
+    const bool ref_free = reference.inside(c.x(), c.y()) && classify(reference.at(c.x(), c.y())) == CellClass::Free;
+    m.ghosts += (!near_wall && ref_free);
+  }
+  const Pose2D inv = inverse(m.alignment);
+  for (const auto& r : occupiedCentres(reference)) {
+    ++m.reference_occupied;
+    const Vec2 p = apply(inv, r);
+    if (pred_known.lookup(p, far) > tol) continue;  // never observed by the prediction
+    ++m.observed_reference;
+    m.matched_reference += pred_walls.lookup(p, far) <= tol;
+  }
+  m.precision = ratioOr(static_cast<double>(m.matched_predicted), static_cast<double>(m.predicted_occupied), 0.0);
+  m.recall = ratioOr(static_cast<double>(m.matched_reference), static_cast<double>(m.observed_reference), 0.0);
+  m.ghost_fraction = ratioOr(static_cast<double>(m.ghosts), static_cast<double>(m.predicted_occupied), 0.0);
+  return m;
+}
+
+}  // namespace landscape

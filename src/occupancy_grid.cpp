@@ -1,0 +1,262 @@
+#include "landscape/occupancy_grid.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "landscape/atomic_output.h"
+#include "landscape/error.h"
+#include "landscape/line_source.h"
+
+namespace landscape {
+namespace fs = std::filesystem;
+
+OccupancyGrid::OccupancyGrid(int w, int h, double res, Eigen::Vector2d o, float fill)
+    : resolution(res), origin(std::move(o)), width(w), height(h),
+      cells(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), fill) {}
+
+Eigen::Vector2i OccupancyGrid::cellOf(const Eigen::Vector2d& p) const {
+  const Eigen::Vector2d q = (p - origin) / resolution;
+  return {static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y()))};
+}
+
+std::vector<float> distanceTransform(const OccupancyGrid& grid, const std::function<bool(float)>& is_source) {
+  const int W = grid.width, H = grid.height;
+  const float inf = 1e9f;
+  std::vector<float> d(grid.cells.size());
+  for (std::size_t i = 0; i < d.size(); ++i) d[i] = is_source(grid.cells[i]) ? 0.0f : inf;
+  const float a = 1.0f, b = static_cast<float>(std::sqrt(2.0));
+  auto idx = [W](int c, int r) { return static_cast<std::size_t>(r) * W + c; };
+  for (int r = 0; r < H; ++r)  // forward pass
+    for (int c = 0; c < W; ++c) {
+      float& v = d[idx(c, r)];
+      if (c > 0) v = std::min(v, d[idx(c - 1, r)] + a);
+      if (r > 0) v = std::min(v, d[idx(c, r - 1)] + a);
+      if (c > 0 && r > 0) v = std::min(v, d[idx(c - 1, r - 1)] + b);
+      if (c + 1 < W && r > 0) v = std::min(v, d[idx(c + 1, r - 1)] + b);
+    }
+  for (int r = H - 1; r >= 0; --r)  // backward pass
+    for (int c = W - 1; c >= 0; --c) {
+      float& v = d[idx(c, r)];
+      if (c + 1 < W) v = std::min(v, d[idx(c + 1, r)] + a);
+      if (r + 1 < H) v = std::min(v, d[idx(c, r + 1)] + a);
+      if (c + 1 < W && r + 1 < H) v = std::min(v, d[idx(c + 1, r + 1)] + b);
+      if (c > 0 && r + 1 < H) v = std::min(v, d[idx(c - 1, r + 1)] + b);
+    }
+  for (auto& v : d) v = v >= inf ? inf : v * static_cast<float>(grid.resolution);
+  return d;
+}
+
+CellClass classify(float p, double occupied_thresh, double free_thresh) {
+  if (p < 0.0f) return CellClass::Unknown;
+  if (p > occupied_thresh) return CellClass::Occupied;
+  if (p < free_thresh) return CellClass::Free;
+  return CellClass::Unknown;
+}
+
+void writeMapServer(const OccupancyGrid& grid, const std::string& base) {
+  const std::string pgm_path = base + ".pgm", yaml_path = base + ".yaml";
+  std::string pgm = "P5\n# landscape-slam occupancy map\n" + std::to_string(grid.width) + " " +
+                    std::to_string(grid.height) + "\n255\n";
+  const std::size_t header = pgm.size();
+  pgm.resize(header + grid.cells.size());
+  for (int row = 0; row < grid.height; ++row) {
+    const int image_row = grid.height - 1 - row;  // PGM rows go top to bottom
+    for (int col = 0; col < grid.width; ++col) {
+      const CellClass c = classify(grid.at(col, row));
+      const unsigned char v = c == CellClass::Occupied ? 0 : c == CellClass::Free ? 254 : 205;
+      pgm[header + static_cast<std::size_t>(image_row) * grid.width + col] = static_cast<char>(v);
+    }
+  }
+  std::ostringstream yaml;
+  yaml.precision(10);
+  yaml << "image: " << fs::path(pgm_path).filename().string() << "\n"
+       << "mode: trinary\n"
+       << "resolution: " << grid.resolution << "\n"
+       << "origin: [" << grid.origin.x() << ", " << grid.origin.y() << ", 0.0]\n"
+       << "negate: 0\n"
+       << "occupied_thresh: " << kOccupiedThresh << "\n"
+       << "free_thresh: " << kFreeThresh << "\n";
+  writeTextAtomic(pgm_path, pgm);
+  writeTextAtomic(yaml_path, yaml.str());
+}
+
+namespace {
+
+struct MapYaml {
+  std::string image;
+  double resolution = 0.0;
+  double origin[3] = {0, 0, 0};
+  bool negate = false;
+  double occupied_thresh = kOccupiedThresh, free_thresh = kFreeThresh;
+  std::string mode = "trinary";
+  bool has_image = false, has_resolution = false, has_origin = false;
+};
+
+std::string trim(std::string s) {
+  const auto a = s.find_first_not_of(" \t\r\"'");
+  const auto b = s.find_last_not_of(" \t\r\"'");
+  return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+}
+
+MapYaml parseYaml(const std::string& path) {
+  LineSource source(path);
+  MapYaml y;
+  std::string_view line;
+  while (source.next(line)) {
+    std::string text(line.substr(0, line.find('#')));
+    if (trim(text).empty()) continue;
+    const auto colon = text.find(':');
+    if (colon == std::string::npos) throw InputError(path, source.lineNumber(), "expected 'key: value'");
+    const std::string key = trim(text.substr(0, colon)), value = trim(text.substr(colon + 1));
+    auto number = [&](const std::string& v) { return parseNumber(trim(v), source, key.c_str()); };
+    if (key == "image") {
+      y.image = value;
+      y.has_image = true;
+    } else if (key == "resolution") {
+      y.resolution = number(value);
+      y.has_resolution = true;
+      if (y.resolution <= 0.0) throw InputError(path, source.lineNumber(), "resolution must be positive");
+    } else if (key == "origin") {
+      const auto open = value.find('['), close = value.find(']');
+      if (open == std::string::npos || close == std::string::npos)
+        throw InputError(path, source.lineNumber(), "origin must be [x, y, yaw]");
+      std::stringstream list(value.substr(open + 1, close - open - 1));
+      std::string item;
+      int n = 0;
+      while (std::getline(list, item, ',')) {
+        if (n == 3) throw InputError(path, source.lineNumber(), "origin has more than 3 values");
+        y.origin[n++] = number(item);
+      }
+      if (n != 3) throw InputError(path, source.lineNumber(), "origin must be [x, y, yaw]");
+      y.has_origin = true;
+    } else if (key == "negate") {
+      y.negate = number(value) != 0.0;
+    } else if (key == "occupied_thresh") {
+      y.occupied_thresh = number(value);
+    } else if (key == "free_thresh") {
+      y.free_thresh = number(value);
+    } else if (key == "mode") {
+      y.mode = value;
+      if (value != "trinary" && value != "scale")
+        throw InputError(path, source.lineNumber(), "mode '" + value + "' not supported (trinary, scale)");
+    }
+  }
+  if (!y.has_image || !y.has_resolution || !y.has_origin)
+    throw InputError(path, 0, "map YAML needs image, resolution and origin");
+  if (y.origin[2] != 0.0) throw InputError(path, 0, "rotated map origins (yaw != 0) are not supported");
+  return y;
+}
+
+/// Reads a P5 or P2 PGM into 8-bit values, top row first.
+std::vector<unsigned char> readPgm(const std::string& path, int& width, int& height) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "cannot open the map image");
+  std::string magic;
+  in >> magic;
+  if (magic != "P5" && magic != "P2") throw InputError(path, 1, "not a PGM image (magic '" + magic.substr(0, 4) + "')");
+  auto next = [&]() {
+    for (;;) {
+      in >> std::ws;
+      if (in.peek() == '#') {
+        std::string comment;
+        std::getline(in, comment);
+        continue;
+      }
+      long v = -1;
+      if (!(in >> v) || v < 0) throw InputError(path, 0, "malformed PGM header");
+      return v;
+    }
+  };
+  const long w = next(), h = next(), maxval = next();
+  if (w <= 0 || h <= 0 || w > 100000 || h > 100000) throw InputError(path, 0, "PGM size out of range");
+  if (maxval <= 0 || maxval > 255) throw InputError(path, 0, "PGM maxval must be 1..255");
+  width = static_cast<int>(w);
+  height = static_cast<int>(h);
+  std::vector<unsigned char> pixels(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+  if (magic == "P5") {
+    in.get();  // the single whitespace after maxval
+    in.read(reinterpret_cast<char*>(pixels.data()), static_cast<std::streamsize>(pixels.size()));
+    if (in.gcount() != static_cast<std::streamsize>(pixels.size()))
+      throw InputError(path, 0, "PGM pixel data truncated");
+  } else {
+    for (auto& p : pixels) {
+      long v;
+      if (!(in >> v) || v < 0 || v > maxval) throw InputError(path, 0, "PGM pixel data truncated or malformed");
+      p = static_cast<unsigned char>(v * 255 / maxval);
+    }
+  }
+  return pixels;
+}
+
+}  // namespace
+
+OccupancyGrid readMapServer(const std::string& yaml_path) {
+  const MapYaml y = parseYaml(yaml_path);
+  fs::path image(y.image);
+  if (image.is_relative()) image = fs::path(yaml_path).parent_path() / image;
+  int w = 0, h = 0;
+  const auto pixels = readPgm(image.string(), w, h);
+  OccupancyGrid grid(w, h, y.resolution, {y.origin[0], y.origin[1]});
+  for (int image_row = 0; image_row < h; ++image_row) {
+    for (int col = 0; col < w; ++col) {
+      const double v = pixels[static_cast<std::size_t>(image_row) * w + col];
+      const double p = y.negate ? v / 255.0 : (255.0 - v) / 255.0;
+      float value;
+      if (y.mode == "scale") value = static_cast<float>(p);
+      else value = p > y.occupied_thresh ? 1.0f : p < y.free_thresh ? 0.0f : OccupancyGrid::kUnknown;
+      grid.at(col, h - 1 - image_row) = value;
+    }
+  }
+  return grid;
+}
+
+OccupancyGrid readWeanMap(const std::string& path) {
+  LineSource source(path);
+  std::vector<std::string_view> fields;
+  std::string_view line;
+  int size_x = 0, size_y = 0;
+  double resolution_cm = 0.0;
+  // Header: "robot_specifications->global_mapsize_x 8000" ... then "global_map[0]: 800 800".
+  while (source.next(line)) {
+    splitFields(line, fields);
+    if (fields.empty()) continue;
+    if (fields[0].rfind("global_map[0]", 0) == 0) {
+      if (fields.size() != 3) throw InputError(path, source.lineNumber(), "expected 'global_map[0]: W H'");
+      size_x = static_cast<int>(parseCount(fields[1], source, "map width"));
+      size_y = static_cast<int>(parseCount(fields[2], source, "map height"));
+      break;
+    }
+    if (fields.size() == 2 && fields[0].find("resolution") != std::string_view::npos)
+      resolution_cm = parseNumber(fields[1], source, "resolution");
+  }
+  if (size_x <= 0 || size_y <= 0 || size_x > 100000 || size_y > 100000)
+    throw InputError(path, source.lineNumber(), "no valid 'global_map[0]: W H' line (not a Wean map?)");
+  if (resolution_cm <= 0.0) resolution_cm = 10.0;
+  // size_x lines of size_y values; line index l, column c -> x = c, y = (lines - 1) - l.
+  const int lines = size_x, columns = size_y;
+  OccupancyGrid grid(columns, lines, resolution_cm / 100.0, Eigen::Vector2d::Zero());
+  for (int l = 0; l < lines; ++l) {
+    if (!source.next(line)) throw InputError(path, source.lineNumber(), "map ends after " + std::to_string(l) + " of " + std::to_string(lines) + " lines");
+    splitFields(line, fields);
+    if (static_cast<int>(fields.size()) != columns)
+      throw InputError(path, source.lineNumber(), "map line has " + std::to_string(fields.size()) + " values, expected " + std::to_string(columns));
+    for (int c = 0; c < columns; ++c) {
+      const double p_free = parseNumber(fields[c], source, "cell");
+      if (p_free > 1.0 || (p_free < 0.0 && p_free != -1.0))
+        throw InputError(path, source.lineNumber(), "cell value outside [0, 1] and not -1");
+      grid.at(c, lines - 1 - l) = p_free < 0.0 ? OccupancyGrid::kUnknown : static_cast<float>(1.0 - p_free);
+    }
+  }
+  return grid;
+}
+
+OccupancyGrid readOccupancyGrid(const std::string& path) {
+  const std::string ext = fs::path(path).extension().string();
+  if (ext == ".yaml" || ext == ".yml") return readMapServer(path);
+  return readWeanMap(path);
+}
+
+}  // namespace landscape

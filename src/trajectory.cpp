@@ -1,0 +1,53 @@
+#include "landscape/trajectory.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "landscape/atomic_output.h"
+#include "landscape/error.h"
+#include "landscape/line_source.h"
+
+namespace landscape {
+
+void writeTum(const std::string& path, const Trajectory& trajectory) {
+  std::string text;
+  char line[256];
+  for (const auto& s : trajectory) {
+    const double h = 0.5 * s.pose.theta;
+    std::snprintf(line, sizeof line, "%.6f %.6f %.6f 0 0 0 %.9f %.9f\n", s.t, s.pose.x, s.pose.y, std::sin(h), std::cos(h));
+    text += line;
+  }
+  writeTextAtomic(path, text);
+}
+
+Trajectory readTum(const std::string& path) {
+  LineSource source(path);
+  std::vector<std::string_view> fields;
+  std::string_view line;
+  Trajectory trajectory;
+  while (source.next(line)) {
+    splitFields(line, fields);
+    if (fields.empty() || fields[0][0] == '#') continue;
+    if (fields.size() != 8)
+      throw InputError(path, source.lineNumber(), "TUM line has " + std::to_string(fields.size()) + " fields, expected 8 (t x y z qx qy qz qw)");
+    double v[8];
+    for (int i = 0; i < 8; ++i) v[i] = parseNumber(fields[i], source, "TUM value");
+    const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
+    if (std::abs(q.norm() - 1.0) > 1e-3) throw InputError(path, source.lineNumber(), "quaternion is not unit length");
+    const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
+    trajectory.push_back({v[0], {v[1], v[2], std::atan2(R(1, 0), R(0, 0))}});
+  }
+  if (source.lineNumber() == 0) throw InputError(path, 0, "empty file");
+  return trajectory;
+}
+
+Trajectory relativeToFirst(const Trajectory& trajectory) {
+  Trajectory out;
+  if (trajectory.empty()) return out;
+  const Pose2D first_inv = inverse(trajectory.front().pose);
+  out.reserve(trajectory.size());
+  for (const auto& s : trajectory) out.push_back({s.t, compose(first_inv, s.pose)});
+  return out;
+}
+
+}  // namespace landscape

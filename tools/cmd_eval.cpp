@@ -1,0 +1,126 @@
+// `landscape eval labels|traj|map PRED GT`: metrics against ground truth, as a table or JSON.
+#include <cstdio>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "landscape/atomic_output.h"
+#include "landscape/evaluation.h"
+
+namespace landscape::cli {
+namespace {
+
+struct EvalOptions {
+  std::string predicted, truth;
+  std::string json;  // file, or "-" for stdout instead of the table
+  bool no_align = false, align = false;
+  double tolerance = kMapTolerance;
+  double max_dt = 0.02;
+};
+
+void emit(const EvalOptions& opt, const nlohmann::json& j, const std::vector<std::pair<std::string, std::string>>& rows) {
+  if (opt.json == "-") {
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
+  for (const auto& [k, v] : rows) std::printf("%-26s %s\n", k.c_str(), v.c_str());
+  if (!opt.json.empty()) writeTextAtomic(opt.json, j.dump(2) + "\n");
+}
+
+std::string num(double v, int precision = 4) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", precision, v);
+  return buf;
+}
+
+void runLabels(const EvalOptions& opt) {
+  const LabelMetrics m = evaluateLabels(readLabels(opt.predicted), readLabels(opt.truth), opt.predicted, opt.truth);
+  const nlohmann::json j = {{"predicted", opt.predicted}, {"truth", opt.truth},
+                            {"true_positive", m.true_positive}, {"false_positive", m.false_positive},
+                            {"false_negative", m.false_negative}, {"true_negative", m.true_negative},
+                            {"excluded", m.excluded}, {"precision", m.precision}, {"recall", m.recall},
+                            {"f1", m.f1}, {"iou", m.iou}, {"static_accuracy", m.static_accuracy},
+                            {"predicted_dynamic_rate", m.predicted_dynamic_rate},
+                            {"true_dynamic_rate", m.true_dynamic_rate}};
+  emit(opt, j,
+       {{"dynamic precision", num(m.precision)}, {"dynamic recall", num(m.recall)}, {"dynamic F1", num(m.f1)},
+        {"dynamic IoU", num(m.iou)}, {"static accuracy", num(m.static_accuracy)},
+        {"predicted dynamic rate", num(m.predicted_dynamic_rate)}, {"true dynamic rate", num(m.true_dynamic_rate)},
+        {"TP / FP / FN / TN", std::to_string(m.true_positive) + " / " + std::to_string(m.false_positive) + " / " +
+                                  std::to_string(m.false_negative) + " / " + std::to_string(m.true_negative)},
+        {"excluded (invalid in GT)", std::to_string(m.excluded)}});
+}
+
+void runTrajectory(const EvalOptions& opt) {
+  const TrajectoryMetrics m = evaluateTrajectory(readTum(opt.predicted), readTum(opt.truth), !opt.no_align, {1.0, 5.0}, opt.max_dt);
+  nlohmann::json rpe = nlohmann::json::array();
+  std::vector<std::pair<std::string, std::string>> rows = {
+      {"matched poses", std::to_string(m.matched) + " (" + std::to_string(m.unmatched) + " unmatched)"},
+      {"alignment x y yaw", opt.no_align ? "none (--no-align)" : num(m.alignment.x) + " " + num(m.alignment.y) + " " + num(m.alignment.theta * 180 / M_PI, 3) + " deg"},
+      {"ATE RMSE (m)", num(m.ate_rmse)}, {"ATE mean (m)", num(m.ate_mean)}, {"ATE max (m)", num(m.ate_max)}};
+  for (const auto& e : m.rpe) {
+    rpe.push_back({{"delta_m", e.delta}, {"pairs", e.pairs}, {"translation_rmse_m", e.translation_rmse}, {"rotation_rmse_deg", e.rotation_rmse_deg}});
+    rows.push_back({"RPE " + num(e.delta, 0) + " m (m / deg)", num(e.translation_rmse) + " / " + num(e.rotation_rmse_deg, 3) + " (" + std::to_string(e.pairs) + " pairs)"});
+  }
+  const nlohmann::json j = {{"predicted", opt.predicted}, {"truth", opt.truth}, {"matched", m.matched},
+                            {"unmatched", m.unmatched}, {"aligned", !opt.no_align},
+                            {"alignment", {{"x", m.alignment.x}, {"y", m.alignment.y}, {"yaw", m.alignment.theta}}},
+                            {"ate_rmse_m", m.ate_rmse}, {"ate_mean_m", m.ate_mean}, {"ate_max_m", m.ate_max}, {"rpe", rpe}};
+  emit(opt, j, rows);
+}
+
+void runMap(const EvalOptions& opt) {
+  const OccupancyGrid predicted = readOccupancyGrid(opt.predicted);
+  const OccupancyGrid reference = readOccupancyGrid(opt.truth);
+  // Frames differ for the Wean map (not a map_server YAML): search the alignment then.
+  const bool wean = opt.truth.find(".yaml") == std::string::npos && opt.truth.find(".yml") == std::string::npos;
+  const bool search = opt.align || (wean && !opt.no_align);
+  const MapMetrics m = evaluateMap(predicted, reference, opt.tolerance, search);
+  const nlohmann::json j = {{"predicted", opt.predicted}, {"reference", opt.truth}, {"tolerance_m", opt.tolerance},
+                            {"aligned", search},
+                            {"alignment", {{"x", m.alignment.x}, {"y", m.alignment.y}, {"yaw", m.alignment.theta}}},
+                            {"alignment_score_m", m.alignment_score},
+                            {"predicted_occupied", m.predicted_occupied}, {"reference_occupied", m.reference_occupied},
+                            {"observed_reference", m.observed_reference},
+                            {"occupied_precision", m.precision}, {"occupied_recall", m.recall},
+                            {"ghosts", m.ghosts}, {"ghost_fraction", m.ghost_fraction}};
+  emit(opt, j,
+       {{"alignment x y yaw", search ? num(m.alignment.x, 3) + " " + num(m.alignment.y, 3) + " " + num(m.alignment.theta * 180 / M_PI, 2) + " deg" : "identity"},
+        {"alignment score (m)", num(m.alignment_score)},
+        {"occupied precision", num(m.precision) + " (" + std::to_string(m.matched_predicted) + " / " + std::to_string(m.predicted_occupied) + ")"},
+        {"occupied recall", num(m.recall) + " (" + std::to_string(m.matched_reference) + " / " + std::to_string(m.observed_reference) + " observed)"},
+        {"ghost fraction", num(m.ghost_fraction) + " (" + std::to_string(m.ghosts) + " cells)"},
+        {"tolerance (m)", num(opt.tolerance, 3)}});
+}
+
+CLI::App* addPair(CLI::App* parent, const std::string& name, const std::string& help, EvalOptions& opt,
+                  const std::string& what) {
+  CLI::App* cmd = parent->add_subcommand(name, help);
+  cmd->add_option("predicted", opt.predicted, "predicted " + what)->required();
+  cmd->add_option("truth", opt.truth, "ground-truth / reference " + what)->required();
+  cmd->add_option("--json", opt.json, "also write the metrics as JSON to this file ('-': stdout, no table)");
+  return cmd;
+}
+
+}  // namespace
+
+void addEvalCommand(CLI::App& app) {
+  auto opt = std::make_shared<EvalOptions>();
+  CLI::App* eval = app.add_subcommand("eval", "metrics against ground truth: labels, trajectories, maps");
+  eval->require_subcommand(1);
+  addPair(eval, "labels", "dynamic precision / recall / F1 / IoU of a labels CSV", *opt, "labels CSV")
+      ->callback([opt] { runLabels(*opt); });
+  CLI::App* traj = addPair(eval, "traj", "ATE and RPE (1 m, 5 m) of a TUM trajectory", *opt, "TUM trajectory");
+  traj->add_flag("--no-align", opt->no_align, "no rigid SE(2) alignment before ATE");
+  traj->add_option("--max-dt", opt->max_dt, "largest time difference of matched poses, s")->capture_default_str();
+  traj->callback([opt] { runTrajectory(*opt); });
+  CLI::App* map = addPair(eval, "map", "occupied precision / recall and ghost fraction of a map", *opt,
+                          "map (map_server YAML, or wean.dat[.gz])");
+  map->add_option("--tolerance", opt->tolerance, "m a wall may be off and still match")->capture_default_str();
+  map->add_flag("--align", opt->align, "search the best rigid alignment (always done for wean.dat)");
+  map->add_flag("--no-align", opt->no_align, "never search an alignment");
+  map->callback([opt] { runMap(*opt); });
+}
+
+}  // namespace landscape::cli

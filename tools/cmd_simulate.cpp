@@ -1,0 +1,214 @@
+// `landscape simulate`: a named (or custom) scene written as a CMU log plus its ground truth.
+#include <chrono>
+#include <optional>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "landscape/atomic_output.h"
+#include "landscape/image.h"
+#include "landscape/labels.h"
+#include "landscape/simulation.h"
+#include "landscape/trajectory.h"
+
+namespace landscape::cli {
+namespace {
+
+struct SimulateOptions {
+  std::string scene = "sample";
+  std::string out;
+  bool png = false;
+  // overrides of the named scene (unset: the scene's own value)
+  std::optional<std::size_t> scans;
+  std::optional<std::uint64_t> seed;
+  std::optional<int> people, escorts;
+  std::optional<double> speed_min, speed_max, crossing, stop_and_go, robot_speed, range_noise;
+  std::optional<std::string> odometry_noise, world, wean_map;
+};
+
+sim::SceneConfig configFrom(const SimulateOptions& o) {
+  sim::SceneConfig c = sim::namedScene(o.scene);
+  if (o.scans) c.scans = *o.scans;
+  if (o.seed) c.seed = *o.seed;
+  if (o.people) c.people = *o.people;
+  if (o.escorts) c.escorts = *o.escorts;
+  if (o.speed_min) c.person_speed_min = *o.speed_min;
+  if (o.speed_max) c.person_speed_max = *o.speed_max;
+  if (o.crossing) c.crossing_fraction = *o.crossing;
+  if (o.stop_and_go) c.stop_and_go_fraction = *o.stop_and_go;
+  if (o.robot_speed) c.robot_speed = *o.robot_speed;
+  if (o.range_noise) c.range_noise = *o.range_noise;
+  if (o.odometry_noise) c.odometry_noise = *o.odometry_noise;
+  if (o.world) c.world = sim::parseWorld(*o.world);
+  if (o.wean_map) c.wean_map = *o.wean_map;
+  return c;
+}
+
+/// CMU log lines: `O x y theta ts` and `L x y theta xl yl thetal r1..r180 ts`, cm and radians.
+void appendOdometryLine(std::string& log, const sim::OdometryRecord& r) {
+  char line[128];
+  std::snprintf(line, sizeof line, "O %.6f %.6f %.6f %.6f\n", r.odometry.x * 100.0, r.odometry.y * 100.0,
+                r.odometry.theta, r.t);
+  log += line;
+}
+
+void appendScanLine(std::string& log, const sim::SimScan& s) {
+  const Pose2D laser = compose(s.odometry, {sim::kLaserOffset, 0.0, 0.0});
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "L %.6f %.6f %.6f %.6f %.6f %.6f", s.odometry.x * 100.0, s.odometry.y * 100.0,
+                s.odometry.theta, laser.x * 100.0, laser.y * 100.0, laser.theta);
+  log += buf;
+  for (double r : s.ranges) {
+    log += ' ';
+    log += std::to_string(static_cast<long>(std::lround(r * 100.0)));
+  }
+  std::snprintf(buf, sizeof buf, " %.6f\n", s.t);
+  log += buf;
+}
+
+struct Counts {
+  std::size_t scans = 0, beams = 0, valid = 0, dynamic = 0, on_people = 0;
+  double max_scan_dynamic_fraction = 0.0, max_scan_people_fraction = 0.0;
+  double path_length = 0.0;
+  Pose2D last_truth, last_odometry;
+};
+
+void count(Counts& k, const sim::SimScan& s, const Trajectory& truth) {
+  std::size_t valid = 0, dynamic = 0, on_people = 0;
+  for (std::size_t i = 0; i < s.labels.size(); ++i) {
+    if (s.labels[i] == Label::Invalid) continue;
+    ++valid;
+    dynamic += s.labels[i] == Label::Dynamic;
+    on_people += s.hit_person[i] >= 0;
+  }
+  k.scans++;
+  k.beams += s.labels.size();
+  k.valid += valid;
+  k.dynamic += dynamic;
+  k.on_people += on_people;
+  if (valid > 0) {
+    k.max_scan_dynamic_fraction = std::max(k.max_scan_dynamic_fraction, double(dynamic) / valid);
+    k.max_scan_people_fraction = std::max(k.max_scan_people_fraction, double(on_people) / valid);
+  }
+  if (truth.size() > 1) {
+    const Pose2D& a = truth[truth.size() - 2].pose;
+    k.path_length += std::hypot(s.truth.x - a.x, s.truth.y - a.y);
+  }
+  k.last_truth = s.truth;
+  k.last_odometry = s.odometry;
+}
+
+nlohmann::json sceneJson(const sim::SceneConfig& c, const Counts& k, double seconds) {
+  const double drift = std::hypot(k.last_truth.x - k.last_odometry.x, k.last_truth.y - k.last_odometry.y);
+  return {
+      {"scene", c.name},
+      {"world", sim::worldName(c.world)},
+      {"seed", c.seed},
+      {"parameters",
+       {{"scans", c.scans}, {"people", c.people}, {"escorts", c.escorts},
+        {"person_speed_min", c.person_speed_min}, {"person_speed_max", c.person_speed_max},
+        {"crossing_fraction", c.crossing_fraction}, {"stop_and_go_fraction", c.stop_and_go_fraction},
+        {"robot_speed", c.robot_speed}, {"odometry_noise", c.odometry_noise}, {"range_noise", c.range_noise},
+        {"max_range", c.max_range}, {"dropout", c.dropout}, {"scan_rate", c.scan_rate},
+        {"odometry_rate", c.odometry_rate}, {"beams", 180}, {"dynamic_speed", sim::kDynamicSpeed}}},
+      {"counts",
+       {{"scans", k.scans}, {"beams", k.beams}, {"valid_beams", k.valid}, {"dynamic_beams", k.dynamic},
+        {"dynamic_fraction", k.valid ? double(k.dynamic) / k.valid : 0.0},
+        {"people_fraction", k.valid ? double(k.on_people) / k.valid : 0.0},
+        {"max_scan_dynamic_fraction", k.max_scan_dynamic_fraction},
+        {"max_scan_people_fraction", k.max_scan_people_fraction},
+        {"path_length_m", k.path_length},
+        {"final_odometry_error_m", drift},
+        {"final_odometry_heading_error_deg", std::abs(normalizeAngle(k.last_truth.theta - k.last_odometry.theta)) * 180.0 / M_PI}}},
+      {"seconds", seconds}};
+}
+
+void drawScene(const std::string& path, const sim::Simulator& simulator, const Trajectory& truth) {
+  MapCanvas canvas(simulator.map(), 2);
+  const Rgb colours[6] = {{220, 40, 40}, {240, 140, 0}, {160, 0, 200}, {0, 150, 150}, {200, 0, 110}, {120, 90, 0}};
+  const auto& tracks = simulator.personTracks();
+  for (std::size_t p = 0; p < tracks.size(); ++p) canvas.polyline(tracks[p], colours[p % 6], 1);
+  std::vector<Eigen::Vector2d> robot;
+  for (const auto& s : truth) robot.emplace_back(s.pose.x, s.pose.y);
+  canvas.polyline(robot, {0, 80, 255}, 3);
+  if (!truth.empty()) {
+    canvas.dot(robot.front(), 6, {0, 170, 0});
+    canvas.heading(robot.front(), truth.front().pose.theta, 1.0, {0, 170, 0});
+  }
+  canvas.image().writePng(path);
+}
+
+void runSimulate(const SimulateOptions& opt) {
+  const auto started = std::chrono::steady_clock::now();
+  const sim::SceneConfig config = configFrom(opt);
+  sim::Simulator simulator(config);
+  StagedFolder out(opt.out);
+  const std::string base = config.name;
+  std::string log;
+  std::vector<LabelRow> labels;
+  Trajectory truth;
+  Counts counts;
+  Progress progress("simulate: scan", config.scans);
+  simulator.run([&](const sim::OdometryRecord& r) { appendOdometryLine(log, r); },
+                [&](const sim::SimScan& s) {
+                  appendScanLine(log, s);
+                  for (std::size_t i = 0; i < s.labels.size(); ++i)
+                    labels.push_back({static_cast<std::uint32_t>(s.index), static_cast<std::uint32_t>(i), s.labels[i], 0});
+                  truth.push_back({s.t, s.truth});
+                  count(counts, s, truth);
+                  progress.update(s.index + 1);
+                });
+  progress.finish();
+  writeTextAtomic(out.stagedPath(base + ".log"), log);
+  writeLabels(out.stagedPath(base + ".labels.csv"), labels);
+  writeTum(out.stagedPath(base + ".tum"), truth);
+  const std::string pgm = out.stagedPath(base + ".map.pgm");
+  out.stagedPath(base + ".map.yaml");
+  writeMapServer(simulator.map(), pgm.substr(0, pgm.size() - 4));  // writes .pgm and .yaml
+  if (opt.png) drawScene(out.stagedPath(base + ".png"), simulator, truth);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const nlohmann::json summary = sceneJson(config, counts, seconds);
+  writeTextAtomic(out.stagedPath(base + ".json"), summary.dump(2) + "\n");
+  out.commit();
+  const auto& k = summary["counts"];
+  std::printf("scene %s (%s world, seed %llu): %zu scans, %zu valid beams, dynamic %.2f %% (max %.1f %% in one scan)\n",
+              config.name.c_str(), sim::worldName(config.world).c_str(), static_cast<unsigned long long>(config.seed),
+              counts.scans, counts.valid, 100.0 * k["dynamic_fraction"].get<double>(),
+              100.0 * counts.max_scan_dynamic_fraction);
+  std::printf("robot path %.1f m, final odometry error %.2f m / %.1f deg, %.2f s\n", counts.path_length,
+              k["final_odometry_error_m"].get<double>(), k["final_odometry_heading_error_deg"].get<double>(), seconds);
+  std::printf("wrote %s/%s.{log,labels.csv,tum,map.pgm,map.yaml,json%s}\n", opt.out.c_str(), base.c_str(),
+              opt.png ? ",png" : "");
+}
+
+}  // namespace
+
+void addSimulateCommand(CLI::App& app) {
+  auto opt = std::make_shared<SimulateOptions>();
+  const sim::SceneConfig defaults;
+  CLI::App* cmd = app.add_subcommand("simulate", "simulate a scene: CMU log + ground-truth labels, trajectory and map");
+  cmd->add_option("--scene", opt->scene, "named scene")->check(CLI::IsMember(sim::sceneNames()))->capture_default_str();
+  cmd->add_option("--out", opt->out, "output folder (created if missing)")->required();
+  cmd->add_flag("--png", opt->png, "also draw the scene (map, robot path, people's tracks)");
+  cmd->add_option("--scans", opt->scans, "number of scans (scene's own by default)");
+  cmd->add_option("--seed", opt->seed, "random seed (default " + std::to_string(defaults.seed) + ")");
+  cmd->add_option("--people", opt->people, "walkers with their own routes");
+  cmd->add_option("--escorts", opt->escorts, "people walking along with the robot");
+  cmd->add_option("--speed-min", opt->speed_min, "slowest walker, m/s (default " + std::to_string(defaults.person_speed_min) + ")");
+  cmd->add_option("--speed-max", opt->speed_max, "fastest walker, m/s (default " + std::to_string(defaults.person_speed_max) + ")");
+  cmd->add_option("--crossing", opt->crossing, "share of walkers crossing in front of the robot (default " + std::to_string(defaults.crossing_fraction) + ")");
+  cmd->add_option("--stop-and-go", opt->stop_and_go, "share of walkers that stand still, then walk");
+  cmd->add_option("--robot-speed", opt->robot_speed, "m/s (default " + std::to_string(defaults.robot_speed) + ")");
+  cmd->add_option("--range-noise", opt->range_noise, "m, one sigma (default " + std::to_string(defaults.range_noise) + ")");
+  cmd->add_option("--odometry-noise", opt->odometry_noise, "drift level (default " + defaults.odometry_noise + ")")
+      ->check(CLI::IsMember(sim::odometryNoiseLevels()));
+  cmd->add_option("--world", opt->world, "override the scene's world: office, hall, loop, wean")
+      ->check(CLI::IsMember({"office", "hall", "loop", "wean"}));
+  cmd->add_option("--wean-map", opt->wean_map, "wean.dat(.gz) for the wean world");
+  cmd->callback([opt] { runSimulate(*opt); });
+}
+
+}  // namespace landscape::cli
