@@ -102,7 +102,7 @@ RelativeError relativeError(const std::vector<Pose2D>& pred, const std::vector<P
   std::size_t j = 0;
   for (std::size_t i = 0; i < gt.size(); ++i) {
     j = std::max(j, i + 1);
-    while (j < gt.size() && along[j] - along[i] < delta) ++j;
+    while (j < gt.size() && along[j] - along[i] < delta - 1e-9) ++j;  // first pose >= delta along
     if (j >= gt.size()) break;
     // E = (G_i^-1 G_j)^-1 (P_i^-1 P_j)
     const Pose2D E = between(between(gt[i], gt[j]), between(pred[i], pred[j]));
@@ -170,14 +170,19 @@ std::vector<Vec2> occupiedCentres(const OccupancyGrid& g) {
   return out;
 }
 
-/// A distance field over a grid, looked up at world points (outside: `outside`).
+/// A distance field over a grid, looked up at world points. Outside the grid: the value of the
+/// nearest border cell plus the distance to it (no source anywhere: `none`).
 struct Field {
   const OccupancyGrid* grid;
   std::vector<float> d;
-  float lookup(const Vec2& p, float outside) const {
+  float lookup(const Vec2& p, float none) const {
     const Eigen::Vector2i c = grid->cellOf(p);
-    if (!grid->inside(c.x(), c.y())) return outside;
-    return d[static_cast<std::size_t>(c.y()) * grid->width + c.x()];
+    if (grid->width == 0 || grid->height == 0) return none;
+    const int cc = std::clamp(c.x(), 0, grid->width - 1), cr = std::clamp(c.y(), 0, grid->height - 1);
+    const float inside = d[static_cast<std::size_t>(cr) * grid->width + cc];
+    if (inside >= 1e8f) return none;
+    if (cc == c.x() && cr == c.y()) return inside;
+    return inside + static_cast<float>((grid->centre(cc, cr) - p).norm());
   }
 };
 

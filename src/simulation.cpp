@@ -22,6 +22,7 @@ constexpr double kPersonClearance = 0.30;  // m from a person's centre to any wa
 constexpr double kLegSpread = 0.10;        // m from the body centre to each leg, sideways
 constexpr double kStepAmplitude = 0.25;    // m a leg swings ahead of / behind the body
 constexpr double kStrideLength = 1.3;      // m walked per gait cycle
+constexpr double kMaxWalkerRoute = 60.0;   // m of route planned per walker (walked back and forth)
 constexpr double kRobotFootprint = 0.35;   // m; people never overlap the robot: legs closer are hidden
 
 /// A world under construction: a grid of blocked cells plus places worth driving to.
@@ -554,6 +555,9 @@ struct Simulator::Impl {
     start = robot.route.points.front();
   }
 
+  /// Walkers go back and forth along their route, so it need not cover the whole scene.
+  double walkerRouteLength(const Person& p) const { return std::min(p.speed * duration + 5.0, kMaxWalkerRoute); }
+
   /// A walker whose route crosses 1.2-3.5 m in front of the robot at a random time.
   bool planCrossing(Person& p, std::mt19937_64& rng) {
     std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -574,7 +578,7 @@ struct Simulator::Impl {
       if (!extendTo(world, line, cross, kPersonClearance)) continue;
       const double to_cross = line.length();
       if (!extendTo(world, line, b, kPersonClearance)) continue;
-      while (line.length() < p.speed * duration + 5.0)
+      while (line.length() < walkerRouteLength(p))
         if (!extendTo(world, line, randomFreePoint(world, rng, kPersonClearance + 0.2), kPersonClearance)) break;
       p.route = line;
       p.t_start = tc - to_cross / p.speed;
@@ -592,7 +596,7 @@ struct Simulator::Impl {
       const bool crossing = u(rng) < config.crossing_fraction;
       if (!(crossing && planCrossing(p, rng))) {
         p.route = randomRoute(world, rng, randomFreePoint(world, rng, kPersonClearance + 0.2),
-                              p.speed * duration + 5.0, kPersonClearance, {});
+                              walkerRouteLength(p), kPersonClearance, {});
         p.t_start = -1.0;
         p.t_walk = u(rng) < config.stop_and_go_fraction ? 5.0 + u(rng) * std::max(1.0, 0.4 * duration - 5.0) : -1.0;
       }

@@ -19,6 +19,8 @@ landscape_test(test_log_readers)
 landscape_test(test_scan_cloud)
 landscape_test(test_cloud_io)
 landscape_test(test_cli)
+landscape_test(test_simulation)
+landscape_test(test_evaluation)
 
 # The installed package, used from a separate project through find_package().
 add_test(NAME downstream_find_package

@@ -7,3 +7,4 @@ function(landscape_benchmark name)
 endfunction()
 
 landscape_benchmark(bench_readers)
+landscape_benchmark(bench_simulation)

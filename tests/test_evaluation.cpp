@@ -1,0 +1,238 @@
+// Metrics on small hand-made cases with known answers; map and trajectory file formats.
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "landscape/error.h"
+#include "landscape/evaluation.h"
+#include "test_support.h"
+
+using namespace landscape;
+using landscape::test::runCli;
+using landscape::test::sharedData;
+using landscape::test::TempDir;
+
+namespace {
+std::vector<LabelRow> rows(const std::vector<Label>& labels) {
+  std::vector<LabelRow> out;
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    out.push_back({0, static_cast<std::uint32_t>(i), labels[i], i + 2});
+  return out;
+}
+constexpr Label S = Label::Static, D = Label::Dynamic, I = Label::Invalid;
+
+/// A 10 m x 6 m room with a 2 m wall segment inside, 5 cm cells, walls one cell thick.
+OccupancyGrid room() {
+  OccupancyGrid g(200, 120, 0.05, {-1.0, -2.0}, 0.0f);
+  for (int c = 0; c < g.width; ++c) g.at(c, 0) = g.at(c, g.height - 1) = 1.0f;
+  for (int r = 0; r < g.height; ++r) g.at(0, r) = g.at(g.width - 1, r) = 1.0f;
+  for (int r = 20; r < 60; ++r) g.at(70, r) = 1.0f;
+  for (int c = 120; c < 170; ++c) g.at(c, 80) = 1.0f;
+  return g;
+}
+
+/// Re-rasterises `g`'s occupied cells after the rigid transform T (same geometry otherwise).
+OccupancyGrid moved(const OccupancyGrid& g, const Pose2D& T) {
+  OccupancyGrid out(g.width + 80, g.height + 80, g.resolution, g.origin - Eigen::Vector2d(2.0, 2.0), 0.0f);
+  for (int r = 0; r < g.height; ++r)
+    for (int c = 0; c < g.width; ++c) {
+      if (g.at(c, r) < 0.5f) continue;
+      for (double dx : {-0.25, 0.25})
+        for (double dy : {-0.25, 0.25}) {
+          const Eigen::Vector2d p = g.centre(c, r) + g.resolution * Eigen::Vector2d(dx, dy);
+          const Pose2D q = compose(T, {p.x(), p.y(), 0});
+          const Eigen::Vector2i cell = out.cellOf({q.x, q.y});
+          if (out.inside(cell.x(), cell.y())) out.at(cell.x(), cell.y()) = 1.0f;
+        }
+    }
+  return out;
+}
+}  // namespace
+
+TEST(LabelMetrics, KnownCounts) {
+  //                     TP TP TP FN FP TN TN TN TN excluded
+  const auto truth = rows({D, D, D, D, S, S, S, S, S, I});
+  const auto pred = rows({D, D, D, S, D, S, S, I, S, D});
+  const LabelMetrics m = evaluateLabels(pred, truth, "pred.csv", "gt.csv");
+  EXPECT_EQ(m.true_positive, 3u);
+  EXPECT_EQ(m.false_negative, 1u);
+  EXPECT_EQ(m.false_positive, 1u);
+  EXPECT_EQ(m.true_negative, 4u);
+  EXPECT_EQ(m.excluded, 1u);
+  EXPECT_DOUBLE_EQ(m.precision, 0.75);
+  EXPECT_DOUBLE_EQ(m.recall, 0.75);
+  EXPECT_DOUBLE_EQ(m.f1, 0.75);
+  EXPECT_DOUBLE_EQ(m.iou, 0.6);
+  EXPECT_DOUBLE_EQ(m.static_accuracy, 0.8);
+  EXPECT_DOUBLE_EQ(m.predicted_dynamic_rate, 4.0 / 9.0);
+  EXPECT_DOUBLE_EQ(m.true_dynamic_rate, 4.0 / 9.0);
+}
+
+TEST(LabelMetrics, NothingDynamicAnywhereIsPerfect) {
+  const LabelMetrics m = evaluateLabels(rows({S, S, I}), rows({S, S, S}), "p", "g");
+  EXPECT_DOUBLE_EQ(m.iou, 1.0);
+  EXPECT_DOUBLE_EQ(m.precision, 1.0);
+  EXPECT_DOUBLE_EQ(m.predicted_dynamic_rate, 0.0);
+}
+
+TEST(LabelMetrics, MissingAndExtraRowsAreErrorsWithTheirLine) {
+  auto truth = rows({S, S, S});
+  auto pred = rows({S, S});
+  try {
+    evaluateLabels(pred, truth, "p.csv", "g.csv");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "g.csv");
+    EXPECT_EQ(e.line(), 4u);
+    EXPECT_NE(std::string(e.what()).find("missing from p.csv"), std::string::npos);
+  }
+  pred = rows({S, S, S, S});
+  EXPECT_THROW(evaluateLabels(pred, truth, "p.csv", "g.csv"), InputError);
+}
+
+TEST(TrajectoryMetrics, AlignmentRecoversAKnownRotationAndShift) {
+  Trajectory truth, pred;
+  const Pose2D T{3.0, -2.0, 30.0 * M_PI / 180.0};
+  for (int i = 0; i < 200; ++i) {
+    const double t = 0.1 * i;
+    const Pose2D p{2.0 * std::cos(0.2 * t) + 0.1 * t, std::sin(0.3 * t), 0.3 * t};
+    truth.push_back({t, p});
+    pred.push_back({t, compose(T, p)});
+  }
+  const TrajectoryMetrics m = evaluateTrajectory(pred, truth, true);
+  EXPECT_EQ(m.matched, 200u);
+  EXPECT_LT(m.ate_rmse, 1e-9);
+  const Pose2D back = compose(m.alignment, T);  // alignment = T^-1
+  EXPECT_NEAR(back.x, 0.0, 1e-9);
+  EXPECT_NEAR(back.y, 0.0, 1e-9);
+  EXPECT_NEAR(back.theta, 0.0, 1e-9);
+  EXPECT_GT(evaluateTrajectory(pred, truth, false).ate_rmse, 1.0);
+}
+
+TEST(TrajectoryMetrics, KnownShiftAndScaleErrors) {
+  Trajectory truth, shifted, stretched;
+  for (int i = 0; i <= 100; ++i) {
+    truth.push_back({0.1 * i, {0.1 * i, 0.0, 0.0}});
+    shifted.push_back({0.1 * i + 0.001, {0.1 * i + 1.0, 0.0, 0.0}});  // timestamps within max dt
+    stretched.push_back({0.1 * i, {0.11 * i, 0.0, 0.0}});
+  }
+  const TrajectoryMetrics a = evaluateTrajectory(shifted, truth, false);
+  EXPECT_NEAR(a.ate_rmse, 1.0, 1e-9);
+  EXPECT_NEAR(a.ate_max, 1.0, 1e-9);
+  EXPECT_NEAR(a.rpe[0].translation_rmse, 0.0, 1e-9);
+  const TrajectoryMetrics b = evaluateTrajectory(stretched, truth, true);
+  ASSERT_EQ(b.rpe.size(), 2u);
+  EXPECT_NEAR(b.rpe[0].delta, 1.0, 1e-12);
+  EXPECT_NEAR(b.rpe[0].translation_rmse, 0.1, 1e-6);  // 1 m of truth is 1.1 m predicted
+  EXPECT_NEAR(b.rpe[1].translation_rmse, 0.5, 1e-6);
+  EXPECT_GT(b.rpe[1].pairs, 0u);
+}
+
+TEST(MapMetrics, IdenticalMapsAndGhosts) {
+  const OccupancyGrid ref = room();
+  const MapMetrics same = evaluateMap(ref, ref, kMapTolerance, false);
+  EXPECT_DOUBLE_EQ(same.precision, 1.0);
+  EXPECT_DOUBLE_EQ(same.recall, 1.0);
+  EXPECT_EQ(same.ghosts, 0u);
+  OccupancyGrid ghosted = ref;
+  std::size_t added = 0;
+  for (int r = 100; r < 110; ++r)
+    for (int c = 30; c < 40; ++c, ++added) ghosted.at(c, r) = 1.0f;  // a ghost trail in free space
+  const MapMetrics g = evaluateMap(ghosted, ref, kMapTolerance, false);
+  EXPECT_EQ(g.ghosts, added);
+  EXPECT_NEAR(g.ghost_fraction, static_cast<double>(added) / g.predicted_occupied, 1e-12);
+  EXPECT_DOUBLE_EQ(g.recall, 1.0);
+  EXPECT_NEAR(g.precision, 1.0 - g.ghost_fraction, 1e-12);
+}
+
+TEST(MapMetrics, AlignmentSearchRecoversAKnownRotationAndShift) {
+  const OccupancyGrid ref = room();
+  const Pose2D T{1.5, -0.7, 20.0 * M_PI / 180.0};
+  const OccupancyGrid pred = moved(ref, T);
+  const MapMetrics m = evaluateMap(pred, ref, kMapTolerance, true);
+  const Pose2D back = compose(m.alignment, T);  // should be the identity
+  EXPECT_NEAR(back.x, 0.0, 0.05);
+  EXPECT_NEAR(back.y, 0.0, 0.05);
+  EXPECT_NEAR(back.theta * 180.0 / M_PI, 0.0, 0.5);
+  EXPECT_GT(m.precision, 0.97);
+  EXPECT_GT(m.recall, 0.97);
+  EXPECT_LT(evaluateMap(pred, ref, kMapTolerance, false).precision, 0.5);
+}
+
+TEST(MapIo, MapServerRoundTrip) {
+  TempDir dir;
+  OccupancyGrid g = room();
+  g.at(5, 5) = OccupancyGrid::kUnknown;
+  writeMapServer(g, dir.file("room"));
+  const OccupancyGrid back = readMapServer(dir.file("room.yaml"));
+  ASSERT_EQ(back.width, g.width);
+  ASSERT_EQ(back.height, g.height);
+  EXPECT_DOUBLE_EQ(back.resolution, g.resolution);
+  EXPECT_NEAR(back.origin.x(), g.origin.x(), 1e-12);
+  EXPECT_NEAR(back.origin.y(), g.origin.y(), 1e-12);
+  for (int r = 0; r < g.height; ++r)
+    for (int c = 0; c < g.width; ++c) ASSERT_EQ(classify(back.at(c, r)), classify(g.at(c, r))) << c << "," << r;
+  // map_server semantics: a negated scale map reads v / 255 as occupancy.
+  dir.write("n.pgm", std::string("P2\n2 1\n255\n0 255\n"));
+  dir.write("n.yaml", "image: n.pgm\nresolution: 0.1\norigin: [1.0, 2.0, 0.0]\nnegate: 1\nmode: scale\n");
+  const OccupancyGrid n = readMapServer(dir.file("n.yaml"));
+  EXPECT_FLOAT_EQ(n.at(0, 0), 0.0f);
+  EXPECT_FLOAT_EQ(n.at(1, 0), 1.0f);
+  dir.write("bad.yaml", "image: n.pgm\nresolution: -1\norigin: [0, 0, 0]\n");
+  try {
+    readMapServer(dir.file("bad.yaml"));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 2u);
+  }
+}
+
+TEST(MapIo, ReadsTheWeanMap) {
+  const OccupancyGrid wean = readWeanMap(sharedData("cmu16833/wean.dat.gz"));
+  EXPECT_EQ(wean.width, 800);
+  EXPECT_EQ(wean.height, 800);
+  EXPECT_DOUBLE_EQ(wean.resolution, 0.1);
+  std::size_t known = 0, mostly_free = 0;
+  for (float v : wean.cells) {
+    if (v < 0) continue;
+    ++known;
+    mostly_free += v <= 0.5f;  // occupancy = 1 - P(free)
+  }
+  EXPECT_NEAR(static_cast<double>(mostly_free) / known, 0.85, 0.02);  // README: 85 % of known cells
+}
+
+TEST(TumIo, RoundTripAndErrors) {
+  TempDir dir;
+  const Trajectory t = {{0.0, {0, 0, 0}}, {0.2, {1.5, -2.25, 2.5}}, {0.4, {3.0, 1.0, -3.0}}};
+  writeTum(dir.file("t.tum"), t);
+  const Trajectory back = readTum(dir.file("t.tum"));
+  ASSERT_EQ(back.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_NEAR(back[i].t, t[i].t, 1e-6);
+    EXPECT_NEAR(back[i].pose.x, t[i].pose.x, 1e-6);
+    EXPECT_NEAR(normalizeAngle(back[i].pose.theta - t[i].pose.theta), 0.0, 1e-6);
+  }
+  EXPECT_THROW(readTum(dir.write("b.tum", "0 1 2 3\n")), InputError);
+}
+
+TEST(EvalCli, SimulatedGroundTruthAgainstItself) {
+  TempDir dir;
+  ASSERT_EQ(runCli("simulate --scene sample --scans 60 --out " + dir.path()).exit_code, 0);
+  const auto labels = runCli("eval labels " + dir.file("sample.labels.csv") + " " + dir.file("sample.labels.csv") + " --json -");
+  ASSERT_EQ(labels.exit_code, 0) << labels.err;
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(labels.out)["iou"].get<double>(), 1.0);
+  const auto traj = runCli("eval traj " + dir.file("sample.tum") + " " + dir.file("sample.tum") + " --json -");
+  ASSERT_EQ(traj.exit_code, 0) << traj.err;
+  EXPECT_LT(nlohmann::json::parse(traj.out)["ate_rmse_m"].get<double>(), 1e-6);
+  const auto map = runCli("eval map " + dir.file("sample.map.yaml") + " " + dir.file("sample.map.yaml") + " --json -");
+  ASSERT_EQ(map.exit_code, 0) << map.err;
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(map.out)["occupied_precision"].get<double>(), 1.0);
+  // a truncated prediction names the first missing row
+  dir.write("short.csv", "scan,beam,label\n0,0,static\n");
+  const auto bad = runCli("eval labels " + dir.file("short.csv") + " " + dir.file("sample.labels.csv"));
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("sample.labels.csv:3: row scan 0 beam 1 is missing"), std::string::npos) << bad.err;
+  const auto table = runCli("eval traj " + dir.file("sample.tum") + " " + dir.file("sample.tum"));
+  EXPECT_NE(table.out.find("ATE RMSE"), std::string::npos);
+}
