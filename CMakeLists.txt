@@ -76,8 +76,10 @@ install(TARGETS landscape_slam landscape EXPORT landscape_slamTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY include/landscape filters/include/landscape
-  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/landscape DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/filters/include/landscape)
+  install(DIRECTORY filters/include/landscape DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endif()
 install(EXPORT landscape_slamTargets NAMESPACE landscape_slam::
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/landscape_slam)
 configure_package_config_file(cmake/landscape_slamConfig.cmake.in

@@ -50,6 +50,10 @@ TEST(CliInfo, ReportsScanCountsAndBeams) {
   const auto koide = infoJson(sharedData("registration-pairs/koide/251370668.pcd"));
   EXPECT_EQ(koide["format"], "pcd");
   EXPECT_EQ(koide["scans"], 1);
+  // a bare --json prints the JSON instead of the table
+  const auto bare = runCli("info " + sharedData("dpslam-loop5/loop5.log") + " --json");
+  ASSERT_EQ(bare.exit_code, 0) << bare.err;
+  EXPECT_EQ(nlohmann::json::parse(bare.out)["scans"], 551);
 }
 
 TEST(CliInfo, PrintsATableAndWarnsOnOutOfOrderTime) {

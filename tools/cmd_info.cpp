@@ -100,20 +100,21 @@ void printTable(const nlohmann::json& j) {
   auto row = [](const std::string& key, const std::string& value) {
     std::cout << std::left << std::setw(22) << key << value << "\n";
   };
-  auto stats = [](const nlohmann::json& r) {
+  auto stats = [](const nlohmann::json& r, int precision) {
     if (r.is_null()) return std::string("-");
     std::ostringstream os;
-    os << std::fixed << std::setprecision(3) << r["min"].get<double>() << " / " << r["mean"].get<double>()
-       << " / " << r["max"].get<double>();
+    os << std::fixed << std::setprecision(precision) << r["min"].get<double>() << " / "
+       << std::setprecision(3) << r["mean"].get<double>() << " / " << std::setprecision(precision)
+       << r["max"].get<double>();
     return os.str();
   };
   row("file", j["file"]);
   row("format", j["format"]);
   row("scans", std::to_string(j["scans"].get<std::size_t>()));
-  row("beams min/mean/max", stats(j["beams_per_scan"]));
+  row("beams min/mean/max", stats(j["beams_per_scan"], 0));
   row("returns", std::to_string(j["returns"].get<std::size_t>()) + " (" +
                      std::to_string(j["no_returns"].get<std::size_t>()) + " without return)");
-  row("range m min/mean/max", stats(j["range_m"]));
+  row("range m min/mean/max", stats(j["range_m"], 3));
   std::ostringstream path;
   path << std::fixed << std::setprecision(2) << j["path_length_m"].get<double>() << " m";
   row("odometry path", path.str());
@@ -146,10 +147,10 @@ void addInfoCommand(CLI::App& app) {
   cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM), cloud (PCD, PLY, CSV, KITTI) or DynamicMap folder")
       ->required();
   addFormatOption(*cmd, opt->format);
-  cmd->add_option("--json", opt->json, "write the summary as JSON to this file ('-' for stdout, no table)")
-      ->expected(0, 1)
-      ->default_str("");
-  cmd->callback([opt] {
+  CLI::Option* json = cmd->add_option("--json", opt->json, "print the summary as JSON instead of the table; with a file name, write it there too")
+                           ->expected(0, 1);
+  cmd->callback([opt, json] {
+    if (json->count() > 0 && opt->json.empty()) opt->json = "-";  // bare --json: JSON on stdout
     runInfo(*opt);
   });
 }
