@@ -44,6 +44,9 @@ add_library(landscape_slam
   src/image.cpp
   src/simulation.cpp
   src/evaluation.cpp
+  src/point_index.cpp
+  src/landscape_classifier.cpp
+  src/scan_classifier.cpp
 )
 add_library(landscape_slam::landscape_slam ALIAS landscape_slam)
 target_compile_features(landscape_slam PUBLIC cxx_std_17)
@@ -67,6 +70,7 @@ add_executable(landscape
   tools/cmd_convert.cpp
   tools/cmd_simulate.cpp
   tools/cmd_eval.cpp
+  tools/cmd_classify.cpp
 )
 target_link_libraries(landscape PRIVATE landscape_slam CLI11::CLI11
   nlohmann_json::nlohmann_json landscape_warnings)

@@ -14,6 +14,7 @@ void addInfoCommand(CLI::App& app);
 void addConvertCommand(CLI::App& app);
 void addSimulateCommand(CLI::App& app);
 void addEvalCommand(CLI::App& app);
+void addClassifyCommand(CLI::App& app);
 
 /// Adds `--format` (auto, cmu, carmen, ...) bound to `format`.
 void addFormatOption(CLI::App& command, Format& format);

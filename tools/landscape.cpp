@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   landscape::cli::addInfoCommand(app);
   landscape::cli::addConvertCommand(app);
+  landscape::cli::addClassifyCommand(app);
   landscape::cli::addSimulateCommand(app);
   landscape::cli::addEvalCommand(app);
   try {

@@ -1,0 +1,61 @@
+#pragma once
+/// \file point_index.h  A scan's points with a nanoflann KD-tree, in the odometry frame.
+///
+/// nanoflann answers exact 1-NN queries about 12x faster per query than pcl::KdTreeFLANN on this
+/// machine (FLANN opens an OpenMP region per call); tests/benchmarks/bench_kdtree measures both.
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+namespace landscape {
+
+/// \brief One scan of a classification window: points in the sensor frame, the sensor pose,
+/// and the same points in the odometry frame behind a KD-tree (built once, reused by every
+/// window the scan belongs to).
+class IndexedScan {
+public:
+  /// `points` in the sensor frame; `pose` maps the sensor frame into the odometry frame.
+  IndexedScan(std::vector<Eigen::Vector3f> points, const Eigen::Isometry3d& pose);
+  ~IndexedScan();
+  IndexedScan(const IndexedScan&) = delete;
+  IndexedScan& operator=(const IndexedScan&) = delete;
+
+  const std::vector<Eigen::Vector3f>& sensorPoints() const { return sensor_; }
+  const std::vector<Eigen::Vector3f>& odometryPoints() const { return odometry_; }
+  const Eigen::Isometry3d& pose() const { return pose_; }
+  std::size_t size() const { return sensor_.size(); }
+
+  /// Index of the nearest point (odometry frame) within `radius`, or -1.
+  int nearest(const Eigen::Vector3f& query, float radius) const;
+  /// \brief The scan's beam geometry, for visibility tests: beam i points at angle_min + i * step
+  /// in the sensor's x-y plane and measured `ranges[i]` (infinity for no return).
+  struct Beams {
+    float angle_min = 0.0f, angle_increment = 0.0f;
+    std::vector<float> ranges;
+  };
+  void setBeams(Beams beams) { beams_ = std::move(beams); }
+  /// Empty when the scan has no beam geometry (a plain cloud).
+  const Beams& beams() const { return beams_; }
+  bool hasBeams() const { return !beams_.ranges.empty(); }
+
+  /// Local sampling distance of every point: the distance to its second-nearest other point
+  /// (on a line of beams: the larger gap to its two neighbours). Computed on first use.
+  const std::vector<float>& spacing() const;
+  /// Indices of the `k` nearest points (odometry frame), nearest first.
+  void nearestK(const Eigen::Vector3f& query, std::size_t k, std::vector<int>& out) const;
+  /// Indices of the points within `radius` of `query` (odometry frame).
+  void within(const Eigen::Vector3f& query, float radius, std::vector<int>& out) const;
+
+private:
+  struct Tree;
+  std::vector<Eigen::Vector3f> sensor_, odometry_;
+  Eigen::Isometry3d pose_;
+  std::unique_ptr<Tree> tree_;
+  mutable std::vector<float> spacing_;
+  Beams beams_;
+};
+
+}  // namespace landscape

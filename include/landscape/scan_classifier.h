@@ -1,0 +1,55 @@
+#pragma once
+/// \file scan_classifier.h  Classifies a stream of 2D scans, each against a window of its
+/// neighbours, with bounded memory (only the window is kept).
+
+#include <deque>
+#include <memory>
+#include <vector>
+
+#include "landscape/landscape_classifier.h"
+#include "landscape/scan.h"
+
+namespace landscape {
+
+/// \brief A scan with the label of every beam (Invalid for beams without a return).
+struct ClassifiedScan {
+  Scan scan;
+  std::vector<Label> beam_labels;
+  WindowResult window;       ///< what the window's classification found
+  double milliseconds = 0;   ///< classification time of this scan (tracks, graph, solve, labels)
+};
+
+/// Default window: 10 other scans.
+constexpr std::size_t kDefaultWindow = 10;
+
+/// \brief Feeds scans in file order; hands back each scan once its window is complete.
+/// Offline (default) the window is the `window / 2` scans before and the rest after the scan;
+/// online it is the `window` scans before (so a scan is classified as soon as it arrives).
+/// Near the ends of the log the window takes what exists.
+class ScanStreamClassifier {
+public:
+  ScanStreamClassifier(const ClassifierParams& params, std::size_t window = kDefaultWindow, bool online = false);
+  ~ScanStreamClassifier();
+
+  /// Adds the next scan; appends the scans that became ready to `ready`.
+  void push(const Scan& scan, std::vector<ClassifiedScan>& ready);
+  /// At the end of the log: classifies what is left.
+  void finish(std::vector<ClassifiedScan>& ready);
+
+  const ClassifierParams& params() const { return params_; }
+
+private:
+  struct Entry;
+  void classify(std::size_t position, std::vector<ClassifiedScan>& ready);
+  void trim();
+
+  ClassifierParams params_;
+  std::size_t window_, before_, after_;
+  std::deque<std::unique_ptr<Entry>> entries_;  // scans still needed
+  std::size_t next_ = 0;                        // index in entries_ of the next scan to classify
+};
+
+/// The points of a scan's returns in its sensor frame (z = 0), and the beam of each.
+void scanPoints(const Scan& scan, std::vector<Eigen::Vector3f>& points, std::vector<int>& beams);
+
+}  // namespace landscape

@@ -1,0 +1,541 @@
+// The landscape classifier: tracks across a window, propensities, the signed graph, its solvers,
+// and the labelling rules (METHOD.md sections 3-5).
+#include "landscape/landscape_classifier.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+
+#include <Eigen/Geometry>
+
+namespace landscape {
+
+// ---- names -----------------------------------------------------------------------------------
+std::string propensityName(Propensity p) { return p == Propensity::Rigidity ? "rigidity" : "hua2016"; }
+std::string energyName(Energy e) { return e == Energy::AxelrodBennett ? "axelrod-bennett" : "eq12"; }
+std::string solverName(Solver s) {
+  return s == Solver::Descent ? "descent" : s == Solver::Spectral ? "spectral" : "exact";
+}
+Propensity parsePropensity(const std::string& n) {
+  if (n == "rigidity") return Propensity::Rigidity;
+  if (n == "hua2016") return Propensity::Hua2016;
+  throw std::invalid_argument("unknown propensity '" + n + "' (rigidity, hua2016)");
+}
+Energy parseEnergy(const std::string& n) {
+  if (n == "axelrod-bennett") return Energy::AxelrodBennett;
+  if (n == "eq12") return Energy::Eq12;
+  throw std::invalid_argument("unknown energy '" + n + "' (axelrod-bennett, eq12)");
+}
+Solver parseSolver(const std::string& n) {
+  if (n == "descent") return Solver::Descent;
+  if (n == "spectral") return Solver::Spectral;
+  if (n == "exact") return Solver::Exact;
+  throw std::invalid_argument("unknown solver '" + n + "' (descent, spectral, exact)");
+}
+
+// ---- the graph and its solvers -----------------------------------------------------------------
+float SignedGraph::weight(std::size_t i, std::size_t j) const { return weights[i * n + j]; }
+
+double cutEnergy(const SignedGraph& g, const std::vector<std::uint8_t>& x) {
+  double e = 0.0;
+  for (std::size_t i = 0; i < g.n; ++i)
+    g.forEachNeighbour(i, [&](int j, float w) {
+      if (static_cast<std::size_t>(j) > i && x[i] != x[static_cast<std::size_t>(j)]) e += w;
+    });
+  return e;
+}
+
+void descend(const SignedGraph& g, std::vector<std::uint8_t>& x, bool keep_both_groups) {
+  // g_k = sum_{same side} w_kj - sum_{other side} w_kj: flipping k changes E by exactly g_k.
+  std::vector<double> gain(g.n, 0.0);
+  std::size_t ones = 0;
+  for (std::size_t k = 0; k < g.n; ++k) {
+    ones += x[k];
+    g.forEachNeighbour(k, [&](int j, float w) { gain[k] += x[static_cast<std::size_t>(j)] == x[k] ? w : -w; });
+  }
+  const double eps = 1e-9;
+  for (int sweep = 0; sweep < 1000; ++sweep) {
+    bool flipped = false;
+    for (std::size_t k = 0; k < g.n; ++k) {
+      if (gain[k] >= -eps) continue;
+      const std::size_t group_size = x[k] ? ones : g.n - ones;
+      if (keep_both_groups && group_size <= 1) continue;
+      x[k] ^= 1;
+      ones = x[k] ? ones + 1 : ones - 1;
+      gain[k] = -gain[k];
+      // O(degree) update: j on k's new side gains +2w, on its old side -2w.
+      g.forEachNeighbour(k, [&](int j, float w) {
+        const auto uj = static_cast<std::size_t>(j);
+        gain[uj] += x[uj] == x[k] ? 2.0 * w : -2.0 * w;
+      });
+      flipped = true;
+    }
+    if (!flipped) break;
+  }
+}
+
+std::vector<double> leadingEigenvector(const SignedGraph& g, int iterations) {
+  std::vector<double> v(g.n, 1.0 / std::sqrt(static_cast<double>(std::max<std::size_t>(1, g.n)))), next(g.n);
+  for (int it = 0; it < iterations; ++it) {
+    std::fill(next.begin(), next.end(), 0.0);
+    for (std::size_t i = 0; i < g.n; ++i) {
+      double s = v[i] * 1e-3;  // a small self-loop keeps the iteration from oscillating
+      g.forEachNeighbour(i, [&](int j, float w) {
+        if (w > 0.0f) s += w * v[static_cast<std::size_t>(j)];
+      });
+      next[i] = s;
+    }
+    double norm = 0.0;
+    for (double a : next) norm += a * a;
+    norm = std::sqrt(norm);
+    if (norm < 1e-300) break;
+    double change = 0.0;
+    for (std::size_t i = 0; i < g.n; ++i) {
+      const double a = next[i] / norm;
+      change += std::abs(a - v[i]);
+      v[i] = a;
+    }
+    if (change < 1e-9 * static_cast<double>(g.n)) break;
+  }
+  return v;
+}
+
+std::vector<std::uint8_t> exactMinimum(const SignedGraph& g, bool keep_both_groups) {
+  if (g.n > kExactSolverLimit) throw std::invalid_argument("the exact solver takes at most " + std::to_string(kExactSolverLimit) + " nodes");
+  std::vector<std::uint8_t> x(g.n, 0), best(g.n, 0);
+  if (g.n == 0) return best;
+  double best_energy = std::numeric_limits<double>::infinity();
+  // Node 0 stays in group 0 (the energy is symmetric under swapping the groups).
+  const std::uint64_t count = 1ull << (g.n - 1);
+  for (std::uint64_t mask = 0; mask < count; ++mask) {
+    if (keep_both_groups && mask == 0) continue;
+    for (std::size_t i = 1; i < g.n; ++i) x[i] = (mask >> (i - 1)) & 1u;
+    const double e = cutEnergy(g, x);
+    if (e < best_energy - 1e-12) {
+      best_energy = e;
+      best = x;
+    }
+  }
+  return best;
+}
+
+namespace {
+
+// ---- tracks ------------------------------------------------------------------------------------
+/// Correspondences of the reference points across the window (nearest neighbour in the
+/// odometry frame within the gate, METHOD.md 3.1), and what the propensities need of them.
+struct Tracks {
+  std::size_t scans = 0;                     // t, the window size
+  std::vector<int> points;                   // reference point of each track
+  std::vector<Eigen::Vector3f> q0, l0;       // reference position: sensor frame, odometry frame
+  std::vector<Eigen::Vector3f> q, l;         // [a * P + k]: scan a's corresponding point
+  std::vector<std::uint8_t> valid;           // [a * P + k]
+  std::vector<float> spacing;                // [a * P + k]: sampling distance around the correspondence
+  std::vector<int> length;                   // correspondences of track k
+  std::vector<int> visible;                  // scans in which k's place is in view and not occluded
+  std::vector<int> see_through;              // scans whose beam passes through k's place: it moved away
+  std::size_t size() const { return points.size(); }
+  /// Evidence of motion from free space: the place was seen through in enough scans.
+  bool seenThrough(std::size_t k) const {
+    return see_through[k] >= 2 && 10 * see_through[k] >= 3 * (visible[k] + see_through[k]);
+  }
+  bool has(std::size_t a, std::size_t k) const { return valid[a * size() + k] != 0; }
+};
+
+enum class Sight { Visible, Hidden, SeeThrough };
+
+/// Where a point of the odometry frame falls in another scan: outside its field of view or behind
+/// something (Hidden: no evidence either way), on its beam's return (Visible), or short of the
+/// returns of its beam and both neighbours (SeeThrough: the place is free now). Scans without
+/// beam geometry see everything.
+Sight sightOf(const IndexedScan& scan, const Eigen::Vector3f& point, int offset, const ClassifierParams& p) {
+  if (!scan.hasBeams()) return Sight::Visible;
+  const IndexedScan::Beams& beams = scan.beams();
+  const Eigen::Vector3f q = scan.pose().inverse().cast<float>() * point;
+  const float r = std::hypot(q.x(), q.y());
+  const float angle = std::atan2(q.y(), q.x());
+  const long b = std::lround((angle - beams.angle_min) / beams.angle_increment);
+  const long n = static_cast<long>(beams.ranges.size());
+  if (b < 0 || b >= n) return Sight::Hidden;
+  const auto tolerance = static_cast<float>(p.consistency_floor + 2.0 * r * p.angular_resolution +
+                                            std::abs(offset) * (p.odometry_translation + r * p.odometry_rotation));
+  const float rho = beams.ranges[static_cast<std::size_t>(b)];
+  if (rho < r - tolerance) return Sight::Hidden;  // occluded
+  for (long c = std::max(0L, b - 1); c <= std::min(n - 1, b + 1); ++c)
+    if (beams.ranges[static_cast<std::size_t>(c)] <= r + tolerance) return Sight::Visible;
+  return Sight::SeeThrough;
+}
+
+Tracks findTracks(const IndexedScan& reference, const std::vector<const IndexedScan*>& window,
+                  const std::vector<int>& offsets, const ClassifierParams& params, const std::vector<int>& query) {
+  Tracks t;
+  t.scans = window.size();
+  if (query.empty()) {
+    t.points.resize(reference.size());
+    std::iota(t.points.begin(), t.points.end(), 0);
+  } else {
+    t.points = query;
+  }
+  const std::size_t P = t.points.size();
+  t.q0.resize(P);
+  t.l0.resize(P);
+  t.q.resize(t.scans * P);
+  t.l.resize(t.scans * P);
+  t.valid.assign(t.scans * P, 0);
+  t.spacing.assign(t.scans * P, 0.0f);
+  t.length.assign(P, 0);
+  t.visible.assign(P, 0);
+  t.see_through.assign(P, 0);
+  const auto gate = static_cast<float>(params.gate_radius);
+  for (std::size_t k = 0; k < P; ++k) {
+    const auto i = static_cast<std::size_t>(t.points[k]);
+    t.q0[k] = reference.sensorPoints()[i];
+    t.l0[k] = reference.odometryPoints()[i];
+    for (std::size_t a = 0; a < t.scans; ++a) {
+      const Sight sight = sightOf(*window[a], t.l0[k], offsets[a], params);
+      if (sight == Sight::Hidden) continue;
+      if (sight == Sight::SeeThrough) {
+        ++t.see_through[k];
+        continue;
+      }
+      ++t.visible[k];
+      const int j = window[a]->nearest(t.l0[k], gate);
+      if (j < 0) continue;
+      t.valid[a * P + k] = 1;
+      t.q[a * P + k] = window[a]->sensorPoints()[static_cast<std::size_t>(j)];
+      t.l[a * P + k] = window[a]->odometryPoints()[static_cast<std::size_t>(j)];
+      t.spacing[a * P + k] = window[a]->spacing()[static_cast<std::size_t>(j)];
+      ++t.length[k];
+    }
+  }
+  return t;
+}
+
+// ---- propensities ----------------------------------------------------------------------------
+/// Rigidity propensity (METHOD.md 4): e_ij(a) = | |q_i(k) - q_j(k)| - |q_i(k+a) - q_j(k+a)| |
+/// against the bound b_ij(a) = floor + slide_i(a) + slide_j(a); +1 within the bound in every
+/// scan, -1 beyond it by `margin`, linear in between (ambiguous pairs are about zero).
+/// A nearest-neighbour correspondence on a surface slides along it by up to half the local
+/// sampling distance of the other scan (r * beam_step / 2 facing the beam, more at grazing
+/// incidence), plus what the odometry error between the two scans moves it:
+///   slide_i(a) = max(spacing_j(a), r_i * angular_resolution) / 2 + |a| (odometry_translation + r_i odometry_rotation).
+struct RigidityModel {
+  const Tracks& t;
+  const ClassifierParams& p;
+  std::vector<float> slide;  // [a * P + k]
+
+  RigidityModel(const Tracks& tracks, const ClassifierParams& params, const std::vector<int>& offsets)
+      : t(tracks), p(params), slide(tracks.scans * tracks.size()) {
+    for (std::size_t a = 0; a < t.scans; ++a) {
+      const double sep = std::abs(offsets[a]);
+      for (std::size_t k = 0; k < t.size(); ++k) {
+        const double r = t.q0[k].norm();
+        const double sampling = std::min<double>(std::max<double>(t.spacing[a * t.size() + k], r * p.angular_resolution), p.gate_radius);
+        slide[a * t.size() + k] = static_cast<float>(sampling / 2.0 + sep * (p.odometry_translation + r * p.odometry_rotation));
+      }
+    }
+  }
+
+  float propensity(std::size_t i, std::size_t j) const {
+    const std::size_t P = t.size();
+    const float d0 = (t.q0[i] - t.q0[j]).norm();
+    float worst = -std::numeric_limits<float>::infinity();
+    for (std::size_t a = 0; a < t.scans; ++a) {
+      if (!t.has(a, i) || !t.has(a, j)) continue;
+      const float e = std::abs(d0 - (t.q[a * P + i] - t.q[a * P + j]).norm());
+      const float b = static_cast<float>(p.consistency_floor) + slide[a * P + i] + slide[a * P + j];
+      worst = std::max(worst, e - b);
+    }
+    if (worst == -std::numeric_limits<float>::infinity()) return 0.0f;  // no common scan: no evidence
+    if (worst <= 0.0f) return 1.0f;
+    const auto m = static_cast<float>(p.margin);
+    return worst >= m ? -1.0f : 1.0f - 2.0f * worst / m;
+  }
+
+  /// Mean consistency bound of a set of tracks (for the rigid-fit check).
+  double meanBound(const std::vector<std::size_t>& members) const {
+    double s = 0.0;
+    std::size_t n = 0;
+    for (std::size_t a = 0; a < t.scans; ++a)
+      for (std::size_t k : members) {
+        s += p.consistency_floor / 2.0 + slide[a * t.size() + k];
+        ++n;
+      }
+    return n ? s / static_cast<double>(n) : p.consistency_floor;
+  }
+};
+
+/// Hua 2016 (METHOD.md 3.2-3.4): d_i(a) = |l_i(k) - l_i(k+a)| / delta(k+a), s_i = 1 / sigma_i,
+/// p_ij = 1 - (1/t) sum_a |d_i(a) - d_j(a)| (over the scans both are tracked in).
+struct HuaModel {
+  const Tracks& t;
+  std::vector<float> d;     // [a * P + k]
+  std::vector<float> size;  // s_k
+
+  HuaModel(const Tracks& tracks, const ClassifierParams& params, const std::vector<int>& offsets)
+      : t(tracks), d(tracks.scans * tracks.size(), 0.0f), size(tracks.size(), 1.0f) {
+    const std::size_t P = t.size();
+    for (std::size_t a = 0; a < t.scans; ++a) {
+      const double delta = std::sqrt(params.delta_observation * params.delta_observation +
+                                     std::abs(offsets[a]) * params.delta_motion * params.delta_motion);
+      for (std::size_t k = 0; k < P; ++k)
+        if (t.has(a, k)) d[a * P + k] = static_cast<float>((t.l0[k] - t.l[a * P + k]).norm() / delta);
+    }
+    for (std::size_t k = 0; k < P; ++k) {
+      double mean = 0.0, sq = 0.0;
+      int n = 0;
+      for (std::size_t a = 0; a < t.scans; ++a)
+        if (t.has(a, k)) {
+          mean += d[a * P + k];
+          ++n;
+        }
+      if (n == 0) continue;
+      mean /= n;
+      for (std::size_t a = 0; a < t.scans; ++a)
+        if (t.has(a, k)) sq += (d[a * P + k] - mean) * (d[a * P + k] - mean);
+      const double sigma = std::sqrt(sq / n);
+      size[k] = static_cast<float>(1.0 / std::max(sigma, params.sigma_floor));
+    }
+  }
+
+  float propensity(std::size_t i, std::size_t j) const {
+    const std::size_t P = t.size();
+    double s = 0.0;
+    int n = 0;
+    for (std::size_t a = 0; a < t.scans; ++a)
+      if (t.has(a, i) && t.has(a, j)) {
+        s += std::abs(d[a * P + i] - d[a * P + j]);
+        ++n;
+      }
+    return n ? static_cast<float>(1.0 - s / n) : 0.0f;
+  }
+  /// Seeds (METHOD.md 3.6): +1 static (d <= 1 in every scan), -1 dynamic (d > 1 in every scan), 0.
+  int seed(std::size_t k) const {
+    bool all_small = true, all_large = true;
+    for (std::size_t a = 0; a < t.scans; ++a) {
+      if (!t.has(a, k)) continue;
+      const float v = d[a * t.size() + k];
+      all_small &= v <= 1.0f;
+      all_large &= v > 1.0f;
+    }
+    return all_small ? 1 : all_large ? -1 : 0;
+  }
+};
+
+/// Pair weight of the selected energy: Axelrod-Bennett s_i s_j p_ij, or Eq. 12's p_ij (s_i/s_j + s_j/s_i).
+float pairWeight(Energy energy, float p, float si, float sj) {
+  return energy == Energy::AxelrodBennett ? si * sj * p : p * (si / sj + sj / si);
+}
+
+// ---- the graph over the nodes (fully tracked points) -------------------------------------------
+template <typename Model>
+SignedGraph buildGraph(const Model& model, const std::vector<std::size_t>& nodes, const std::vector<float>& sizes,
+                       const Tracks& tracks, const ClassifierParams& params) {
+  SignedGraph g;
+  g.n = nodes.size();
+  auto w = [&](std::size_t a, std::size_t b) {
+    return pairWeight(params.energy, model.propensity(nodes[a], nodes[b]), sizes[a], sizes[b]);
+  };
+  if (g.n <= params.dense_limit) {
+    g.dense = true;
+    g.weights.assign(g.n * g.n, 0.0f);
+    for (std::size_t a = 0; a < g.n; ++a)
+      for (std::size_t b = a + 1; b < g.n; ++b) g.weights[a * g.n + b] = g.weights[b * g.n + a] = w(a, b);
+    return g;
+  }
+  // Sparse (METHOD.md 5): k spatial neighbours plus r random partners a node.
+  g.dense = false;
+  g.adjacency.assign(g.n, {});
+  std::vector<Eigen::Vector3f> positions;
+  for (std::size_t k : nodes) positions.push_back(tracks.q0[k]);
+  const IndexedScan spatial(positions, Eigen::Isometry3d::Identity());
+  std::vector<int> near;
+  std::uint64_t state = 0x9E3779B97F4A7C15ull ^ g.n;
+  auto random = [&state]() {  // splitmix64: deterministic partners
+    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  };
+  for (std::size_t a = 0; a < g.n; ++a) {
+    spatial.nearestK(positions[a], static_cast<std::size_t>(params.sparse_neighbours) + 1, near);
+    for (int b : near)
+      if (static_cast<std::size_t>(b) != a) g.adjacency[a].push_back({b, 0.0f});
+    for (int r = 0; r < params.sparse_random; ++r) {
+      const auto b = static_cast<int>(random() % g.n);
+      if (static_cast<std::size_t>(b) != a) g.adjacency[a].push_back({b, 0.0f});
+    }
+  }
+  // symmetric, without duplicates, each weight computed once
+  std::vector<std::vector<std::pair<int, float>>> sym(g.n);
+  for (std::size_t a = 0; a < g.n; ++a)
+    for (const auto& e : g.adjacency[a]) {
+      sym[a].push_back({e.first, 0.0f});
+      sym[static_cast<std::size_t>(e.first)].push_back({static_cast<int>(a), 0.0f});
+    }
+  for (std::size_t a = 0; a < g.n; ++a) {
+    auto& list = sym[a];
+    std::sort(list.begin(), list.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    list.erase(std::unique(list.begin(), list.end(), [](const auto& x, const auto& y) { return x.first == y.first; }), list.end());
+    for (auto& e : list) e.second = w(std::min<std::size_t>(a, static_cast<std::size_t>(e.first)), std::max<std::size_t>(a, static_cast<std::size_t>(e.first)));
+  }
+  g.adjacency = std::move(sym);
+  return g;
+}
+
+/// Worst (over the window's scans) RMS residual of a least-squares rigid fit of the group's
+/// reference points onto their correspondences in that scan, all in sensor frames (Umeyama,
+/// no scale).
+double rigidResidual(const Tracks& t, const std::vector<std::size_t>& members) {
+  double worst = 0.0;
+  for (std::size_t a = 0; a < t.scans; ++a) {
+    std::vector<std::size_t> seen;
+    for (std::size_t k : members)
+      if (t.has(a, k)) seen.push_back(k);
+    if (seen.size() < 3) continue;
+    Eigen::Matrix3Xd src(3, seen.size()), dst(3, seen.size());
+    for (std::size_t m = 0; m < seen.size(); ++m) {
+      src.col(static_cast<Eigen::Index>(m)) = t.q0[seen[m]].cast<double>();
+      dst.col(static_cast<Eigen::Index>(m)) = t.q[a * t.size() + seen[m]].cast<double>();
+    }
+    const Eigen::Matrix4d T = Eigen::umeyama(src, dst, false);
+    const Eigen::Matrix3Xd moved = (T.topLeftCorner<3, 3>() * src).colwise() + T.topRightCorner<3, 1>();
+    worst = std::max(worst, std::sqrt((moved - dst).colwise().squaredNorm().mean()));
+  }
+  return worst;
+}
+
+}  // namespace
+
+// ---- the whole window ------------------------------------------------------------------------------
+WindowResult classifyWindow(const IndexedScan& reference, const std::vector<const IndexedScan*>& window,
+                            const std::vector<int>& window_offsets, const ClassifierParams& params,
+                            const std::vector<int>& query) {
+  if (window_offsets.size() != window.size()) throw std::invalid_argument("one offset per window scan");
+  const Tracks tracks = findTracks(reference, window, window_offsets, params, query);
+  const std::size_t P = tracks.size();
+  WindowResult result;
+  result.labels.assign(P, Label::Static);
+  if (P == 0) return result;
+
+  // Nodes: tracked in every scan that sees their place, in at least half the window, never seen through.
+  std::vector<std::size_t> nodes;
+  const int min_track = std::max(1, static_cast<int>((tracks.scans + 1) / 2));
+  for (std::size_t k = 0; k < P; ++k) {
+    if (tracks.length[k] == tracks.visible[k] && tracks.length[k] >= min_track && tracks.see_through[k] == 0) nodes.push_back(k);
+    else if (tracks.length[k] > 0) ++result.partial;
+    else ++result.untracked;
+  }
+  result.nodes = nodes.size();
+  const bool rigidity = params.propensity == Propensity::Rigidity;
+  const RigidityModel rigid(tracks, params, window_offsets);
+  const HuaModel hua(tracks, params, window_offsets);
+  std::vector<float> sizes(nodes.size(), 1.0f);
+  if (!rigidity)
+    for (std::size_t n = 0; n < nodes.size(); ++n) sizes[n] = hua.size[nodes[n]];
+  const SignedGraph graph = rigidity ? buildGraph(rigid, nodes, sizes, tracks, params)
+                                     : buildGraph(hua, nodes, sizes, tracks, params);
+  result.sparse = !graph.dense;
+
+  // Start, then solve. x = 0 / 1 are the two groups; which one is static is decided after.
+  const bool keep_both = !rigidity;  // the published method requires two non-empty groups
+  std::vector<std::uint8_t> x(nodes.size(), 0);
+  if (params.solver == Solver::Exact) {
+    x = exactMinimum(graph, keep_both);
+  } else {
+    if (params.solver == Solver::Spectral) {
+      const auto v = leadingEigenvector(graph);
+      double top = 0.0;
+      for (double a : v) top = std::max(top, std::abs(a));
+      for (std::size_t n = 0; n < x.size(); ++n) x[n] = std::abs(v[n]) < 0.2 * top ? 1 : 0;
+    } else if (!rigidity) {
+      // Hua 2016: seeds, then greedy assignment one by one by frustration
+      // F_i(c) = (1/s_i) sum_{j assigned} s_j p_ij [c != x_j].
+      std::vector<int> assigned(nodes.size(), -1);
+      for (std::size_t n = 0; n < nodes.size(); ++n) {
+        const int s = hua.seed(nodes[n]);
+        if (s != 0) assigned[n] = s > 0 ? 0 : 1;
+      }
+      for (std::size_t n = 0; n < nodes.size(); ++n) {
+        if (assigned[n] >= 0) continue;
+        double f[2] = {0.0, 0.0};
+        for (std::size_t m = 0; m < nodes.size(); ++m) {
+          if (assigned[m] < 0 || m == n) continue;
+          const double sp = sizes[m] * hua.propensity(nodes[n], nodes[m]) / sizes[n];
+          f[1 - assigned[m]] += sp;  // being in the other group than m costs s_m p_nm / s_n
+        }
+        assigned[n] = f[0] <= f[1] ? 0 : 1;
+      }
+      for (std::size_t n = 0; n < nodes.size(); ++n) x[n] = static_cast<std::uint8_t>(assigned[n]);
+    }
+    descend(graph, x, keep_both);
+  }
+  result.energy = cutEnergy(graph, x);
+
+  // Which group is static.
+  std::vector<std::size_t> group[2];
+  for (std::size_t n = 0; n < nodes.size(); ++n) group[x[n]].push_back(nodes[n]);
+  int static_group = group[0].size() >= group[1].size() ? 0 : 1;
+  if (!rigidity) {
+    // the published rule: the group holding the static seeds
+    std::size_t seeds[2] = {0, 0};
+    for (std::size_t n = 0; n < nodes.size(); ++n) seeds[x[n]] += hua.seed(nodes[n]) > 0;
+    if (seeds[0] != seeds[1]) static_group = seeds[0] > seeds[1] ? 0 : 1;
+  } else if (!nodes.empty()) {
+    // the group holding the largest rigid set: its rigid fit must be within the noise
+    auto isRigid = [&](int gi, double& residual) {
+      residual = rigidResidual(tracks, group[gi]);
+      return group[gi].size() >= 3 && residual <= params.rigid_fit_factor * rigid.meanBound(group[gi]);
+    };
+    double res[2] = {0.0, 0.0};
+    const bool rigid_group[2] = {isRigid(0, res[0]), isRigid(1, res[1])};
+    if (!rigid_group[static_group] && rigid_group[1 - static_group]) static_group = 1 - static_group;
+    result.reliable = rigid_group[static_group];
+    result.rigid_residual = res[static_group];
+  }
+  if (tracks.scans == 0 || nodes.size() < 3) result.reliable = false;
+
+  std::vector<std::int8_t> decided(P, -1);  // 0 static, 1 dynamic
+  for (std::size_t n = 0; n < nodes.size(); ++n) decided[nodes[n]] = x[n] == static_group ? 0 : 1;
+
+  // Partially tracked points: compared with static nodes (rigidity) or the displacement rule (hua2016).
+  const auto& statics = group[static_group];
+  std::vector<std::size_t> partners;
+  const std::size_t step = std::max<std::size_t>(1, statics.size() / static_cast<std::size_t>(std::max(1, params.vote_partners)));
+  for (std::size_t s = 0; s < statics.size(); s += step) partners.push_back(statics[s]);
+  for (std::size_t k = 0; k < P; ++k) {
+    if (decided[k] >= 0) continue;
+    if (tracks.seenThrough(k)) {
+      decided[k] = 1;  // free space where the point was: it moved
+      continue;
+    }
+    if (tracks.length[k] == 0) continue;
+    if (rigidity) {
+      double vote = 0.0;
+      for (std::size_t j : partners) vote += rigid.propensity(k, j);
+      decided[k] = vote < 0.0 ? 1 : 0;
+    } else {
+      decided[k] = hua.seed(k) < 0 ? 1 : 0;
+    }
+  }
+  // Untracked points: the majority of decided neighbours in the reference scan, else static.
+  if (result.untracked > 0) {
+    std::vector<Eigen::Vector3f> positions(tracks.q0);
+    const IndexedScan spatial(positions, Eigen::Isometry3d::Identity());
+    std::vector<int> near;
+    for (std::size_t k = 0; k < P; ++k) {
+      if (decided[k] >= 0) continue;
+      spatial.within(tracks.q0[k], static_cast<float>(params.neighbour_radius), near);
+      int votes[2] = {0, 0};
+      for (int j : near)
+        if (decided[static_cast<std::size_t>(j)] >= 0 && tracks.length[static_cast<std::size_t>(j)] > 0) ++votes[decided[static_cast<std::size_t>(j)]];
+      decided[k] = votes[1] > votes[0] ? 1 : 0;
+    }
+  }
+  for (std::size_t k = 0; k < P; ++k) result.labels[k] = decided[k] == 1 ? Label::Dynamic : Label::Static;
+  return result;
+}
+
+}  // namespace landscape

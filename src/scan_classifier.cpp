@@ -1,0 +1,93 @@
+#include "landscape/scan_classifier.h"
+
+#include <chrono>
+#include <limits>
+
+#include "landscape/scan_cloud.h"
+
+namespace landscape {
+
+void scanPoints(const Scan& scan, std::vector<Eigen::Vector3f>& points, std::vector<int>& beams) {
+  const auto& directions = beamDirections(scan);
+  points.clear();
+  beams.clear();
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    if (!scan.hasReturn(i)) continue;
+    points.emplace_back(scan.ranges[i] * directions[i].x(), scan.ranges[i] * directions[i].y(), 0.0f);
+    beams.push_back(static_cast<int>(i));
+  }
+}
+
+struct ScanStreamClassifier::Entry {
+  Scan scan;
+  std::vector<int> beams;
+  std::unique_ptr<IndexedScan> index;
+};
+
+ScanStreamClassifier::ScanStreamClassifier(const ClassifierParams& params, std::size_t window, bool online)
+    : params_(params), window_(window), before_(online ? window : window / 2), after_(online ? 0 : window - window / 2) {}
+
+ScanStreamClassifier::~ScanStreamClassifier() = default;
+
+void ScanStreamClassifier::push(const Scan& scan, std::vector<ClassifiedScan>& ready) {
+  auto e = std::make_unique<Entry>();
+  e->scan = scan;
+  std::vector<Eigen::Vector3f> points;
+  scanPoints(scan, points, e->beams);
+  e->index = std::make_unique<IndexedScan>(std::move(points), toIsometry3d(scan.sensor));
+  IndexedScan::Beams beams;
+  beams.angle_min = scan.angle_min;
+  beams.angle_increment = scan.angle_increment;
+  beams.ranges.resize(scan.size());
+  for (std::size_t i = 0; i < scan.size(); ++i)
+    beams.ranges[i] = scan.hasReturn(i) ? scan.ranges[i] : std::numeric_limits<float>::infinity();
+  e->index->setBeams(std::move(beams));
+  entries_.push_back(std::move(e));
+  while (next_ + after_ < entries_.size()) classify(next_++, ready);
+  trim();
+}
+
+void ScanStreamClassifier::finish(std::vector<ClassifiedScan>& ready) {
+  while (next_ < entries_.size()) classify(next_++, ready);
+  trim();
+}
+
+void ScanStreamClassifier::trim() {
+  // Keep the `before_` scans preceding the next one to classify (plus one spare for the window
+  // at the log's end, which borrows from before when there is nothing after).
+  const std::size_t keep_before = before_ + after_;
+  while (next_ > keep_before) {
+    entries_.pop_front();
+    --next_;
+  }
+}
+
+void ScanStreamClassifier::classify(std::size_t position, std::vector<ClassifiedScan>& ready) {
+  const auto started = std::chrono::steady_clock::now();
+  const Entry& ref = *entries_[position];
+  // The window: up to before_ scans before and after_ after; where one side runs short (the
+  // ends of the log), the other side gives what it has, up to window_ scans in all.
+  std::vector<const IndexedScan*> window;
+  std::vector<int> offsets;
+  const std::size_t have_before = position, have_after = entries_.size() - 1 - position;
+  std::size_t take_after = std::min(after_, have_after);
+  std::size_t take_before = std::min(have_before, window_ - take_after);
+  take_after = std::min(have_after, window_ - take_before);
+  for (std::size_t a = 1; a <= take_before; ++a) {
+    window.push_back(entries_[position - a]->index.get());
+    offsets.push_back(-static_cast<int>(a));
+  }
+  for (std::size_t a = 1; a <= take_after; ++a) {
+    window.push_back(entries_[position + a]->index.get());
+    offsets.push_back(static_cast<int>(a));
+  }
+  ClassifiedScan out;
+  out.window = classifyWindow(*ref.index, window, offsets, params_);
+  out.scan = ref.scan;
+  out.beam_labels.assign(ref.scan.size(), Label::Invalid);
+  for (std::size_t k = 0; k < ref.beams.size(); ++k) out.beam_labels[static_cast<std::size_t>(ref.beams[k])] = out.window.labels[k];
+  out.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+  ready.push_back(std::move(out));
+}
+
+}  // namespace landscape
