@@ -47,6 +47,7 @@ add_library(landscape_slam
   src/point_index.cpp
   src/landscape_classifier.cpp
   src/scan_classifier.cpp
+  src/cmu_writer.cpp
 )
 add_library(landscape_slam::landscape_slam ALIAS landscape_slam)
 target_compile_features(landscape_slam PUBLIC cxx_std_17)
@@ -99,3 +100,7 @@ if(LANDSCAPE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# The results tables of docs/results.md (scripts/results runs them).
+add_executable(results_classifier tools/results_classifier.cpp)
+target_link_libraries(results_classifier PRIVATE landscape_slam landscape_warnings)

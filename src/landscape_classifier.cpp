@@ -133,6 +133,7 @@ struct Tracks {
   std::vector<Eigen::Vector3f> q, l;         // [a * P + k]: scan a's corresponding point
   std::vector<std::uint8_t> valid;           // [a * P + k]
   std::vector<float> spacing;                // [a * P + k]: sampling distance around the correspondence
+  std::vector<Eigen::Isometry3f> correction; // [a]: reference odometry frame -> where scan a sees it
   std::vector<int> length;                   // correspondences of track k
   std::vector<int> visible;                  // scans in which k's place is in view and not occluded
   std::vector<int> see_through;              // scans whose beam passes through k's place: it moved away
@@ -143,6 +144,68 @@ struct Tracks {
   }
   bool has(std::size_t a, std::size_t k) const { return valid[a * size() + k] != 0; }
 };
+
+/// Least-squares rigid transform mapping src onto dst (Umeyama, no scale); planar data (z = 0)
+/// gets the closed-form 2D solution, so it can never mirror the plane.
+Eigen::Isometry3f rigidFit(const std::vector<Eigen::Vector3f>& src, const std::vector<Eigen::Vector3f>& dst) {
+  Eigen::Isometry3f T = Eigen::Isometry3f::Identity();
+  if (src.size() < 3) return T;
+  bool planar = true;
+  for (std::size_t i = 0; i < src.size() && planar; ++i) planar = src[i].z() == 0.0f && dst[i].z() == 0.0f;
+  Eigen::Vector3d cs = Eigen::Vector3d::Zero(), cd = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < src.size(); ++i) {
+    cs += src[i].cast<double>();
+    cd += dst[i].cast<double>();
+  }
+  cs /= static_cast<double>(src.size());
+  cd /= static_cast<double>(src.size());
+  if (planar) {
+    double dot = 0.0, cross = 0.0;  // theta = atan2(sum a x b, sum a . b)
+    for (std::size_t i = 0; i < src.size(); ++i) {
+      const Eigen::Vector3d a = src[i].cast<double>() - cs, b = dst[i].cast<double>() - cd;
+      dot += a.x() * b.x() + a.y() * b.y();
+      cross += a.x() * b.y() - a.y() * b.x();
+    }
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(std::atan2(cross, dot), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    T.linear() = R.cast<float>();
+    T.translation() = (cd - R * cs).cast<float>();
+    return T;
+  }
+  Eigen::Matrix3Xd a(3, src.size()), b(3, src.size());
+  for (std::size_t i = 0; i < src.size(); ++i) {
+    a.col(static_cast<Eigen::Index>(i)) = src[i].cast<double>();
+    b.col(static_cast<Eigen::Index>(i)) = dst[i].cast<double>();
+  }
+  T.matrix() = Eigen::umeyama(a, b, false).cast<float>();
+  return T;
+}
+
+/// Corrects the odometry between the reference and a window scan by a few trimmed ICP steps:
+/// the returned transform maps reference points (odometry frame) to where the window scan sees
+/// them, so correspondences depend on the odometry only as a starting point.
+Eigen::Isometry3f alignToWindowScan(const std::vector<Eigen::Vector3f>& reference, const IndexedScan& scan, float gate) {
+  Eigen::Isometry3f C = Eigen::Isometry3f::Identity();
+  std::vector<std::pair<float, std::size_t>> residual;
+  std::vector<int> match(reference.size());
+  for (int iteration = 0; iteration < 3; ++iteration) {
+    residual.clear();
+    for (std::size_t k = 0; k < reference.size(); ++k) {
+      const Eigen::Vector3f p = C * reference[k];
+      match[k] = scan.nearest(p, gate);
+      if (match[k] >= 0) residual.push_back({(scan.odometryPoints()[static_cast<std::size_t>(match[k])] - p).norm(), k});
+    }
+    if (residual.size() < 10) break;
+    std::sort(residual.begin(), residual.end());
+    residual.resize(residual.size() * 7 / 10);  // the best 70 %: the static structure
+    std::vector<Eigen::Vector3f> src, dst;
+    for (const auto& [r, k] : residual) {
+      src.push_back(reference[k]);
+      dst.push_back(scan.odometryPoints()[static_cast<std::size_t>(match[k])]);
+    }
+    C = rigidFit(src, dst);
+  }
+  return C;
+}
 
 enum class Sight { Visible, Hidden, SeeThrough };
 
@@ -161,6 +224,7 @@ Sight sightOf(const IndexedScan& scan, const Eigen::Vector3f& point, int offset,
   if (b < 0 || b >= n) return Sight::Hidden;
   const auto tolerance = static_cast<float>(p.consistency_floor + 2.0 * r * p.angular_resolution +
                                             std::abs(offset) * (p.odometry_translation + r * p.odometry_rotation));
+  // `point` is already corrected into the window scan's odometry frame (alignToWindowScan).
   const float rho = beams.ranges[static_cast<std::size_t>(b)];
   if (rho < r - tolerance) return Sight::Hidden;  // occluded
   for (long c = std::max(0L, b - 1); c <= std::min(n - 1, b + 1); ++c)
@@ -193,15 +257,23 @@ Tracks findTracks(const IndexedScan& reference, const std::vector<const IndexedS
     const auto i = static_cast<std::size_t>(t.points[k]);
     t.q0[k] = reference.sensorPoints()[i];
     t.l0[k] = reference.odometryPoints()[i];
+  }
+  t.correction.resize(t.scans);
+  for (std::size_t a = 0; a < t.scans; ++a)
+    t.correction[a] = params.align_window ? alignToWindowScan(reference.odometryPoints(), *window[a], gate)
+                                          : Eigen::Isometry3f::Identity();
+  const auto& correction = t.correction;
+  for (std::size_t k = 0; k < P; ++k) {
     for (std::size_t a = 0; a < t.scans; ++a) {
-      const Sight sight = sightOf(*window[a], t.l0[k], offsets[a], params);
+      const Eigen::Vector3f seen_at = correction[a] * t.l0[k];
+      const Sight sight = sightOf(*window[a], seen_at, offsets[a], params);
       if (sight == Sight::Hidden) continue;
       if (sight == Sight::SeeThrough) {
         ++t.see_through[k];
         continue;
       }
       ++t.visible[k];
-      const int j = window[a]->nearest(t.l0[k], gate);
+      const int j = window[a]->nearest(seen_at, gate);
       if (j < 0) continue;
       t.valid[a * P + k] = 1;
       t.q[a * P + k] = window[a]->sensorPoints()[static_cast<std::size_t>(j)];
@@ -407,6 +479,41 @@ double rigidResidual(const Tracks& t, const std::vector<std::size_t>& members) {
   return worst;
 }
 
+/// Objects as small as a person (Euclidean clusters within `object_extent`, separate from the
+/// walls) move as one: when a good share of such a cluster is dynamic, all of it is (a planted
+/// foot is still while its walker moves on).
+void smoothObjects(const std::vector<Eigen::Vector3f>& points, const ClassifierParams& params,
+                   std::vector<std::int8_t>& decided, std::vector<Evidence>& evidence) {
+  const IndexedScan spatial(points, Eigen::Isometry3d::Identity());
+  const auto radius = static_cast<float>(params.object_gap);
+  std::vector<int> cluster_of(points.size(), -1), near, members;
+  for (std::size_t seed = 0; seed < points.size(); ++seed) {
+    if (cluster_of[seed] >= 0) continue;
+    members.assign(1, static_cast<int>(seed));
+    cluster_of[seed] = static_cast<int>(seed);
+    Eigen::Vector3f lo = points[seed], hi = points[seed];
+    for (std::size_t m = 0; m < members.size(); ++m) {
+      spatial.within(points[static_cast<std::size_t>(members[m])], radius, near);
+      for (int j : near) {
+        if (cluster_of[static_cast<std::size_t>(j)] >= 0) continue;
+        cluster_of[static_cast<std::size_t>(j)] = static_cast<int>(seed);
+        members.push_back(j);
+        lo = lo.cwiseMin(points[static_cast<std::size_t>(j)]);
+        hi = hi.cwiseMax(points[static_cast<std::size_t>(j)]);
+      }
+    }
+    if ((hi - lo).norm() > params.object_extent) continue;
+    std::size_t dynamic = 0;
+    for (int m : members) dynamic += decided[static_cast<std::size_t>(m)] == 1;
+    if (dynamic == 0 || 2 * dynamic < members.size()) continue;
+    for (int m : members)
+      if (decided[static_cast<std::size_t>(m)] != 1) {
+        decided[static_cast<std::size_t>(m)] = 1;
+        evidence[static_cast<std::size_t>(m)] = Evidence::Object;
+      }
+  }
+}
+
 }  // namespace
 
 // ---- the whole window ------------------------------------------------------------------------------
@@ -418,6 +525,7 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
   const std::size_t P = tracks.size();
   WindowResult result;
   result.labels.assign(P, Label::Static);
+  result.evidence.assign(P, Evidence::None);
   if (P == 0) return result;
 
   // Nodes: tracked in every scan that sees their place, in at least half the window, never seen through.
@@ -497,8 +605,39 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
   }
   if (tracks.scans == 0 || nodes.size() < 3) result.reliable = false;
 
+  // Point-to-core rigidity: re-align every window scan on the static nodes alone, then a point
+  // whose correspondence is off its predicted place by more than its slide bound in most scans
+  // has moved, whatever its pairs said (a slow mover shifts few pair distances beyond the bound).
+  std::vector<std::uint8_t> moved(P, 0);
+  {
+    std::vector<Eigen::Isometry3f> core_alignment = tracks.correction;
+    for (std::size_t a = 0; a < tracks.scans; ++a) {
+      std::vector<Eigen::Vector3f> src, dst;
+      for (std::size_t k : group[static_group])
+        if (tracks.has(a, k)) {
+          src.push_back(tracks.l0[k]);
+          dst.push_back(tracks.l[a * P + k]);
+        }
+      if (src.size() >= 10) core_alignment[a] = rigidFit(src, dst);
+    }
+    for (std::size_t k = 0; k < P; ++k) {
+      if (tracks.length[k] == 0) continue;
+      int off = 0;
+      for (std::size_t a = 0; a < tracks.scans; ++a) {
+        if (!tracks.has(a, k)) continue;
+        const float residual = (core_alignment[a] * tracks.l0[k] - tracks.l[a * P + k]).norm();
+        const float bound = static_cast<float>(params.consistency_floor) + rigid.slide[a * P + k];
+        off += residual > bound;
+      }
+      moved[k] = (off >= 2 && 2 * off >= tracks.length[k]) ? 1 : 0;
+    }
+  }
+
   std::vector<std::int8_t> decided(P, -1);  // 0 static, 1 dynamic
-  for (std::size_t n = 0; n < nodes.size(); ++n) decided[nodes[n]] = x[n] == static_group ? 0 : 1;
+  for (std::size_t n = 0; n < nodes.size(); ++n) {
+    decided[nodes[n]] = x[n] == static_group ? 0 : 1;
+    result.evidence[nodes[n]] = Evidence::Graph;
+  }
 
   // Partially tracked points: compared with static nodes (rigidity) or the displacement rule (hua2016).
   const auto& statics = group[static_group];
@@ -507,11 +646,13 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
   for (std::size_t s = 0; s < statics.size(); s += step) partners.push_back(statics[s]);
   for (std::size_t k = 0; k < P; ++k) {
     if (decided[k] >= 0) continue;
-    if (tracks.seenThrough(k)) {
-      decided[k] = 1;  // free space where the point was: it moved
+    if (rigidity && tracks.seenThrough(k)) {
+      decided[k] = 1;  // free space where the point was: it moved (the project's evidence, not Hua's)
+      result.evidence[k] = Evidence::SeeThrough;
       continue;
     }
     if (tracks.length[k] == 0) continue;
+    result.evidence[k] = Evidence::PartialTrack;
     if (rigidity) {
       double vote = 0.0;
       for (std::size_t j : partners) vote += rigid.propensity(k, j);
@@ -532,8 +673,16 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
       for (int j : near)
         if (decided[static_cast<std::size_t>(j)] >= 0 && tracks.length[static_cast<std::size_t>(j)] > 0) ++votes[decided[static_cast<std::size_t>(j)]];
       decided[k] = votes[1] > votes[0] ? 1 : 0;
+      if (votes[0] + votes[1] > 0) result.evidence[k] = Evidence::Neighbours;
     }
   }
+  for (std::size_t k = 0; k < P; ++k) {
+    if (rigidity && moved[k] && decided[k] != 1) {
+      decided[k] = 1;
+      result.evidence[k] = Evidence::Displacement;
+    }
+  }
+  if (rigidity && params.object_extent > 0.0) smoothObjects(tracks.q0, params, decided, result.evidence);
   for (std::size_t k = 0; k < P; ++k) result.labels[k] = decided[k] == 1 ? Label::Dynamic : Label::Static;
   return result;
 }

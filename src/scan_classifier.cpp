@@ -18,6 +18,38 @@ void scanPoints(const Scan& scan, std::vector<Eigen::Vector3f>& points, std::vec
   }
 }
 
+std::unique_ptr<IndexedScan> indexScan(const Scan& scan, std::vector<int>* beams_out) {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<int> beams;
+  scanPoints(scan, points, beams);
+  // Sampling distance along the surface: gaps to the adjacent beams' points, where they are on
+  // the same surface (a gap below 8 beam steps at that range, i.e. incidence up to ~83 deg).
+  const float step = std::abs(scan.angle_increment);
+  std::vector<float> spacing(points.size());
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const float r = points[k].norm();
+    float s = r * step;
+    const float same_surface = 8.0f * r * step + 0.02f;
+    for (std::size_t n : {k - 1, k + 1}) {
+      if (n >= points.size() || std::abs(beams[n] - beams[k]) != 1) continue;  // k - 1 wraps for k = 0
+      const float gap = (points[n] - points[k]).norm();
+      if (gap < same_surface) s = std::max(s, gap);
+    }
+    spacing[k] = s;
+  }
+  auto index = std::make_unique<IndexedScan>(std::move(points), toIsometry3d(scan.sensor));
+  index->setSpacing(std::move(spacing));
+  IndexedScan::Beams geometry;
+  geometry.angle_min = scan.angle_min;
+  geometry.angle_increment = scan.angle_increment;
+  geometry.ranges.resize(scan.size());
+  for (std::size_t i = 0; i < scan.size(); ++i)
+    geometry.ranges[i] = scan.hasReturn(i) ? scan.ranges[i] : std::numeric_limits<float>::infinity();
+  index->setBeams(std::move(geometry));
+  if (beams_out) *beams_out = std::move(beams);
+  return index;
+}
+
 struct ScanStreamClassifier::Entry {
   Scan scan;
   std::vector<int> beams;
@@ -32,16 +64,7 @@ ScanStreamClassifier::~ScanStreamClassifier() = default;
 void ScanStreamClassifier::push(const Scan& scan, std::vector<ClassifiedScan>& ready) {
   auto e = std::make_unique<Entry>();
   e->scan = scan;
-  std::vector<Eigen::Vector3f> points;
-  scanPoints(scan, points, e->beams);
-  e->index = std::make_unique<IndexedScan>(std::move(points), toIsometry3d(scan.sensor));
-  IndexedScan::Beams beams;
-  beams.angle_min = scan.angle_min;
-  beams.angle_increment = scan.angle_increment;
-  beams.ranges.resize(scan.size());
-  for (std::size_t i = 0; i < scan.size(); ++i)
-    beams.ranges[i] = scan.hasReturn(i) ? scan.ranges[i] : std::numeric_limits<float>::infinity();
-  e->index->setBeams(std::move(beams));
+  e->index = indexScan(scan, &e->beams);
   entries_.push_back(std::move(e));
   while (next_ + after_ < entries_.size()) classify(next_++, ready);
   trim();

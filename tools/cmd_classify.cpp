@@ -176,9 +176,12 @@ void addClassifyCommand(CLI::App& app) {
   cmd->add_option("--angular-resolution", p.angular_resolution, "beam step for the wall-sliding bound, rad")->capture_default_str();
   cmd->add_option("--odometry-translation", p.odometry_translation, "correspondence error per scan apart, m")->capture_default_str();
   cmd->add_option("--odometry-rotation", p.odometry_rotation, "correspondence error per scan apart, rad")->capture_default_str();
+  cmd->add_flag("!--no-align", p.align_window, "use the raw odometry between window scans (no ICP correction)");
   cmd->add_option("--margin", p.margin, "m beyond the bound at which a pair is fully inconsistent")->capture_default_str();
   cmd->add_option("--delta-observation", p.delta_observation, "hua2016: observation noise in delta, m")->capture_default_str();
   cmd->add_option("--delta-motion", p.delta_motion, "hua2016: motion noise in delta, m per sqrt(scan)")->capture_default_str();
+  cmd->add_option("--object-gap", p.object_gap, "m: points closer belong to one object cluster")->capture_default_str();
+  cmd->add_option("--object-extent", p.object_extent, "m: clusters at most this large move as one (0: off)")->capture_default_str();
   cmd->add_option("--json", opt->json, "write a run summary (dynamic fraction, unreliable windows, time per scan)");
   cmd->add_option("--png", opt->png_dir, "draw scans into this folder (static green, dynamic red)");
   cmd->add_option("--png-scans", opt->png_scans, "scan indices to draw (default: the scans with most dynamic beams)")->delimiter(',');

@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "landscape/atomic_output.h"
+#include "landscape/cmu_writer.h"
 #include "landscape/image.h"
 #include "landscape/labels.h"
 #include "landscape/simulation.h"
@@ -45,28 +46,6 @@ sim::SceneConfig configFrom(const SimulateOptions& o) {
   if (o.world) c.world = sim::parseWorld(*o.world);
   if (o.wean_map) c.wean_map = *o.wean_map;
   return c;
-}
-
-/// CMU log lines: `O x y theta ts` and `L x y theta xl yl thetal r1..r180 ts`, cm and radians.
-void appendOdometryLine(std::string& log, const sim::OdometryRecord& r) {
-  char line[128];
-  std::snprintf(line, sizeof line, "O %.6f %.6f %.6f %.6f\n", r.odometry.x * 100.0, r.odometry.y * 100.0,
-                r.odometry.theta, r.t);
-  log += line;
-}
-
-void appendScanLine(std::string& log, const sim::SimScan& s) {
-  const Pose2D laser = compose(s.odometry, {sim::kLaserOffset, 0.0, 0.0});
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "L %.6f %.6f %.6f %.6f %.6f %.6f", s.odometry.x * 100.0, s.odometry.y * 100.0,
-                s.odometry.theta, laser.x * 100.0, laser.y * 100.0, laser.theta);
-  log += buf;
-  for (double r : s.ranges) {
-    log += ' ';
-    log += std::to_string(static_cast<long>(std::lround(r * 100.0)));
-  }
-  std::snprintf(buf, sizeof buf, " %.6f\n", s.t);
-  log += buf;
 }
 
 struct Counts {
@@ -152,9 +131,9 @@ void runSimulate(const SimulateOptions& opt) {
   Trajectory truth;
   Counts counts;
   Progress progress("simulate: scan", config.scans);
-  simulator.run([&](const sim::OdometryRecord& r) { appendOdometryLine(log, r); },
+  simulator.run([&](const sim::OdometryRecord& r) { appendCmuOdometry(log, r.odometry, r.t); },
                 [&](const sim::SimScan& s) {
-                  appendScanLine(log, s);
+                  appendCmuScan(log, s.odometry, compose(s.odometry, {sim::kLaserOffset, 0.0, 0.0}), s.ranges, s.t);
                   for (std::size_t i = 0; i < s.labels.size(); ++i)
                     labels.push_back({static_cast<std::uint32_t>(s.index), static_cast<std::uint32_t>(i), s.labels[i], 0});
                   truth.push_back({s.t, s.truth});

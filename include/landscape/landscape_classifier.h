@@ -47,12 +47,16 @@ struct ClassifierParams {
   /// Correspondence gate: nearest neighbour in the odometry frame within this radius (m).
   double gate_radius = 0.5;
   // ---- rigidity noise bound: b_ij(a) = consistency_floor + slide_i(a) + slide_j(a) with
-  //      slide_i(a) = r_i * angular_resolution / 2 + |a| * (odometry_translation + r_i * odometry_rotation)
+  //      slide_i(a) = sampling_i(a) / 2 + |a| * (odometry_translation + r_i * odometry_rotation);
+  //      the separation terms cover what moves a correspondence as scans grow apart: the
+  //      viewpoint change (other samples of the same surface) and the alignment error left after
+  //      each window scan is aligned to the reference by trimmed ICP (odometry only seeds it).
   double consistency_floor = 0.05;       ///< m: range noise of both points, both scans
   double angular_resolution = 0.017453;  ///< rad between beams (a wall point slides r * step / 2)
   double odometry_translation = 0.01;    ///< m of correspondence error per scan of separation
   double odometry_rotation = 0.002;      ///< rad of correspondence error per scan of separation
   double margin = 0.10;                  ///< m beyond the bound at which p_ij reaches -1
+  bool align_window = true;              ///< correct the odometry to each window scan by trimmed ICP
   // ---- hua2016: delta(a) = sqrt(delta_observation^2 + |a| delta_motion^2)
   double delta_observation = 0.05;  ///< m
   double delta_motion = 0.03;       ///< m per sqrt(scan)
@@ -65,11 +69,25 @@ struct ClassifierParams {
   int vote_partners = 32;           ///< static nodes a partially tracked point is compared with
   double neighbour_radius = 0.3;    ///< m: untracked points take the label of decided neighbours
   double rigid_fit_factor = 3.0;    ///< unreliable when the static fit RMS exceeds factor * mean bound
+  double object_gap = 0.25;         ///< m: points closer than this belong to one cluster
+  double object_extent = 1.0;       ///< m: clusters at most this large move as one (0: off)
+};
+
+/// What decided a point's label.
+enum class Evidence : std::uint8_t {
+  Graph,         ///< a node of the graph (tracked wherever its place was in view)
+  PartialTrack,  ///< tracked in some scans only: compared with the static nodes
+  SeeThrough,    ///< later or earlier beams pass through its place: it moved away
+  Displacement,  ///< its correspondences are off the static core's rigid motion: it moved
+  Object,        ///< part of a person-sized cluster that is mostly dynamic
+  Neighbours,    ///< untracked: the majority of its decided neighbours
+  None,          ///< untracked and alone: static (no evidence of motion)
 };
 
 /// \brief What one window's classification found.
 struct WindowResult {
   std::vector<Label> labels;        ///< Static or Dynamic for every reference point
+  std::vector<Evidence> evidence;   ///< what decided each label
   bool reliable = true;             ///< false when no group is clearly rigid (e.g. a crowd fills the view)
   std::size_t nodes = 0;            ///< fully tracked points (graph nodes)
   std::size_t partial = 0;          ///< points tracked in some scans of the window only

@@ -41,9 +41,11 @@ public:
   const Beams& beams() const { return beams_; }
   bool hasBeams() const { return !beams_.ranges.empty(); }
 
-  /// Local sampling distance of every point: the distance to its second-nearest other point
-  /// (on a line of beams: the larger gap to its two neighbours). Computed on first use.
+  /// Local sampling distance of every point: set by the caller (2D scans: the gap to the
+  /// neighbouring beams on the same surface), else the distance to the second-nearest other
+  /// point, computed on first use.
   const std::vector<float>& spacing() const;
+  void setSpacing(std::vector<float> spacing) { spacing_ = std::move(spacing); }
   /// Indices of the `k` nearest points (odometry frame), nearest first.
   void nearestK(const Eigen::Vector3f& query, std::size_t k, std::vector<int>& out) const;
   /// Indices of the points within `radius` of `query` (odometry frame).

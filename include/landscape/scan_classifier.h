@@ -19,8 +19,8 @@ struct ClassifiedScan {
   double milliseconds = 0;   ///< classification time of this scan (tracks, graph, solve, labels)
 };
 
-/// Default window: 10 other scans.
-constexpr std::size_t kDefaultWindow = 10;
+/// Default window: 20 other scans (4 s of a 5 Hz scanner): slow walkers need the span.
+constexpr std::size_t kDefaultWindow = 20;
 
 /// \brief Feeds scans in file order; hands back each scan once its window is complete.
 /// Offline (default) the window is the `window / 2` scans before and the rest after the scan;
@@ -51,5 +51,10 @@ private:
 
 /// The points of a scan's returns in its sensor frame (z = 0), and the beam of each.
 void scanPoints(const Scan& scan, std::vector<Eigen::Vector3f>& points, std::vector<int>& beams);
+
+/// A scan as a classification window member: points, pose, beam geometry and the sampling
+/// distance of each point along its surface (the larger gap to the neighbouring beams that lie
+/// on the same surface; r * beam step where a neighbour is across a depth jump or missing).
+std::unique_ptr<IndexedScan> indexScan(const Scan& scan, std::vector<int>* beams = nullptr);
 
 }  // namespace landscape
