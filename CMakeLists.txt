@@ -48,6 +48,7 @@ add_library(landscape_slam
   src/landscape_classifier.cpp
   src/scan_classifier.cpp
   src/cmu_writer.cpp
+  filters/src/landscape_filter.cpp
 )
 add_library(landscape_slam::landscape_slam ALIAS landscape_slam)
 target_compile_features(landscape_slam PUBLIC cxx_std_17)
@@ -81,10 +82,7 @@ install(TARGETS landscape_slam landscape EXPORT landscape_slamTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY include/landscape DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/filters/include/landscape)
-  install(DIRECTORY filters/include/landscape DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-endif()
+install(DIRECTORY include/landscape filters/include/landscape DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT landscape_slamTargets NAMESPACE landscape_slam::
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/landscape_slam)
 configure_package_config_file(cmake/landscape_slamConfig.cmake.in

@@ -304,7 +304,10 @@ struct RigidityModel {
       const double sep = std::abs(offsets[a]);
       for (std::size_t k = 0; k < t.size(); ++k) {
         const double r = t.q0[k].norm();
-        const double sampling = std::min<double>(std::max<double>(t.spacing[a * t.size() + k], r * p.angular_resolution), p.gate_radius);
+        // at most the spacing of a surface seen at ~83 degrees incidence (8 beam steps): an
+        // isolated point's far neighbours say nothing about how its surface is sampled
+        const double beam = r * p.angular_resolution;
+        const double sampling = std::clamp<double>(t.spacing[a * t.size() + k], beam, 8.0 * beam + 0.02);
         slide[a * t.size() + k] = static_cast<float>(sampling / 2.0 + sep * (p.odometry_translation + r * p.odometry_rotation));
       }
     }

@@ -21,6 +21,8 @@ landscape_test(test_cloud_io)
 landscape_test(test_cli)
 landscape_test(test_simulation)
 landscape_test(test_evaluation)
+landscape_test(test_landscape_filter)
+landscape_test(test_filter_custom_point)
 
 # The installed package, used from a separate project through find_package().
 add_test(NAME downstream_find_package

@@ -1,8 +1,11 @@
-// Reads a laser log through the installed library and prints the scan count.
+// Uses the installed library: reads a laser log and filters each scan with the PCL filter
+// against the scans before it; prints the counts.
 #include <iostream>
 
 #include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
 
+#include "landscape/filters/landscape_filter.h"
 #include "landscape/log_reader.h"
 #include "landscape/scan_cloud.h"
 
@@ -13,13 +16,17 @@ int main(int argc, char** argv) {
   }
   auto reader = landscape::openLog(argv[1]);
   landscape::Scan scan;
-  pcl::PointCloud<landscape::BeamPoint> cloud;
-  std::size_t scans = 0, points = 0;
-  while (reader->next(scan)) {
-    landscape::scanToCloud(scan, cloud);
+  landscape::LandscapeStream<pcl::PointXYZ> stream(5);
+  std::size_t scans = 0, points = 0, kept = 0;
+  while (reader->next(scan) && scans < 100) {
+    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    landscape::scanToCloud(scan, *cloud);
+    pcl::PointCloud<pcl::PointXYZ> static_points;
+    stream.filter(cloud, static_points);
     ++scans;
-    points += cloud.size();
+    points += cloud->size();
+    kept += static_points.size();
   }
-  std::cout << "scans " << scans << " points " << points << "\n";
-  return scans > 0 ? 0 : 1;
+  std::cout << "scans " << scans << " points " << points << " static " << kept << "\n";
+  return scans > 0 && kept > 0 && kept <= points ? 0 : 1;
 }

@@ -1,0 +1,195 @@
+#pragma once
+/// \file landscape_filter.h  landscape::LandscapeFilter: removes moving points (people, cars)
+/// from a cloud, judged against a window of other clouds.
+
+#include <map>
+#include <memory>
+#include <vector>
+
+#include <pcl/filters/filter_indices.h>
+
+#include "landscape/landscape_classifier.h"
+#include "landscape/point_index.h"
+#include "landscape/point_types.h"
+
+namespace landscape {
+
+/** \brief LandscapeFilter keeps the static points of a cloud and removes the dynamic ones,
+  * deciding from a window of other clouds of the same sensor.
+  *
+  * \details Every point is matched to its nearest neighbour in each window cloud (in the common
+  * frame given by the clouds' sensor poses, within a gate radius). Pairs of points are then
+  * compared: static points keep their mutual distances in every cloud's own sensor frame
+  * (rigidity propensity), so a two-group partition of the signed graph of pair propensities
+  * (the energy of the landscape theory of aggregation) separates the static structure from
+  * the movers. Beams that now pass through a point's former place, and correspondences off
+  * the static structure's rigid motion, mark it as moved. The published variant (Hua et al.,
+  * J. Cent. South Univ. 23 (2016) 2587-2594, after Axelrod & Bennett, Brit. J. Pol. Sci. 23
+  * (1993) 211-233) is available with setPropensity (Propensity::Hua2016).
+  *
+  * Every cloud (input and window) holds its points in its own sensor frame, and its
+  * `sensor_origin_` / `sensor_orientation_` give that sensor frame's pose in the common frame
+  * (what landscape::scanToCloud writes, and what a PCD's VIEWPOINT carries). For a planar
+  * scanner, setBeamGeometry enables the free-space (see-through) evidence.
+  *
+  * \code
+  * landscape::LandscapeFilter<pcl::PointXYZ> filter (true);  // true: collect removed indices
+  * filter.setInputCloud (scan);                              // the cloud to filter
+  * filter.setWindow ({previous_1, previous_2, previous_3});  // earlier clouds, nearest first
+  * filter.setGateRadius (0.5);
+  * pcl::PointCloud<pcl::PointXYZ> static_points;
+  * filter.filter (static_points);                             // the static points
+  * const pcl::IndicesConstPtr moving = filter.getRemovedIndices ();
+  * filter.setNegative (true);
+  * filter.filter (dynamic_points);                            // the dynamic points instead
+  * \endcode
+  *
+  * setIndices restricts the points that are classified and returned; correspondences are
+  * still searched in the whole of every window cloud.
+  *
+  * NaN policy: points with a non-finite coordinate are never returned, in either mode; they
+  * are listed in getRemovedIndices().
+  *
+  * \ingroup filters
+  */
+template <typename PointT>
+class LandscapeFilter : public pcl::FilterIndices<PointT> {
+protected:
+  using PointCloud = typename pcl::FilterIndices<PointT>::PointCloud;
+  using PointCloudConstPtr = typename PointCloud::ConstPtr;
+  using pcl::FilterIndices<PointT>::negative_;
+  using pcl::FilterIndices<PointT>::extract_removed_indices_;
+  using pcl::FilterIndices<PointT>::removed_indices_;
+  using pcl::FilterIndices<PointT>::input_;
+  using pcl::FilterIndices<PointT>::indices_;
+  using pcl::Filter<PointT>::getClassName;
+  using pcl::Filter<PointT>::filter_name_;
+
+public:
+  using Ptr = std::shared_ptr<LandscapeFilter<PointT>>;
+  using ConstPtr = std::shared_ptr<const LandscapeFilter<PointT>>;
+
+  /** \brief Constructor.
+    * \param[in] extract_removed_indices Set to true to retrieve the removed (dynamic) indices. */
+  explicit LandscapeFilter(bool extract_removed_indices = false)
+      : pcl::FilterIndices<PointT>(extract_removed_indices) {
+    filter_name_ = "LandscapeFilter";
+  }
+
+  /** \brief Set the window: other clouds of the same sensor, each with its sensor pose.
+    * \param[in] clouds the clouds; by default cloud i is taken as i + 1 scans before the input
+    * (setWindowOffsets says otherwise). */
+  void setWindow(const std::vector<PointCloudConstPtr>& clouds) {
+    window_ = clouds;
+    offsets_.clear();
+  }
+  /** \brief Get the window clouds. */
+  const std::vector<PointCloudConstPtr>& getWindow() const { return window_; }
+
+  /** \brief Set how many scans each window cloud is from the input (negative: earlier).
+    * \param[in] offsets one per window cloud; they scale the noise bounds. */
+  void setWindowOffsets(const std::vector<int>& offsets) { offsets_ = offsets; }
+  /** \brief Get the window offsets (the defaults -1, -2, ... when not set). */
+  std::vector<int> getWindowOffsets() const;
+
+  /** \brief Set the correspondence gate radius (m). \param[in] radius must be positive. */
+  void setGateRadius(double radius) { params_.gate_radius = radius; }
+  /** \brief Get the correspondence gate radius (m). */
+  double getGateRadius() const { return params_.gate_radius; }
+
+  /** \brief Set the propensity: Propensity::Rigidity (default) or Propensity::Hua2016. */
+  void setPropensity(Propensity propensity) { params_.propensity = propensity; }
+  /** \brief Get the propensity. */
+  Propensity getPropensity() const { return params_.propensity; }
+
+  /** \brief Set the energy: Energy::AxelrodBennett (default) or Energy::Eq12. */
+  void setEnergy(Energy energy) { params_.energy = energy; }
+  /** \brief Get the energy. */
+  Energy getEnergy() const { return params_.energy; }
+
+  /** \brief Set the solver: Solver::Spectral (default), Solver::Descent or Solver::Exact. */
+  void setSolver(Solver solver) { params_.solver = solver; }
+  /** \brief Get the solver. */
+  Solver getSolver() const { return params_.solver; }
+
+  /** \brief Set the floor of the pair consistency bound (m): the range noise of two points. */
+  void setConsistencyFloor(double floor) { params_.consistency_floor = floor; }
+  /** \brief Get the floor of the pair consistency bound (m). */
+  double getConsistencyFloor() const { return params_.consistency_floor; }
+
+  /** \brief Set the beam geometry of a planar scanner: beam i at angle_min + i * increment in the
+    * sensor's x-y plane, `count` beams. Enables the free-space evidence; 0 beams disables it. */
+  void setBeamGeometry(float angle_min, float angle_increment, std::size_t count) {
+    beam_angle_min_ = angle_min;
+    beam_angle_increment_ = angle_increment;
+    beam_count_ = count;
+    params_.angular_resolution = std::abs(angle_increment) > 0.0f ? std::abs(angle_increment) : params_.angular_resolution;
+  }
+
+  /** \brief Set every classifier parameter at once. */
+  void setParams(const ClassifierParams& params) { params_ = params; }
+  /** \brief Get every classifier parameter. */
+  const ClassifierParams& getParams() const { return params_; }
+
+  /** \brief What the last filter() call found (reliability, node counts, energy). */
+  const WindowResult& getWindowResult() const { return result_; }
+  /** \brief False when the last window had no clearly rigid group (e.g. a crowd filled the view). */
+  bool isReliable() const { return result_.reliable; }
+
+protected:
+  /** \brief Filtered results are indexed by an indices array.
+    * \param[out] indices The resultant indices. */
+  void applyFilter(pcl::Indices& indices) override;
+
+private:
+  /// The cloud as the classifier sees it: finite points only, with the map back to the cloud.
+  std::shared_ptr<IndexedScan> index(const PointCloud& cloud, std::vector<int>& cloud_index) const;
+
+  std::vector<PointCloudConstPtr> window_;
+  std::vector<int> offsets_;
+  ClassifierParams params_;
+  WindowResult result_;
+  float beam_angle_min_ = 0.0f, beam_angle_increment_ = 0.0f;
+  std::size_t beam_count_ = 0;
+  /// Window clouds already indexed, kept while they stay in the window (a stream reuses them).
+  mutable std::map<const PointCloud*, std::shared_ptr<IndexedScan>> cache_;
+};
+
+/** \brief Streaming helper: keeps the last `window` clouds of a sequence and filters each new
+  * cloud against them (online: earlier clouds only).
+  * \code
+  * landscape::LandscapeStream<pcl::PointXYZ> stream (10);
+  * for (const auto& cloud : sequence) {
+  *   pcl::PointCloud<pcl::PointXYZ> static_points;
+  *   stream.filter (cloud, static_points);  // then remembers `cloud`
+  * }
+  * \endcode */
+template <typename PointT>
+class LandscapeStream {
+public:
+  using PointCloud = pcl::PointCloud<PointT>;
+  using PointCloudConstPtr = typename PointCloud::ConstPtr;
+
+  explicit LandscapeStream(std::size_t window = 10) : window_size_(window) {}
+  /** \brief The filter, to set its parameters. */
+  LandscapeFilter<PointT>& filterObject() { return filter_; }
+  /** \brief Filters `cloud` against the clouds seen before, then adds it to the window. */
+  void filter(const PointCloudConstPtr& cloud, PointCloud& static_points) {
+    filter_.setInputCloud(cloud);
+    filter_.setWindow(std::vector<PointCloudConstPtr>(history_.rbegin(), history_.rend()));
+    filter_.filter(static_points);
+    history_.push_back(cloud);
+    if (history_.size() > window_size_) history_.erase(history_.begin());
+  }
+
+private:
+  std::size_t window_size_;
+  std::vector<PointCloudConstPtr> history_;
+  LandscapeFilter<PointT> filter_{true};
+};
+
+}  // namespace landscape
+
+#ifdef PCL_NO_PRECOMPILE
+#include "landscape/filters/impl/landscape_filter.hpp"
+#endif
