@@ -522,7 +522,7 @@ void smoothObjects(const std::vector<Eigen::Vector3f>& points, const ClassifierP
 // ---- the whole window ------------------------------------------------------------------------------
 WindowResult classifyWindow(const IndexedScan& reference, const std::vector<const IndexedScan*>& window,
                             const std::vector<int>& window_offsets, const ClassifierParams& params,
-                            const std::vector<int>& query) {
+                            const std::vector<int>& query, SignedGraph* graph_out) {
   if (window_offsets.size() != window.size()) throw std::invalid_argument("one offset per window scan");
   const Tracks tracks = findTracks(reference, window, window_offsets, params, query);
   const std::size_t P = tracks.size();
@@ -549,6 +549,7 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
   const SignedGraph graph = rigidity ? buildGraph(rigid, nodes, sizes, tracks, params)
                                      : buildGraph(hua, nodes, sizes, tracks, params);
   result.sparse = !graph.dense;
+  if (graph_out) *graph_out = graph;
 
   // Start, then solve. x = 0 / 1 are the two groups; which one is static is decided after.
   const bool keep_both = !rigidity;  // the published method requires two non-empty groups

@@ -97,13 +97,16 @@ struct WindowResult {
   bool sparse = false;              ///< the sparse graph was used
 };
 
+struct SignedGraph;
+
 /// \brief Classifies every point of `reference` from the scans of `window` (any order, earlier
 /// or later scans; `window_offsets[a]` is scan a's distance in scans from the reference, used by
 /// the noise bounds). Points listed in `query` are classified (all when empty); the others of the
-/// reference scan are ignored.
+/// reference scan are ignored. With `graph`, also hands back the node graph it solved
+/// (benchmarks compare other solvers on it).
 WindowResult classifyWindow(const IndexedScan& reference, const std::vector<const IndexedScan*>& window,
                             const std::vector<int>& window_offsets, const ClassifierParams& params,
-                            const std::vector<int>& query = {});
+                            const std::vector<int>& query = {}, SignedGraph* graph = nullptr);
 
 // ---- building blocks, exposed for tests and benchmarks ----------------------------------------
 

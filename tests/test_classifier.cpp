@@ -1,0 +1,194 @@
+// The solvers against the exact minimum, and the classifier on simulated windows.
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "landscape/evaluation.h"
+#include "landscape/landscape_classifier.h"
+#include "landscape/log_reader.h"
+#include "landscape/scan_classifier.h"
+#include "landscape/simulation.h"
+#include "test_support.h"
+
+using namespace landscape;
+
+namespace {
+/// A planted partition: two groups (sizes a, b), attractive inside (+1 with noise), repulsive
+/// across (-1 with noise), with a fraction of flipped signs.
+SignedGraph planted(std::size_t a, std::size_t b, double flip, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  SignedGraph g;
+  g.n = a + b;
+  g.weights.assign(g.n * g.n, 0.0f);
+  for (std::size_t i = 0; i < g.n; ++i)
+    for (std::size_t j = i + 1; j < g.n; ++j) {
+      double w = ((i < a) == (j < a) ? 1.0 : -1.0) * (0.5 + u(rng));
+      if (u(rng) < flip) w = -w;
+      g.weights[i * g.n + j] = g.weights[j * g.n + i] = static_cast<float>(w);
+    }
+  return g;
+}
+
+SignedGraph randomGraph(std::size_t n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  SignedGraph g;
+  g.n = n;
+  g.weights.assign(n * n, 0.0f);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) g.weights[i * n + j] = g.weights[j * n + i] = static_cast<float>(u(rng));
+  return g;
+}
+
+/// A sparse copy of a dense graph.
+SignedGraph sparseCopy(const SignedGraph& d) {
+  SignedGraph s;
+  s.n = d.n;
+  s.dense = false;
+  s.adjacency.resize(d.n);
+  for (std::size_t i = 0; i < d.n; ++i)
+    for (std::size_t j = 0; j < d.n; ++j)
+      if (i != j) s.adjacency[i].push_back({static_cast<int>(j), d.weights[i * d.n + j]});
+  return s;
+}
+}  // namespace
+
+class Solvers : public ::testing::TestWithParam<std::uint64_t> {};
+
+TEST_P(Solvers, DescentNeverRaisesTheEnergyAndStopsAtALocalMinimum) {
+  const SignedGraph g = randomGraph(16, GetParam());
+  std::vector<std::uint8_t> x(g.n);
+  std::mt19937_64 rng(GetParam());
+  for (auto& v : x) v = rng() & 1u;
+  const double before = cutEnergy(g, x);
+  descend(g, x);
+  const double after = cutEnergy(g, x);
+  EXPECT_LE(after, before + 1e-9);
+  for (std::size_t k = 0; k < g.n; ++k) {  // no single flip lowers it further
+    auto y = x;
+    y[k] ^= 1;
+    EXPECT_GE(cutEnergy(g, y), after - 1e-6);
+  }
+  const auto best = exactMinimum(g);
+  EXPECT_LE(cutEnergy(g, best), after + 1e-9);  // the exact minimum is a lower bound
+}
+
+TEST_P(Solvers, DescentAndSpectralFindThePlantedPartitionLikeTheExactSolver) {
+  const SignedGraph g = planted(12, 6, 0.05, GetParam());
+  const auto exact = exactMinimum(g);
+  std::vector<std::uint8_t> x(g.n, 0);
+  descend(g, x);
+  EXPECT_NEAR(cutEnergy(g, x), cutEnergy(g, exact), 1e-6);
+  const auto v = leadingEigenvector(g);
+  double top = 0;
+  for (double a : v) top = std::max(top, std::abs(a));
+  std::vector<std::uint8_t> s(g.n);
+  for (std::size_t i = 0; i < g.n; ++i) s[i] = std::abs(v[i]) < 0.2 * top;
+  descend(g, s);
+  EXPECT_NEAR(cutEnergy(g, s), cutEnergy(g, exact), 1e-6);
+  for (std::size_t i = 0; i < 12; ++i) EXPECT_EQ(exact[i], exact[0]);  // the planted groups
+  for (std::size_t i = 12; i < 18; ++i) EXPECT_NE(exact[i], exact[0]);
+}
+
+TEST_P(Solvers, SparseAndDenseGraphsAgree) {
+  const SignedGraph d = randomGraph(20, GetParam() + 100);
+  const SignedGraph s = sparseCopy(d);
+  std::vector<std::uint8_t> x(d.n, 0), y(d.n, 0);
+  descend(d, x);
+  descend(s, y);
+  EXPECT_EQ(x, y);
+  EXPECT_NEAR(cutEnergy(d, x), cutEnergy(s, y), 1e-6);
+}
+
+TEST_P(Solvers, KeepingBothGroupsNeverEmptiesOne) {
+  SignedGraph g = planted(10, 0, 0.0, GetParam());  // everyone wants to be together
+  std::vector<std::uint8_t> x(g.n, 0);
+  x[3] = 1;
+  descend(g, x, true);
+  EXPECT_GT(std::count(x.begin(), x.end(), 1), 0);
+  const auto e = exactMinimum(g, true);
+  EXPECT_GT(std::count(e.begin(), e.end(), 1), 0);
+  std::vector<std::uint8_t> free_x(g.n, 0);
+  free_x[3] = 1;
+  descend(g, free_x, false);  // allowed to merge: one group
+  EXPECT_EQ(std::count(free_x.begin(), free_x.end(), 1), 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, Solvers, ::testing::Values(1u, 2u, 3u, 4u, 5u));
+
+namespace {
+/// Classifies a simulated scene with the defaults and returns (TP, FP, FN, TN, valid beams).
+LabelMetrics classifyScene(const std::string& name, std::size_t scans, Solver solver = Solver::Spectral) {
+  landscape::test::TempDir dir;
+  const auto r = landscape::test::runCli("simulate --scene " + name + " --scans " + std::to_string(scans) + " --out " + dir.path());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const auto truth = readLabels(dir.file(name + ".labels.csv"));
+  ClassifierParams params;
+  params.solver = solver;
+  ScanStreamClassifier classifier(params);
+  auto reader = openLog(dir.file(name + ".log"));
+  LabelMetrics m;
+  std::vector<ClassifiedScan> ready;
+  auto consume = [&] {
+    for (const auto& c : ready)
+      for (std::size_t b = 0; b < c.beam_labels.size(); ++b) {
+        const Label t = truth[c.scan.index * 180 + b].label;
+        EXPECT_EQ(t == Label::Invalid, c.beam_labels[b] == Label::Invalid);
+        if (t == Label::Invalid) continue;
+        const bool pd = c.beam_labels[b] == Label::Dynamic, td = t == Label::Dynamic;
+        (pd && td ? m.true_positive : pd ? m.false_positive : td ? m.false_negative : m.true_negative)++;
+      }
+    ready.clear();
+  };
+  Scan scan;
+  while (reader->next(scan)) {
+    classifier.push(scan, ready);
+    consume();
+  }
+  classifier.finish(ready);
+  consume();
+  finishLabelMetrics(m);
+  return m;
+}
+}  // namespace
+
+TEST(Classifier, AWindowWithNobodyMovingHasAlmostNoDynamicPoints) {
+  const LabelMetrics m = classifyScene("static", 150);
+  EXPECT_LT(m.predicted_dynamic_rate, 0.005);  // the target: at most 0.5 % of beams
+}
+
+TEST(Classifier, FindsSparseWalkers) {
+  const LabelMetrics m = classifyScene("sparse", 200);
+  EXPECT_GT(m.iou, 0.85);
+  EXPECT_GT(m.precision, 0.9);
+}
+
+TEST(Classifier, DescentAndSpectralAgreeOnAScene) {
+  const LabelMetrics a = classifyScene("crowd", 80, Solver::Spectral);
+  const LabelMetrics b = classifyScene("crowd", 80, Solver::Descent);
+  EXPECT_GT(a.iou, 0.85);
+  EXPECT_NEAR(a.iou, b.iou, 0.02);
+}
+
+TEST(Classifier, ExactSolverOnATinyWindowMatchesDescent) {
+  // 12 points on two walls and 3 on a walker, three scans: small enough for brute force.
+  auto make = [](float walker_y, double robot_x) {
+    std::vector<Eigen::Vector3f> pts;
+    for (int i = 0; i < 6; ++i) pts.emplace_back(4.0f - static_cast<float>(robot_x), -1.0f + 0.4f * i, 0.0f);
+    for (int i = 0; i < 6; ++i) pts.emplace_back(1.0f + 0.4f * i - static_cast<float>(robot_x), 2.5f, 0.0f);
+    for (int i = 0; i < 3; ++i) pts.emplace_back(2.0f + 0.05f * i - static_cast<float>(robot_x), walker_y, 0.0f);
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.translation().x() = robot_x;
+    return std::make_unique<IndexedScan>(pts, pose);
+  };
+  auto ref = make(0.0f, 0.0), w1 = make(0.25f, 0.1), w2 = make(0.5f, 0.2);
+  ClassifierParams p;
+  p.object_extent = 0.0;
+  for (Solver s : {Solver::Exact, Solver::Descent, Solver::Spectral}) {
+    p.solver = s;
+    const WindowResult r = classifyWindow(*ref, {w1.get(), w2.get()}, {1, 2}, p);
+    for (int i = 0; i < 12; ++i) EXPECT_EQ(r.labels[static_cast<std::size_t>(i)], Label::Static) << solverName(s) << " " << i;
+    for (int i = 12; i < 15; ++i) EXPECT_EQ(r.labels[static_cast<std::size_t>(i)], Label::Dynamic) << solverName(s) << " " << i;
+  }
+}
