@@ -1,13 +1,16 @@
 // The `landscape` CLI end to end: info and convert on real data, and every bad-input case.
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <pcl/io/pcd_io.h>
 
+#include "landscape/labels.h"
 #include "landscape/log_reader.h"
 #include "landscape/point_types.h"
+#include "landscape/scan_classifier.h"
 #include "landscape/scan_cloud.h"
 #include "test_support.h"
 
@@ -171,4 +174,43 @@ TEST(CliBadInputFiles, UsageErrorsExitTwo) {
   EXPECT_EQ(runCli("no-such-command").exit_code, 2);
   EXPECT_EQ(runCli("info x --format nonsense").exit_code, 2);
   EXPECT_EQ(runCli("--help").exit_code, 0);
+}
+
+// ---- classify ----------------------------------------------------------------------------------
+TEST(CliClassify, LabelsEveryBeamOfTheBundledSampleWithSummaryAndPictures) {
+  TempDir dir;
+  const auto sample = landscape::test::sourcePath("data/sample/sample.log");
+  const auto r = runCli("classify " + sample + " --out " + dir.file("labels.csv") + " --json " + dir.file("s.json") +
+                        " --png " + dir.file("png") + " --png-count 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto labels = readLabels(dir.file("labels.csv"));
+  ASSERT_EQ(labels.size(), 300u * 180u);
+  for (std::size_t k = 0; k < labels.size(); k += 997) {
+    EXPECT_EQ(labels[k].scan, k / 180);
+    EXPECT_EQ(labels[k].beam, k % 180);
+  }
+  std::ifstream js(dir.file("s.json"));
+  const auto j = nlohmann::json::parse(js);
+  EXPECT_EQ(j["scans"], 300);
+  EXPECT_GT(j["dynamic_fraction"].get<double>(), 0.005);
+  EXPECT_TRUE(j["ms_per_scan"].contains("median"));
+  EXPECT_EQ(countEntries(dir.file("png")), 2u);
+  const auto eval = runCli("eval labels " + dir.file("labels.csv") + " " + landscape::test::sourcePath("data/sample/sample.labels.csv") + " --json -");
+  ASSERT_EQ(eval.exit_code, 0) << eval.err;
+  EXPECT_GT(nlohmann::json::parse(eval.out)["iou"].get<double>(), 0.8);
+}
+
+TEST(CliClassify, BadInputAndOptions) {
+  TempDir dir;
+  const auto bad = dir.write("bad.log", kGoodLine + "L 1 2\n");
+  const auto r = runCli("classify " + bad + " --out " + dir.file("l.csv"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("bad.log:2:"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir.file("l.csv")));  // no half-written labels
+  EXPECT_EQ(countEntries(dir.path()), 1u);
+  EXPECT_EQ(runCli("classify " + bad + " --out " + dir.file("l.csv") + " --solver nope").exit_code, 2);
+  EXPECT_EQ(runCli("classify " + bad + " --out " + dir.file("l.csv") + " --window 0").exit_code, 2);
+  const auto help = runCli("classify --help");
+  EXPECT_NE(help.out.find("--gate FLOAT=0.5"), std::string::npos) << help.out;  // defaults from the code
+  EXPECT_NE(help.out.find("--window UINT=" + std::to_string(kDefaultWindow)), std::string::npos) << help.out;
 }

@@ -8,3 +8,6 @@ endfunction()
 
 landscape_benchmark(bench_readers)
 landscape_benchmark(bench_simulation)
+landscape_benchmark(bench_kdtree)
+landscape_benchmark(bench_classifier)
+target_link_libraries(bench_classifier PRIVATE Ceres::ceres)
