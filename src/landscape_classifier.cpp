@@ -633,7 +633,10 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
         const float bound = static_cast<float>(params.consistency_floor) + rigid.slide[a * P + k];
         off += residual > bound;
       }
-      moved[k] = (off >= 2 && 2 * off >= tracks.length[k]) ? 1 : 0;
+      // Motion evidence of both kinds together: scans that see through the point's place, and
+      // tracked scans off the core's motion, against every scan that had it in view.
+      const int evidence = off + tracks.see_through[k];
+      moved[k] = (evidence >= 2 && 4 * evidence >= tracks.visible[k] + tracks.see_through[k]) ? 1 : 0;
     }
   }
 

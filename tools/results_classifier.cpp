@@ -1,6 +1,6 @@
 // The method table of METHOD.md section 6: every method on every named scene at three odometry
 // noise levels, through the same CMU reader a user's log goes through. Prints Markdown.
-//   build/bin/results_classifier [--scans N]        (scripts/results writes docs/results.md)
+//   build/bin/results_classifier [--scans N] [--wean-map wean.dat.gz]   (scripts/results writes docs/results.md)
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -41,10 +41,12 @@ struct Scene {
   std::vector<Label> truth;  // scan * 180 + beam
 };
 
-Scene makeScene(const std::string& name, const std::string& noise, std::size_t scans, const std::string& dir) {
+Scene makeScene(const std::string& name, const std::string& noise, std::size_t scans, const std::string& dir,
+                const std::string& wean_map) {
   sim::SceneConfig c = sim::namedScene(name);
   c.scans = scans;
   c.odometry_noise = noise;
+  c.wean_map = wean_map;
   sim::Simulator simulator(c);
   Scene scene;
   std::string log;
@@ -106,17 +108,21 @@ Row run(const Scene& scene, const Method& m) {
 
 int main(int argc, char** argv) {
   std::size_t scans = 300;
-  for (int i = 1; i + 1 < argc; ++i)
+  std::string wean_map;  // --wean-map PATH adds the scene in the real Wean Hall map
+  for (int i = 1; i + 1 < argc; ++i) {
     if (std::string(argv[i]) == "--scans") scans = static_cast<std::size_t>(std::atol(argv[i + 1]));
+    if (std::string(argv[i]) == "--wean-map") wean_map = argv[i + 1];
+  }
   const std::string dir = (std::filesystem::temp_directory_path() / ("landscape-results-" + std::to_string(::getpid()))).string();
   std::filesystem::create_directories(dir);
-  const std::vector<std::string> scenes = {"sparse", "crowd", "dominant-crowd", "slow", "static", "stop-and-go"};
+  std::vector<std::string> scenes = {"sample", "sparse", "crowd", "dominant-crowd", "slow", "static", "stop-and-go", "loop"};
+  if (!wean_map.empty()) scenes.push_back("wean");
   const std::vector<std::string> noises = {"good", "medium", "bad"};
   std::printf("| scene | odometry | method | dynamic IoU | precision | recall | static acc. | dynamic rate | ms / scan |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& name : scenes) {
     for (const auto& noise : noises) {
-      const Scene scene = makeScene(name, noise, scans, dir);
+      const Scene scene = makeScene(name, noise, scans, dir, wean_map);
       for (const auto& m : kMethods) {
         const Row r = run(scene, m);
         const auto& k = r.metrics;
