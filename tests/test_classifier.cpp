@@ -161,7 +161,8 @@ TEST(Classifier, AWindowWithNobodyMovingHasAlmostNoDynamicPoints) {
 TEST(Classifier, FindsSparseWalkers) {
   const LabelMetrics m = classifyScene("sparse", 200);
   EXPECT_GT(m.iou, 0.85);
-  EXPECT_GT(m.precision, 0.9);
+  EXPECT_GT(m.recall, 0.95);
+  EXPECT_GT(m.static_accuracy, 0.995);  // at most 0.5 % of the static beams called dynamic
 }
 
 TEST(Classifier, DescentAndSpectralAgreeOnAScene) {
