@@ -48,6 +48,7 @@ add_library(landscape_slam
   src/landscape_classifier.cpp
   src/scan_classifier.cpp
   src/cmu_writer.cpp
+  src/registration.cpp
   filters/src/landscape_filter.cpp
 )
 add_library(landscape_slam::landscape_slam ALIAS landscape_slam)
@@ -73,6 +74,7 @@ add_executable(landscape
   tools/cmd_simulate.cpp
   tools/cmd_eval.cpp
   tools/cmd_classify.cpp
+  tools/cmd_register.cpp
 )
 target_link_libraries(landscape PRIVATE landscape_slam CLI11::CLI11
   nlohmann_json::nlohmann_json landscape_warnings)
@@ -102,3 +104,6 @@ endif()
 # The results tables of docs/results.md (scripts/results runs them).
 add_executable(results_classifier tools/results_classifier.cpp)
 target_link_libraries(results_classifier PRIVATE landscape_slam landscape_warnings)
+add_executable(results_registration tools/results_registration.cpp)
+target_link_libraries(results_registration PRIVATE landscape_slam landscape_warnings)
+target_compile_definitions(results_registration PRIVATE LANDSCAPE_SHARED_DATA="${LANDSCAPE_SHARED_DATA}")

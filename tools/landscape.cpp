@@ -58,6 +58,7 @@ int main(int argc, char** argv) {
   landscape::cli::addInfoCommand(app);
   landscape::cli::addConvertCommand(app);
   landscape::cli::addClassifyCommand(app);
+  landscape::cli::addRegisterCommand(app);
   landscape::cli::addSimulateCommand(app);
   landscape::cli::addEvalCommand(app);
   try {

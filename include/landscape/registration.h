@@ -1,0 +1,53 @@
+#pragma once
+/// \file registration.h  Rigid registration of two clouds (2D scans or 3D LiDAR): point-to-point
+/// ICP, point-to-plane ICP (point-to-line in 2D), GICP (own code, nanoflann) and NDT (PCL's).
+/// Composed as in small_gicp: one settings struct with defaulted fields, one result struct.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+namespace landscape {
+
+enum class RegistrationMethod { Icp, Plane, Gicp, Ndt };
+std::string registrationMethodName(RegistrationMethod m);
+/// "icp", "plane", "gicp", "ndt". \throws std::invalid_argument.
+RegistrationMethod parseRegistrationMethod(const std::string& name);
+
+/// \brief How to register. Transforms are named by frame: T_target_source maps source points
+/// into the target frame.
+struct RegistrationSettings {
+  RegistrationMethod method = RegistrationMethod::Gicp;
+  double voxel = 0.0;               ///< m; VoxelGrid downsampling of both clouds (0: none)
+  double max_distance = 1.0;        ///< m; correspondences farther apart are rejected
+  int max_iterations = 64;
+  double translation_epsilon = 1e-4;  ///< m; converged when an update moves less ...
+  double rotation_epsilon = 1e-4;     ///< rad; ... and turns less than this
+  double huber = 0.0;               ///< m; Huber robust kernel width (0: least squares)
+  int neighbours = 20;              ///< points for each normal / covariance
+  bool planar = false;              ///< estimate x, y, yaw only (2D scans, ground robots)
+  double ndt_resolution = 1.0;      ///< m; NDT cell size
+};
+
+/// \brief What a registration found.
+struct RegistrationResult {
+  Eigen::Isometry3d T_target_source = Eigen::Isometry3d::Identity();
+  bool converged = false;
+  int iterations = 0;
+  double fitness = 0.0;       ///< mean squared distance (m^2) of the inlier correspondences
+  double inlier_ratio = 0.0;  ///< share of source points with a correspondence within max_distance
+  Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();  ///< (rx ry rz tx ty tz)
+  std::size_t source_points = 0, target_points = 0;  ///< after downsampling
+  double milliseconds = 0.0;  ///< everything: downsampling, KD-tree, normals, iterations
+};
+
+/// \brief Registers `source` onto `target` from the initial guess `init`.
+RegistrationResult registerClouds(const std::vector<Eigen::Vector3f>& source, const std::vector<Eigen::Vector3f>& target,
+                                  const RegistrationSettings& settings,
+                                  const Eigen::Isometry3d& init = Eigen::Isometry3d::Identity());
+
+/// Voxel-grid downsampling (PCL's VoxelGrid: one centroid per occupied voxel).
+std::vector<Eigen::Vector3f> voxelDownsample(const std::vector<Eigen::Vector3f>& points, double voxel);
+
+}  // namespace landscape

@@ -1,0 +1,115 @@
+// `landscape register SOURCE TARGET`: the rigid transform T_target_source between two clouds.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+#include <pcl/common/transforms.h>
+
+#include "commands.h"
+#include "landscape/atomic_output.h"
+#include "landscape/cloud_io.h"
+#include "landscape/error.h"
+#include "landscape/line_source.h"
+#include "landscape/registration.h"
+
+namespace landscape::cli {
+namespace {
+
+struct RegisterOptions {
+  std::string source, target, init, json, out;
+  std::string method = registrationMethodName(RegistrationSettings{}.method);
+  Format format = Format::Auto;
+  double min_range = 0.0;
+  RegistrationSettings settings;
+};
+
+/// A 4x4 row-major matrix as 16 numbers (whitespace or commas), e.g. T_target_source.txt.
+Eigen::Isometry3d readMatrix(const std::string& path) {
+  LineSource source(path);
+  std::vector<double> values;
+  std::vector<std::string_view> fields;
+  std::string_view line;
+  while (source.next(line)) {
+    std::string text(line);
+    for (auto& c : text)
+      if (c == ',') c = ' ';
+    splitFields(text, fields);
+    for (auto f : fields) values.push_back(parseNumber(f, source, "matrix entry"));
+  }
+  if (values.size() != 16) throw InputError(path, 0, "expected 16 numbers (a 4x4 matrix), found " + std::to_string(values.size()));
+  Eigen::Matrix4d m;
+  for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = values[static_cast<std::size_t>(i)];
+  if (!(m.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 1e-6)))
+    throw InputError(path, 4, "last row must be 0 0 0 1");
+  if (std::abs(m.topLeftCorner<3, 3>().determinant() - 1.0) > 1e-3)
+    throw InputError(path, 0, "the rotation block is not a rotation (determinant != 1)");
+  Eigen::Isometry3d T;
+  T.matrix() = m;
+  return T;
+}
+
+std::vector<Eigen::Vector3f> points(const Cloud& cloud, double min_range) {
+  std::vector<Eigen::Vector3f> out;
+  out.reserve(cloud.size());
+  for (const auto& p : cloud) {
+    const Eigen::Vector3f v(p.x, p.y, p.z);
+    if (v.norm() >= min_range) out.push_back(v);
+  }
+  return out;
+}
+
+void runRegister(RegisterOptions& opt) {
+  opt.settings.method = parseRegistrationMethod(opt.method);
+  const Cloud source = loadCloud(opt.source, opt.format);
+  const Cloud target = loadCloud(opt.target, opt.format);
+  const Eigen::Isometry3d init = opt.init.empty() ? Eigen::Isometry3d::Identity() : readMatrix(opt.init);
+  const RegistrationResult r = registerClouds(points(source, opt.min_range), points(target, opt.min_range), opt.settings, init);
+  const Eigen::Matrix4d& T = r.T_target_source.matrix();
+  nlohmann::json rows = nlohmann::json::array();
+  for (int i = 0; i < 4; ++i) rows.push_back({T(i, 0), T(i, 1), T(i, 2), T(i, 3)});
+  const nlohmann::json j = {{"source", opt.source}, {"target", opt.target}, {"method", opt.method},
+                            {"T_target_source", rows}, {"converged", r.converged}, {"iterations", r.iterations},
+                            {"fitness", r.fitness}, {"inlier_ratio", r.inlier_ratio},
+                            {"source_points", r.source_points}, {"target_points", r.target_points},
+                            {"time_ms", r.milliseconds}};
+  if (!opt.out.empty()) {
+    Cloud aligned;
+    pcl::transformPointCloud(source, aligned, T.cast<float>());
+    aligned.sensor_origin_.head<3>() = (r.T_target_source * source.sensor_origin_.head<3>().cast<double>()).cast<float>();
+    savePcdAtomic(opt.out, aligned);
+  }
+  if (!opt.json.empty()) writeTextAtomic(opt.json, j.dump(2) + "\n");
+  std::printf("T_target_source (%s, %s, %d iterations, %.1f ms):\n", opt.method.c_str(), r.converged ? "converged" : "not converged",
+              r.iterations, r.milliseconds);
+  for (int i = 0; i < 4; ++i) std::printf("  %12.6f %12.6f %12.6f %12.6f\n", T(i, 0), T(i, 1), T(i, 2), T(i, 3));
+  std::printf("fitness %.6f m^2, inlier ratio %.3f, %zu source / %zu target points\n", r.fitness, r.inlier_ratio,
+              r.source_points, r.target_points);
+}
+
+}  // namespace
+
+void addRegisterCommand(CLI::App& app) {
+  auto opt = std::make_shared<RegisterOptions>();
+  RegistrationSettings& s = opt->settings;
+  CLI::App* cmd = app.add_subcommand("register", "rigid registration of two clouds: T_target_source");
+  cmd->add_option("source", opt->source, "cloud to move (PCD, PLY, CSV, KITTI)")->required();
+  cmd->add_option("target", opt->target, "cloud to align onto")->required();
+  addFormatOption(*cmd, opt->format);
+  cmd->add_option("--method", opt->method, "icp, plane (point-to-plane), gicp or ndt")
+      ->check(CLI::IsMember({"icp", "plane", "gicp", "ndt"}))->capture_default_str();
+  cmd->add_option("--voxel", s.voxel, "voxel downsampling, m (0: none)")->capture_default_str();
+  cmd->add_option("--max-distance", s.max_distance, "correspondence rejection distance, m")->capture_default_str();
+  cmd->add_option("--max-iterations", s.max_iterations, "iteration limit")->capture_default_str();
+  cmd->add_option("--huber", s.huber, "Huber kernel width, m (0: least squares)")->capture_default_str();
+  cmd->add_option("--neighbours", s.neighbours, "points per normal / covariance")->capture_default_str();
+  cmd->add_option("--ndt-resolution", s.ndt_resolution, "NDT cell size, m")->capture_default_str();
+  cmd->add_flag("--planar", s.planar, "estimate x, y and yaw only");
+  cmd->add_option("--min-range", opt->min_range, "drop points closer than this to the sensor, m")->capture_default_str();
+  cmd->add_option("--init", opt->init, "initial guess: a 4x4 row-major matrix file");
+  cmd->add_option("--json", opt->json, "write T_target_source (row-major), converged, iterations, fitness, time_ms");
+  cmd->add_option("--out", opt->out, "write the source, aligned, as PCD");
+  cmd->callback([opt] { runRegister(*opt); });
+}
+
+}  // namespace landscape::cli
