@@ -49,6 +49,7 @@ add_library(landscape_slam
   src/scan_classifier.cpp
   src/cmu_writer.cpp
   src/registration.cpp
+  src/log_noise.cpp
   filters/src/landscape_filter.cpp
 )
 add_library(landscape_slam::landscape_slam ALIAS landscape_slam)

@@ -415,6 +415,15 @@ WorldKind parseWorld(const std::string& name) {
   throw std::invalid_argument("unknown world '" + name + "' (office, hall, loop, wean)");
 }
 
+Pose2D perturbIncrement(const Pose2D& delta, const OdometryNoise& noise, std::mt19937_64& rng) {
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  const double d = std::hypot(delta.x, delta.y);
+  const double sigma_t = noise.translation * std::sqrt(d);
+  const double sigma_r = noise.rotation_per_metre * std::sqrt(d) + noise.rotation_per_radian * std::sqrt(std::abs(delta.theta));
+  const double ex = gauss(rng), ey = gauss(rng), er = gauss(rng);
+  return {delta.x + sigma_t * ex, delta.y + 0.3 * sigma_t * ey, delta.theta + sigma_r * er + noise.heading_bias * d};
+}
+
 std::vector<std::string> odometryNoiseLevels() { return {"none", "good", "medium", "bad"}; }
 
 OdometryNoise odometryNoiseLevel(const std::string& level) {
@@ -677,13 +686,7 @@ void Simulator::run(const std::function<void(const OdometryRecord&)>& on_odometr
     truth.y -= m.start.y();
     if (j > 0) {
       // Odometry: the true increment, corrupted (OdometryNoise's equations).
-      const Pose2D delta = between(previous_truth, truth);
-      const double d = std::hypot(delta.x, delta.y);
-      const double sigma_t = noise.translation * std::sqrt(d);
-      const double sigma_r = noise.rotation_per_metre * std::sqrt(d) + noise.rotation_per_radian * std::sqrt(std::abs(delta.theta));
-      const Pose2D noisy{delta.x + sigma_t * gauss(rng), delta.y + 0.3 * sigma_t * gauss(rng),
-                         delta.theta + sigma_r * gauss(rng) + noise.heading_bias * d};
-      odometry = compose(odometry, noisy);
+      odometry = compose(odometry, perturbIncrement(between(previous_truth, truth), noise, rng));
     }
     previous_truth = truth;
     on_odometry({t, odometry});

@@ -164,3 +164,31 @@ TEST(BundledSample, IsWhatTheSimulatorWritesToday) {
     EXPECT_EQ(slurp(dir.file(f)), slurp(landscape::test::sourcePath(std::string("data/sample/") + f)))
         << f << " is stale: regenerate data/sample (see README)";
 }
+
+TEST(SimulateNoise, AddsDriftToTheOdometryAndKeepsEverythingElse) {
+  TempDir dir;
+  const auto original = landscape::test::sourcePath("data/sample/sample.log");
+  ASSERT_EQ(runCli("simulate noise " + original + " --out " + dir.file("none.log") + " --odometry-noise none").exit_code, 0);
+  ASSERT_EQ(runCli("simulate noise " + original + " --out " + dir.file("bad.log") + " --odometry-noise bad --seed 3").exit_code, 0);
+  auto a = openLog(original), b = openLog(dir.file("none.log")), c = openLog(dir.file("bad.log"));
+  Scan sa, sb, sc;
+  double drift = 0;
+  std::size_t n = 0;
+  while (a->next(sa)) {
+    ASSERT_TRUE(b->next(sb));
+    ASSERT_TRUE(c->next(sc));
+    EXPECT_EQ(sa.ranges, sc.ranges);  // only poses change
+    EXPECT_NEAR(sa.odometry.x, sb.odometry.x, 1e-6);  // "none" reproduces the poses
+    EXPECT_NEAR(sa.odometry.theta, sb.odometry.theta, 1e-6);
+    // the laser keeps its place on the robot
+    const Pose2D mount_a = between(sa.odometry, sa.sensor), mount_c = between(sc.odometry, sc.sensor);
+    EXPECT_NEAR(mount_a.x, mount_c.x, 1e-4);
+    EXPECT_NEAR(mount_a.theta, mount_c.theta, 1e-4);
+    drift = std::hypot(sa.odometry.x - sc.odometry.x, sa.odometry.y - sc.odometry.y);
+    ++n;
+  }
+  EXPECT_FALSE(c->next(sc));
+  EXPECT_EQ(n, 300u);
+  EXPECT_GT(drift, 0.05);  // bad odometry drifts away
+  EXPECT_EQ(runCli("simulate noise " + dir.write("x.pcd", "VERSION .7\n") + " --out " + dir.file("y.log")).exit_code, 2);
+}

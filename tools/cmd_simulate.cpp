@@ -165,12 +165,32 @@ void runSimulate(const SimulateOptions& opt) {
 
 }  // namespace
 
+struct NoiseOptions {
+  std::string input, out, level = "bad";
+  std::uint64_t seed = 1;
+};
+
+void addNoiseCommand(CLI::App* simulate) {
+  auto opt = std::make_shared<NoiseOptions>();
+  CLI::App* cmd = simulate->add_subcommand("noise", "add odometry drift to the poses of a log (CMU, CARMEN, DP-SLAM)");
+  cmd->add_option("input", opt->input, "laser log")->required();
+  cmd->add_option("--out", opt->out, "the log with drifting odometry")->required();
+  cmd->add_option("--odometry-noise", opt->level, "drift level")->check(CLI::IsMember(sim::odometryNoiseLevels()))->capture_default_str();
+  cmd->add_option("--seed", opt->seed, "random seed")->capture_default_str();
+  cmd->callback([opt] {
+    sim::addOdometryNoise(opt->input, opt->out, sim::odometryNoiseLevel(opt->level), opt->seed);
+    std::printf("wrote %s (%s drift, seed %llu)\n", opt->out.c_str(), opt->level.c_str(), static_cast<unsigned long long>(opt->seed));
+  });
+}
+
 void addSimulateCommand(CLI::App& app) {
   auto opt = std::make_shared<SimulateOptions>();
   const sim::SceneConfig defaults;
   CLI::App* cmd = app.add_subcommand("simulate", "simulate a scene: CMU log + ground-truth labels, trajectory and map");
+  cmd->require_subcommand(0, 1);
+  addNoiseCommand(cmd);
   cmd->add_option("--scene", opt->scene, "named scene")->check(CLI::IsMember(sim::sceneNames()))->capture_default_str();
-  cmd->add_option("--out", opt->out, "output folder (created if missing)")->required();
+  cmd->add_option("--out", opt->out, "output folder (created if missing); required for a scene");
   cmd->add_flag("--png", opt->png, "also draw the scene (map, robot path, people's tracks)");
   cmd->add_option("--scans", opt->scans, "number of scans (scene's own by default)");
   cmd->add_option("--seed", opt->seed, "random seed (default " + std::to_string(defaults.seed) + ")");
@@ -187,7 +207,11 @@ void addSimulateCommand(CLI::App& app) {
   cmd->add_option("--world", opt->world, "override the scene's world: office, hall, loop, wean")
       ->check(CLI::IsMember({"office", "hall", "loop", "wean"}));
   cmd->add_option("--wean-map", opt->wean_map, "wean.dat(.gz) for the wean world");
-  cmd->callback([opt] { runSimulate(*opt); });
+  cmd->callback([opt, cmd] {
+    if (!cmd->get_subcommands().empty()) return;  // `simulate noise` ran instead
+    if (opt->out.empty()) throw CLI::RequiredError("--out");
+    runSimulate(*opt);
+  });
 }
 
 }  // namespace landscape::cli

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,18 @@ struct OdometryNoise {
   double rotation_per_radian = 0.0;  ///< rad per sqrt(rad)
   double heading_bias = 0.0;         ///< rad per m
 };
+/// One odometry increment corrupted by `noise` (the equations above): the true `delta` (robot
+/// motion between two records, in the earlier pose's frame) with noise drawn from `rng`.
+Pose2D perturbIncrement(const Pose2D& delta, const OdometryNoise& noise, std::mt19937_64& rng);
+
+/// \brief Rewrites a laser log (CMU, CARMEN, DP-SLAM) with drift added to its odometry: every
+/// pose field is replaced, consecutive poses differing by the true increment perturbed with
+/// perturbIncrement; everything else is copied. For CARMEN "corrected" logs, whose poses are a
+/// reference trajectory, this makes a SLAM benchmark with a reference. Written atomically.
+/// \throws InputError for bad input, OutputError when the output cannot be written.
+void addOdometryNoise(const std::string& input, const std::string& output, const OdometryNoise& noise,
+                      std::uint64_t seed);
+
 /// Levels: "none", "good" (good wheel odometry), "medium", "bad".
 OdometryNoise odometryNoiseLevel(const std::string& level);
 std::vector<std::string> odometryNoiseLevels();
