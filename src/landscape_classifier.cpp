@@ -690,7 +690,13 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
     }
   }
   if (rigidity && params.object_extent > 0.0) smoothObjects(tracks.q0, params, decided, result.evidence);
-  for (std::size_t k = 0; k < P; ++k) result.labels[k] = decided[k] == 1 ? Label::Dynamic : Label::Static;
+  std::size_t static_points = 0;
+  for (std::size_t k = 0; k < P; ++k) {
+    result.labels[k] = decided[k] == 1 ? Label::Dynamic : Label::Static;
+    static_points += decided[k] != 1;
+  }
+  // Movers fill the view: what is left static is too little to trust as the static structure.
+  if (static_cast<double>(static_points) < params.min_static_share * static_cast<double>(P)) result.reliable = false;
   return result;
 }
 

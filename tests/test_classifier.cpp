@@ -193,3 +193,34 @@ TEST(Classifier, ExactSolverOnATinyWindowMatchesDescent) {
     for (int i = 12; i < 15; ++i) EXPECT_EQ(r.labels[static_cast<std::size_t>(i)], Label::Dynamic) << solverName(s) << " " << i;
   }
 }
+
+TEST(Classifier, FlagsAWindowWithNoRigidGroup) {
+  // Nothing but 40 people walking in all directions at 0.75-1.5 m/s (5 scans a second), no wall
+  // in view: no group is rigid.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<Eigen::Vector3f> start, velocity;
+  for (int p = 0; p < 40; ++p) {
+    start.emplace_back(3.0f + 2.0f * u(rng), 3.0f * u(rng), 0.0f);
+    const float heading = 3.14159f * u(rng), speed = 0.225f + 0.075f * u(rng);
+    velocity.emplace_back(speed * std::cos(heading), speed * std::sin(heading), 0.0f);
+  }
+  std::vector<std::unique_ptr<IndexedScan>> scans;
+  for (int s = 0; s < 5; ++s) {
+    std::vector<Eigen::Vector3f> pts;
+    for (int p = 0; p < 40; ++p)
+      for (int k = 0; k < 3; ++k) pts.push_back(start[static_cast<std::size_t>(p)] + static_cast<float>(s) * velocity[static_cast<std::size_t>(p)] + Eigen::Vector3f(0.03f * k, 0, 0));
+    scans.push_back(std::make_unique<IndexedScan>(pts, Eigen::Isometry3d::Identity()));
+  }
+  ClassifierParams p;
+  const WindowResult r = classifyWindow(*scans[0], {scans[1].get(), scans[2].get(), scans[3].get(), scans[4].get()}, {1, 2, 3, 4}, p);
+  EXPECT_FALSE(r.reliable) << "nodes " << r.nodes << " partial " << r.partial << " residual " << r.rigid_residual << " dynamic " << std::count(r.labels.begin(), r.labels.end(), Label::Dynamic);
+  // while the same window with a wall added (and nobody moving) is reliable and all static
+  std::vector<Eigen::Vector3f> wall;
+  for (int i = 0; i < 100; ++i) wall.emplace_back(5.0f, -2.5f + 0.05f * i, 0.0f);
+  std::vector<std::unique_ptr<IndexedScan>> still;
+  for (int s = 0; s < 5; ++s) still.push_back(std::make_unique<IndexedScan>(wall, Eigen::Isometry3d::Identity()));
+  const WindowResult q = classifyWindow(*still[0], {still[1].get(), still[2].get(), still[3].get(), still[4].get()}, {1, 2, 3, 4}, p);
+  EXPECT_TRUE(q.reliable);
+  EXPECT_EQ(std::count(q.labels.begin(), q.labels.end(), Label::Dynamic), 0);
+}
