@@ -50,6 +50,8 @@ add_library(landscape_slam
   src/cmu_writer.cpp
   src/registration.cpp
   src/log_noise.cpp
+  src/pose_graph.cpp
+  src/slam2d.cpp
   filters/src/landscape_filter.cpp
 )
 add_library(landscape_slam::landscape_slam ALIAS landscape_slam)
@@ -63,7 +65,7 @@ target_include_directories(landscape_slam PUBLIC
 target_include_directories(landscape_slam SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 target_link_libraries(landscape_slam
   PUBLIC ${PCL_LIBRARIES} Eigen3::Eigen
-  PRIVATE ZLIB::ZLIB PNG::PNG $<BUILD_INTERFACE:landscape_warnings>)
+  PRIVATE ZLIB::ZLIB PNG::PNG Ceres::ceres $<BUILD_INTERFACE:landscape_warnings>)
 target_compile_definitions(landscape_slam PUBLIC ${PCL_DEFINITIONS})
 set_target_properties(landscape_slam PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
@@ -76,6 +78,7 @@ add_executable(landscape
   tools/cmd_eval.cpp
   tools/cmd_classify.cpp
   tools/cmd_register.cpp
+  tools/cmd_slam.cpp
 )
 target_link_libraries(landscape PRIVATE landscape_slam CLI11::CLI11
   nlohmann_json::nlohmann_json landscape_warnings)

@@ -65,7 +65,7 @@ struct LocalShape {
   std::vector<Eigen::Vector3d> normal;
 };
 
-LocalShape localShapes(const IndexedScan& cloud, int k) {
+LocalShape localShapes(const IndexedScan& cloud, int k, bool planar) {
   LocalShape s;
   const auto& pts = cloud.odometryPoints();
   s.covariance.resize(pts.size());
@@ -80,6 +80,16 @@ LocalShape localShapes(const IndexedScan& cloud, int k) {
     for (int j : near) {
       const Eigen::Vector3d d = pts[static_cast<std::size_t>(j)].cast<double>() - mean;
       C += d * d.transpose();
+    }
+    if (planar) {
+      // 2D scans: the line's normal in the x-y plane (the z axis carries no variance at all)
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig2(C.topLeftCorner<2, 2>());
+      const Eigen::Vector2d n = eig2.eigenvectors().col(0);
+      s.normal[i] = Eigen::Vector3d(n.x(), n.y(), 0.0);
+      const Eigen::Vector3d along(-n.y(), n.x(), 0.0);
+      s.covariance[i] = s.normal[i] * s.normal[i].transpose() * 1e-3 + along * along.transpose() +
+                        Eigen::Vector3d::UnitZ() * Eigen::Vector3d::UnitZ().transpose();
+      continue;
     }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C);
     const Eigen::Matrix3d V = eig.eigenvectors();  // ascending eigenvalues
@@ -96,10 +106,10 @@ RegistrationResult iterate(const std::vector<Eigen::Vector3f>& source, const Ind
   r.T_target_source = init;
   const auto& tp = target.odometryPoints();
   LocalShape target_shape, source_shape;
-  if (st.method != RegistrationMethod::Icp) target_shape = localShapes(target, st.neighbours);
+  if (st.method != RegistrationMethod::Icp) target_shape = localShapes(target, st.neighbours, st.planar);
   if (st.method == RegistrationMethod::Gicp) {
     const IndexedScan source_index(source, Eigen::Isometry3d::Identity());
-    source_shape = localShapes(source_index, st.neighbours);
+    source_shape = localShapes(source_index, st.neighbours, st.planar);
   }
   const auto max_d = static_cast<float>(st.max_distance);
   Matrix6 H = Matrix6::Zero();

@@ -23,6 +23,7 @@ landscape_test(test_simulation)
 landscape_test(test_evaluation)
 landscape_test(test_landscape_filter)
 landscape_test(test_classifier)
+landscape_test(test_slam)
 landscape_test(test_filter_custom_point)
 
 # The installed package, used from a separate project through find_package().

@@ -16,6 +16,7 @@ void addSimulateCommand(CLI::App& app);
 void addEvalCommand(CLI::App& app);
 void addClassifyCommand(CLI::App& app);
 void addRegisterCommand(CLI::App& app);
+void addSlamCommand(CLI::App& app);
 
 /// Adds `--format` (auto, cmu, carmen, ...) bound to `format`.
 void addFormatOption(CLI::App& command, Format& format);

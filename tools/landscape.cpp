@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
   landscape::cli::addConvertCommand(app);
   landscape::cli::addClassifyCommand(app);
   landscape::cli::addRegisterCommand(app);
+  landscape::cli::addSlamCommand(app);
   landscape::cli::addSimulateCommand(app);
   landscape::cli::addEvalCommand(app);
   try {
