@@ -50,6 +50,22 @@ std::unique_ptr<IndexedScan> indexScan(const Scan& scan, std::vector<int>* beams
   return index;
 }
 
+void classifyStream(LogReader& reader, ScanStreamClassifier& classifier,
+                    const std::function<void(const ClassifiedScan&)>& on_scan) {
+  std::vector<ClassifiedScan> ready;
+  auto hand_over = [&] {
+    for (const auto& c : ready) on_scan(c);
+    ready.clear();
+  };
+  Scan scan;
+  while (reader.next(scan)) {
+    classifier.push(scan, ready);
+    hand_over();
+  }
+  classifier.finish(ready);
+  hand_over();
+}
+
 struct ScanStreamClassifier::Entry {
   Scan scan;
   std::vector<int> beams;

@@ -1,7 +1,7 @@
 // The solvers against the exact minimum, and the classifier on simulated windows.
-#include <random>
-
 #include <gtest/gtest.h>
+
+#include <random>
 
 #include "landscape/evaluation.h"
 #include "landscape/landscape_classifier.h"
@@ -37,7 +37,8 @@ SignedGraph randomGraph(std::size_t n, std::uint64_t seed) {
   g.n = n;
   g.weights.assign(n * n, 0.0f);
   for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = i + 1; j < n; ++j) g.weights[i * n + j] = g.weights[j * n + i] = static_cast<float>(u(rng));
+    for (std::size_t j = i + 1; j < n; ++j)
+      g.weights[i * n + j] = g.weights[j * n + i] = static_cast<float>(u(rng));
   return g;
 }
 
@@ -121,7 +122,8 @@ namespace {
 /// Classifies a simulated scene with the defaults and returns (TP, FP, FN, TN, valid beams).
 LabelMetrics classifyScene(const std::string& name, std::size_t scans, Solver solver = Solver::Spectral) {
   landscape::test::TempDir dir;
-  const auto r = landscape::test::runCli("simulate --scene " + name + " --scans " + std::to_string(scans) + " --out " + dir.path());
+  const auto r = landscape::test::runCli("simulate --scene " + name + " --scans " + std::to_string(scans) +
+                                         " --out " + dir.path());
   EXPECT_EQ(r.exit_code, 0) << r.err;
   const auto truth = readLabels(dir.file(name + ".labels.csv"));
   ClassifierParams params;
@@ -129,25 +131,15 @@ LabelMetrics classifyScene(const std::string& name, std::size_t scans, Solver so
   ScanStreamClassifier classifier(params);
   auto reader = openLog(dir.file(name + ".log"));
   LabelMetrics m;
-  std::vector<ClassifiedScan> ready;
-  auto consume = [&] {
-    for (const auto& c : ready)
-      for (std::size_t b = 0; b < c.beam_labels.size(); ++b) {
-        const Label t = truth[c.scan.index * 180 + b].label;
-        EXPECT_EQ(t == Label::Invalid, c.beam_labels[b] == Label::Invalid);
-        if (t == Label::Invalid) continue;
-        const bool pd = c.beam_labels[b] == Label::Dynamic, td = t == Label::Dynamic;
-        (pd && td ? m.true_positive : pd ? m.false_positive : td ? m.false_negative : m.true_negative)++;
-      }
-    ready.clear();
-  };
-  Scan scan;
-  while (reader->next(scan)) {
-    classifier.push(scan, ready);
-    consume();
-  }
-  classifier.finish(ready);
-  consume();
+  classifyStream(*reader, classifier, [&](const ClassifiedScan& c) {
+    for (std::size_t b = 0; b < c.beam_labels.size(); ++b) {
+      const Label t = truth[c.scan.index * 180 + b].label;
+      EXPECT_EQ(t == Label::Invalid, c.beam_labels[b] == Label::Invalid);
+      if (t == Label::Invalid) continue;
+      const bool pd = c.beam_labels[b] == Label::Dynamic, td = t == Label::Dynamic;
+      (pd && td ? m.true_positive : pd ? m.false_positive : td ? m.false_negative : m.true_negative)++;
+    }
+  });
   finishLabelMetrics(m);
   return m;
 }
@@ -178,7 +170,8 @@ TEST(Classifier, ExactSolverOnATinyWindowMatchesDescent) {
     std::vector<Eigen::Vector3f> pts;
     for (int i = 0; i < 6; ++i) pts.emplace_back(4.0f - static_cast<float>(robot_x), -1.0f + 0.4f * i, 0.0f);
     for (int i = 0; i < 6; ++i) pts.emplace_back(1.0f + 0.4f * i - static_cast<float>(robot_x), 2.5f, 0.0f);
-    for (int i = 0; i < 3; ++i) pts.emplace_back(2.0f + 0.05f * i - static_cast<float>(robot_x), walker_y, 0.0f);
+    for (int i = 0; i < 3; ++i)
+      pts.emplace_back(2.0f + 0.05f * i - static_cast<float>(robot_x), walker_y, 0.0f);
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.translation().x() = robot_x;
     return std::make_unique<IndexedScan>(pts, pose);
@@ -189,8 +182,10 @@ TEST(Classifier, ExactSolverOnATinyWindowMatchesDescent) {
   for (Solver s : {Solver::Exact, Solver::Descent, Solver::Spectral}) {
     p.solver = s;
     const WindowResult r = classifyWindow(*ref, {w1.get(), w2.get()}, {1, 2}, p);
-    for (int i = 0; i < 12; ++i) EXPECT_EQ(r.labels[static_cast<std::size_t>(i)], Label::Static) << solverName(s) << " " << i;
-    for (int i = 12; i < 15; ++i) EXPECT_EQ(r.labels[static_cast<std::size_t>(i)], Label::Dynamic) << solverName(s) << " " << i;
+    for (int i = 0; i < 12; ++i)
+      EXPECT_EQ(r.labels[static_cast<std::size_t>(i)], Label::Static) << solverName(s) << " " << i;
+    for (int i = 12; i < 15; ++i)
+      EXPECT_EQ(r.labels[static_cast<std::size_t>(i)], Label::Dynamic) << solverName(s) << " " << i;
   }
 }
 
@@ -209,18 +204,26 @@ TEST(Classifier, FlagsAWindowWithNoRigidGroup) {
   for (int s = 0; s < 5; ++s) {
     std::vector<Eigen::Vector3f> pts;
     for (int p = 0; p < 40; ++p)
-      for (int k = 0; k < 3; ++k) pts.push_back(start[static_cast<std::size_t>(p)] + static_cast<float>(s) * velocity[static_cast<std::size_t>(p)] + Eigen::Vector3f(0.03f * k, 0, 0));
+      for (int k = 0; k < 3; ++k)
+        pts.push_back(start[static_cast<std::size_t>(p)] +
+                      static_cast<float>(s) * velocity[static_cast<std::size_t>(p)] +
+                      Eigen::Vector3f(0.03f * k, 0, 0));
     scans.push_back(std::make_unique<IndexedScan>(pts, Eigen::Isometry3d::Identity()));
   }
   ClassifierParams p;
-  const WindowResult r = classifyWindow(*scans[0], {scans[1].get(), scans[2].get(), scans[3].get(), scans[4].get()}, {1, 2, 3, 4}, p);
-  EXPECT_FALSE(r.reliable) << "nodes " << r.nodes << " partial " << r.partial << " residual " << r.rigid_residual << " dynamic " << std::count(r.labels.begin(), r.labels.end(), Label::Dynamic);
+  const WindowResult r = classifyWindow(
+      *scans[0], {scans[1].get(), scans[2].get(), scans[3].get(), scans[4].get()}, {1, 2, 3, 4}, p);
+  EXPECT_FALSE(r.reliable) << "nodes " << r.nodes << " partial " << r.partial << " residual "
+                           << r.rigid_residual << " dynamic "
+                           << std::count(r.labels.begin(), r.labels.end(), Label::Dynamic);
   // while the same window with a wall added (and nobody moving) is reliable and all static
   std::vector<Eigen::Vector3f> wall;
   for (int i = 0; i < 100; ++i) wall.emplace_back(5.0f, -2.5f + 0.05f * i, 0.0f);
   std::vector<std::unique_ptr<IndexedScan>> still;
-  for (int s = 0; s < 5; ++s) still.push_back(std::make_unique<IndexedScan>(wall, Eigen::Isometry3d::Identity()));
-  const WindowResult q = classifyWindow(*still[0], {still[1].get(), still[2].get(), still[3].get(), still[4].get()}, {1, 2, 3, 4}, p);
+  for (int s = 0; s < 5; ++s)
+    still.push_back(std::make_unique<IndexedScan>(wall, Eigen::Isometry3d::Identity()));
+  const WindowResult q = classifyWindow(
+      *still[0], {still[1].get(), still[2].get(), still[3].get(), still[4].get()}, {1, 2, 3, 4}, p);
   EXPECT_TRUE(q.reliable);
   EXPECT_EQ(std::count(q.labels.begin(), q.labels.end(), Label::Dynamic), 0);
 }

@@ -4,9 +4,8 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
-#include <numeric>
-
 #include <nlohmann/json.hpp>
+#include <numeric>
 
 #include "commands.h"
 #include "landscape/atomic_output.h"
@@ -37,7 +36,8 @@ struct Picture {
 
 /// Keeps the `count` scans with the most dynamic beams, at least 10 scans apart.
 void keepForPicture(std::vector<Picture>& pictures, const ClassifiedScan& s, std::size_t count) {
-  const auto dynamic = static_cast<std::size_t>(std::count(s.beam_labels.begin(), s.beam_labels.end(), Label::Dynamic));
+  const auto dynamic =
+      static_cast<std::size_t>(std::count(s.beam_labels.begin(), s.beam_labels.end(), Label::Dynamic));
   if (dynamic == 0) return;
   for (auto& p : pictures) {
     if (s.scan.index < p.scan.scan.index + 10 && p.scan.scan.index < s.scan.index + 10) {
@@ -46,7 +46,8 @@ void keepForPicture(std::vector<Picture>& pictures, const ClassifiedScan& s, std
     }
   }
   pictures.push_back({dynamic, s});
-  std::sort(pictures.begin(), pictures.end(), [](const Picture& a, const Picture& b) { return a.dynamic > b.dynamic; });
+  std::sort(pictures.begin(), pictures.end(),
+            [](const Picture& a, const Picture& b) { return a.dynamic > b.dynamic; });
   if (pictures.size() > count) pictures.pop_back();
 }
 
@@ -58,7 +59,8 @@ void drawScan(const std::string& path, const ClassifiedScan& c) {
   Image image(kSize, kSize);
   const Pose2D& robot = c.scan.odometry;
   auto pixel = [&](double x, double y) {
-    return Eigen::Vector2i(static_cast<int>(kSize / 2 + (x - robot.x) * kScale), static_cast<int>(kSize / 2 - (y - robot.y) * kScale));
+    return Eigen::Vector2i(static_cast<int>(kSize / 2 + (x - robot.x) * kScale),
+                           static_cast<int>(kSize / 2 - (y - robot.y) * kScale));
   };
   for (int m = -8; m <= 8; ++m) {  // 1 m grid
     const int v = static_cast<int>(kSize / 2 + m * kScale);
@@ -67,7 +69,8 @@ void drawScan(const std::string& path, const ClassifiedScan& c) {
   }
   for (std::size_t i = 0; i < c.scan.size(); ++i) {
     if (c.beam_labels[i] == Label::Invalid) continue;
-    const Pose2D p = compose(c.scan.sensor, {c.scan.ranges[i] * std::cos(c.scan.angle(i)), c.scan.ranges[i] * std::sin(c.scan.angle(i)), 0.0});
+    const Pose2D p = compose(c.scan.sensor, {c.scan.ranges[i] * std::cos(c.scan.angle(i)),
+                                             c.scan.ranges[i] * std::sin(c.scan.angle(i)), 0.0});
     const auto q = pixel(p.x, p.y);
     image.disc(q.x(), q.y(), 3, c.beam_labels[i] == Label::Dynamic ? Rgb{220, 0, 0} : Rgb{0, 160, 0});
   }
@@ -98,61 +101,69 @@ void runClassify(ClassifyOptions& opt) {
   if (!opt.png_dir.empty()) png = std::make_unique<StagedFolder>(opt.png_dir);
 
   ScanStreamClassifier classifier(opt.params, opt.window, opt.online);
-  std::vector<ClassifiedScan> ready;
   std::vector<Picture> pictures;
   std::vector<double> ms;
   std::vector<std::size_t> unreliable;
   std::size_t valid = 0, dynamic = 0, scans = 0;
   Progress progress("classify: scan");
-  auto consume = [&]() {
-    for (const auto& c : ready) {
-      for (std::size_t b = 0; b < c.beam_labels.size(); ++b) {
-        labels << c.scan.index << ',' << b << ',' << labelName(c.beam_labels[b]) << '\n';
-        valid += c.beam_labels[b] != Label::Invalid;
-        dynamic += c.beam_labels[b] == Label::Dynamic;
-      }
-      ms.push_back(c.milliseconds);
-      if (!c.window.reliable) unreliable.push_back(c.scan.index);
-      if (png) {
-        const bool chosen = std::find(opt.png_scans.begin(), opt.png_scans.end(), c.scan.index) != opt.png_scans.end();
-        if (chosen) drawScan(png->stagedPath("scan_" + std::to_string(c.scan.index) + ".png"), c);
-        else if (opt.png_scans.empty()) keepForPicture(pictures, c, opt.png_count);
-      }
-      ++scans;
-      progress.update(scans);
+  classifyStream(*reader, classifier, [&](const ClassifiedScan& c) {
+    for (std::size_t b = 0; b < c.beam_labels.size(); ++b) {
+      labels << c.scan.index << ',' << b << ',' << labelName(c.beam_labels[b]) << '\n';
+      valid += c.beam_labels[b] != Label::Invalid;
+      dynamic += c.beam_labels[b] == Label::Dynamic;
     }
-    ready.clear();
-  };
-  Scan scan;
-  while (reader->next(scan)) {
-    classifier.push(scan, ready);
-    consume();
-  }
-  classifier.finish(ready);
-  consume();
+    ms.push_back(c.milliseconds);
+    if (!c.window.reliable) unreliable.push_back(c.scan.index);
+    if (png) {
+      const bool chosen =
+          std::find(opt.png_scans.begin(), opt.png_scans.end(), c.scan.index) != opt.png_scans.end();
+      if (chosen)
+        drawScan(png->stagedPath("scan_" + std::to_string(c.scan.index) + ".png"), c);
+      else if (opt.png_scans.empty())
+        keepForPicture(pictures, c, opt.png_count);
+    }
+    ++scans;
+    progress.update(scans);
+  });
   progress.finish();
   labels.flush();
   if (!labels) throw OutputError(opt.out, "write failed (disk full?)");
   labels.close();
-  for (const auto& p : pictures) drawScan(png->stagedPath("scan_" + std::to_string(p.scan.scan.index) + ".png"), p.scan);
+  for (const auto& p : pictures)
+    drawScan(png->stagedPath("scan_" + std::to_string(p.scan.scan.index) + ".png"), p.scan);
 
-  const double mean_ms = ms.empty() ? 0.0 : std::accumulate(ms.begin(), ms.end(), 0.0) / static_cast<double>(ms.size());
+  const double mean_ms =
+      ms.empty() ? 0.0 : std::accumulate(ms.begin(), ms.end(), 0.0) / static_cast<double>(ms.size());
   const nlohmann::json summary = {
-      {"input", opt.input}, {"scans", scans}, {"valid_beams", valid}, {"dynamic_beams", dynamic},
+      {"input", opt.input},
+      {"scans", scans},
+      {"valid_beams", valid},
+      {"dynamic_beams", dynamic},
       {"dynamic_fraction", valid ? static_cast<double>(dynamic) / static_cast<double>(valid) : 0.0},
-      {"unreliable_windows", unreliable.size()}, {"unreliable_scans", unreliable},
-      {"ms_per_scan", {{"mean", mean_ms}, {"median", median(ms)}, {"max", ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end())}}},
+      {"unreliable_windows", unreliable.size()},
+      {"unreliable_scans", unreliable},
+      {"ms_per_scan",
+       {{"mean", mean_ms},
+        {"median", median(ms)},
+        {"max", ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end())}}},
       {"parameters",
-       {{"window", opt.window}, {"online", opt.online}, {"propensity", opt.propensity}, {"energy", opt.energy},
-        {"solver", opt.solver}, {"gate_radius", opt.params.gate_radius}, {"consistency_floor", opt.params.consistency_floor},
-        {"angular_resolution", opt.params.angular_resolution}, {"odometry_translation", opt.params.odometry_translation},
-        {"odometry_rotation", opt.params.odometry_rotation}, {"margin", opt.params.margin}}}};
+       {{"window", opt.window},
+        {"online", opt.online},
+        {"propensity", opt.propensity},
+        {"energy", opt.energy},
+        {"solver", opt.solver},
+        {"gate_radius", opt.params.gate_radius},
+        {"consistency_floor", opt.params.consistency_floor},
+        {"angular_resolution", opt.params.angular_resolution},
+        {"odometry_translation", opt.params.odometry_translation},
+        {"odometry_rotation", opt.params.odometry_rotation},
+        {"margin", opt.params.margin}}}};
   if (!opt.json.empty()) writeTextAtomic(opt.json, summary.dump(2) + "\n");
   labels_file.commit();
   if (png) png->commit();
-  std::printf("classified %zu scans (%s + %s + %s, window %zu%s): dynamic %.2f %% of %zu valid beams\n", scans,
-              opt.propensity.c_str(), opt.energy.c_str(), opt.solver.c_str(), opt.window, opt.online ? " online" : "",
-              100.0 * summary["dynamic_fraction"].get<double>(), valid);
+  std::printf("classified %zu scans (%s + %s + %s, window %zu%s): dynamic %.2f %% of %zu valid beams\n",
+              scans, opt.propensity.c_str(), opt.energy.c_str(), opt.solver.c_str(), opt.window,
+              opt.online ? " online" : "", 100.0 * summary["dynamic_fraction"].get<double>(), valid);
   std::printf("%.3f ms per scan (median %.3f), %zu unreliable windows; labels in %s\n", mean_ms, median(ms),
               unreliable.size(), opt.out.c_str());
 }
@@ -162,29 +173,49 @@ void runClassify(ClassifyOptions& opt) {
 void addClassifyCommand(CLI::App& app) {
   auto opt = std::make_shared<ClassifyOptions>();
   ClassifierParams& p = opt->params;
-  CLI::App* cmd = app.add_subcommand("classify", "label every beam static, dynamic or invalid (landscape theory of aggregation)");
+  CLI::App* cmd = app.add_subcommand(
+      "classify", "label every beam static, dynamic or invalid (landscape theory of aggregation)");
   cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM)")->required();
   cmd->add_option("--out", opt->out, "labels CSV (scan,beam,label)")->required();
   addFormatOption(*cmd, opt->format);
   cmd->add_option("--window", opt->window, "other scans in each window")->capture_default_str();
   cmd->add_flag("--online", opt->online, "window of earlier scans only (default: before and after)");
-  cmd->add_option("--propensity", opt->propensity, "rigidity or hua2016")->check(CLI::IsMember({"rigidity", "hua2016"}))->capture_default_str();
-  cmd->add_option("--energy", opt->energy, "axelrod-bennett or eq12")->check(CLI::IsMember({"axelrod-bennett", "eq12"}))->capture_default_str();
-  cmd->add_option("--solver", opt->solver, "descent, spectral or exact")->check(CLI::IsMember({"descent", "spectral", "exact"}))->capture_default_str();
+  cmd->add_option("--propensity", opt->propensity, "rigidity or hua2016")
+      ->check(CLI::IsMember({"rigidity", "hua2016"}))
+      ->capture_default_str();
+  cmd->add_option("--energy", opt->energy, "axelrod-bennett or eq12")
+      ->check(CLI::IsMember({"axelrod-bennett", "eq12"}))
+      ->capture_default_str();
+  cmd->add_option("--solver", opt->solver, "descent, spectral or exact")
+      ->check(CLI::IsMember({"descent", "spectral", "exact"}))
+      ->capture_default_str();
   cmd->add_option("--gate", p.gate_radius, "correspondence gate radius, m")->capture_default_str();
-  cmd->add_option("--consistency-floor", p.consistency_floor, "rigidity bound floor (range noise), m")->capture_default_str();
-  cmd->add_option("--angular-resolution", p.angular_resolution, "beam step for the wall-sliding bound, rad")->capture_default_str();
-  cmd->add_option("--odometry-translation", p.odometry_translation, "correspondence error per scan apart, m")->capture_default_str();
-  cmd->add_option("--odometry-rotation", p.odometry_rotation, "correspondence error per scan apart, rad")->capture_default_str();
-  cmd->add_flag("!--no-align", p.align_window, "use the raw odometry between window scans (no ICP correction)");
-  cmd->add_option("--margin", p.margin, "m beyond the bound at which a pair is fully inconsistent")->capture_default_str();
-  cmd->add_option("--delta-observation", p.delta_observation, "hua2016: observation noise in delta, m")->capture_default_str();
-  cmd->add_option("--delta-motion", p.delta_motion, "hua2016: motion noise in delta, m per sqrt(scan)")->capture_default_str();
-  cmd->add_option("--object-gap", p.object_gap, "m: points closer belong to one object cluster")->capture_default_str();
-  cmd->add_option("--object-extent", p.object_extent, "m: clusters at most this large move as one (0: off)")->capture_default_str();
-  cmd->add_option("--json", opt->json, "write a run summary (dynamic fraction, unreliable windows, time per scan)");
+  cmd->add_option("--consistency-floor", p.consistency_floor, "rigidity bound floor (range noise), m")
+      ->capture_default_str();
+  cmd->add_option("--angular-resolution", p.angular_resolution, "beam step for the wall-sliding bound, rad")
+      ->capture_default_str();
+  cmd->add_option("--odometry-translation", p.odometry_translation, "correspondence error per scan apart, m")
+      ->capture_default_str();
+  cmd->add_option("--odometry-rotation", p.odometry_rotation, "correspondence error per scan apart, rad")
+      ->capture_default_str();
+  cmd->add_flag("!--no-align", p.align_window,
+                "use the raw odometry between window scans (no ICP correction)");
+  cmd->add_option("--margin", p.margin, "m beyond the bound at which a pair is fully inconsistent")
+      ->capture_default_str();
+  cmd->add_option("--delta-observation", p.delta_observation, "hua2016: observation noise in delta, m")
+      ->capture_default_str();
+  cmd->add_option("--delta-motion", p.delta_motion, "hua2016: motion noise in delta, m per sqrt(scan)")
+      ->capture_default_str();
+  cmd->add_option("--object-gap", p.object_gap, "m: points closer belong to one object cluster")
+      ->capture_default_str();
+  cmd->add_option("--object-extent", p.object_extent, "m: clusters at most this large move as one (0: off)")
+      ->capture_default_str();
+  cmd->add_option("--json", opt->json,
+                  "write a run summary (dynamic fraction, unreliable windows, time per scan)");
   cmd->add_option("--png", opt->png_dir, "draw scans into this folder (static green, dynamic red)");
-  cmd->add_option("--png-scans", opt->png_scans, "scan indices to draw (default: the scans with most dynamic beams)")->delimiter(',');
+  cmd->add_option("--png-scans", opt->png_scans,
+                  "scan indices to draw (default: the scans with most dynamic beams)")
+      ->delimiter(',');
   cmd->add_option("--png-count", opt->png_count, "how many scans to draw by default")->capture_default_str();
   cmd->callback([opt] { runClassify(*opt); });
 }

@@ -2,7 +2,6 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
@@ -34,29 +33,19 @@ void runSlam(SlamOptions& opt) {
   ScanStreamClassifier classifier(opt.classifier, opt.window);
   Slam2D slam(opt.slam);
   Trajectory odometry;
-  std::vector<ClassifiedScan> ready;
   double classify_ms = 0, first_t = 0, last_t = 0;
   std::size_t scans = 0;
   Progress progress("slam: scan");
-  auto consume = [&] {
-    for (const auto& c : ready) {
-      for (std::size_t b = 0; b < c.beam_labels.size(); ++b) labels << c.scan.index << ',' << b << ',' << labelName(c.beam_labels[b]) << '\n';
-      classify_ms += c.milliseconds;
-      odometry.push_back({c.scan.timestamp, c.scan.odometry});
-      if (!opt.odometry_only) slam.add(c);
-      if (scans == 0) first_t = c.scan.timestamp;
-      last_t = c.scan.timestamp;
-      progress.update(++scans);
-    }
-    ready.clear();
-  };
-  Scan scan;
-  while (reader->next(scan)) {
-    classifier.push(scan, ready);
-    consume();
-  }
-  classifier.finish(ready);
-  consume();
+  classifyStream(*reader, classifier, [&](const ClassifiedScan& c) {
+    for (std::size_t b = 0; b < c.beam_labels.size(); ++b)
+      labels << c.scan.index << ',' << b << ',' << labelName(c.beam_labels[b]) << '\n';
+    classify_ms += c.milliseconds;
+    odometry.push_back({c.scan.timestamp, c.scan.odometry});
+    if (!opt.odometry_only) slam.add(c);
+    if (scans == 0) first_t = c.scan.timestamp;
+    last_t = c.scan.timestamp;
+    progress.update(++scans);
+  });
   progress.finish();
   labels.flush();
   if (!labels) throw OutputError(out.finalPath("labels.csv"), "write failed (disk full?)");
@@ -67,17 +56,28 @@ void runSlam(SlamOptions& opt) {
   const SlamSummary& s = slam.summary();
   const double duration = last_t - first_t;
   const nlohmann::json summary = {
-      {"input", opt.input}, {"scans", scans}, {"filter", !opt.no_filter}, {"odometry_only", opt.odometry_only},
-      {"keyframes", s.keyframes}, {"matches_rejected", s.matches_rejected},
+      {"input", opt.input},
+      {"scans", scans},
+      {"filter", !opt.no_filter},
+      {"odometry_only", opt.odometry_only},
+      {"keyframes", s.keyframes},
+      {"matches_rejected", s.matches_rejected},
       {"loop_closures", {{"accepted", s.loops_accepted}, {"rejected", s.loops_rejected}}},
-      {"time_ms", {{"classify", classify_ms}, {"match", s.match_ms}, {"loops", s.loop_ms}, {"optimise", s.optimise_ms}, {"total", seconds * 1000.0}}},
-      {"log_duration_s", duration}, {"real_time_factor", seconds > 0 ? duration / seconds : 0.0}};
+      {"time_ms",
+       {{"classify", classify_ms},
+        {"match", s.match_ms},
+        {"loops", s.loop_ms},
+        {"optimise", s.optimise_ms},
+        {"total", seconds * 1000.0}}},
+      {"log_duration_s", duration},
+      {"real_time_factor", seconds > 0 ? duration / seconds : 0.0}};
   writeTextAtomic(out.stagedPath("summary.json"), summary.dump(2) + "\n");
   out.commit();
-  std::printf("slam: %zu scans, %zu keyframes, %zu loop closures (%zu rejected), %zu scan matches rejected\n", scans,
-              s.keyframes, s.loops_accepted, s.loops_rejected, s.matches_rejected);
-  std::printf("%.2f s for %.1f s of data (%.0fx real time); wrote %s/{trajectory.tum,labels.csv,summary.json}\n", seconds,
-              duration, seconds > 0 ? duration / seconds : 0.0, opt.out.c_str());
+  std::printf("slam: %zu scans, %zu keyframes, %zu loop closures (%zu rejected), %zu scan matches rejected\n",
+              scans, s.keyframes, s.loops_accepted, s.loops_rejected, s.matches_rejected);
+  std::printf(
+      "%.2f s for %.1f s of data (%.0fx real time); wrote %s/{trajectory.tum,labels.csv,summary.json}\n",
+      seconds, duration, seconds > 0 ? duration / seconds : 0.0, opt.out.c_str());
 }
 
 }  // namespace
@@ -89,11 +89,16 @@ void addSlamCommand(CLI::App& app) {
   cmd->add_option("--out", opt->out, "output folder")->required();
   addFormatOption(*cmd, opt->format);
   cmd->add_option("--window", opt->window, "classification window, scans")->capture_default_str();
-  cmd->add_flag("--no-filter", opt->no_filter, "every point static: the same pipeline without the classifier's help");
+  cmd->add_flag("--no-filter", opt->no_filter,
+                "every point static: the same pipeline without the classifier's help");
   cmd->add_flag("--odometry-only", opt->odometry_only, "write the raw odometry trajectory");
-  cmd->add_option("--keyframe-distance", opt->slam.keyframe_distance, "m between keyframes")->capture_default_str();
-  cmd->add_option("--loop-radius", opt->slam.loop_search_radius, "m: loop candidates within this (+ loop drift of the path between)")->capture_default_str();
-  cmd->add_option("--loop-drift", opt->slam.loop_drift, "share of the path a loop may have drifted")->capture_default_str();
+  cmd->add_option("--keyframe-distance", opt->slam.keyframe_distance, "m between keyframes")
+      ->capture_default_str();
+  cmd->add_option("--loop-radius", opt->slam.loop_search_radius,
+                  "m: loop candidates within this (+ loop drift of the path between)")
+      ->capture_default_str();
+  cmd->add_option("--loop-drift", opt->slam.loop_drift, "share of the path a loop may have drifted")
+      ->capture_default_str();
   cmd->callback([opt] { runSlam(*opt); });
 }
 

@@ -1,11 +1,13 @@
 // The method table of METHOD.md section 6: every method on every named scene at three odometry
 // noise levels, through the same CMU reader a user's log goes through. Prints Markdown.
-//   build/bin/results_classifier [--scans N] [--wean-map wean.dat.gz]   (scripts/results writes docs/results.md)
+//   build/bin/results_classifier [--scans N] [--wean-map wean.dat.gz]   (scripts/results writes
+//   docs/results.md)
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <unistd.h>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -50,11 +52,12 @@ Scene makeScene(const std::string& name, const std::string& noise, std::size_t s
   sim::Simulator simulator(c);
   Scene scene;
   std::string log;
-  simulator.run([&](const sim::OdometryRecord& r) { appendCmuOdometry(log, r.odometry, r.t); },
-                [&](const sim::SimScan& s) {
-                  appendCmuScan(log, s.odometry, compose(s.odometry, {sim::kLaserOffset, 0.0, 0.0}), s.ranges, s.t);
-                  scene.truth.insert(scene.truth.end(), s.labels.begin(), s.labels.end());
-                });
+  simulator.run(
+      [&](const sim::OdometryRecord& r) { appendCmuOdometry(log, r.odometry, r.t); },
+      [&](const sim::SimScan& s) {
+        appendCmuScan(log, s.odometry, compose(s.odometry, {sim::kLaserOffset, 0.0, 0.0}), s.ranges, s.t);
+        scene.truth.insert(scene.truth.end(), s.labels.begin(), s.labels.end());
+      });
   scene.log_path = dir + "/" + name + "-" + noise + ".log";
   writeTextAtomic(scene.log_path, log);
   return scene;
@@ -74,31 +77,20 @@ Row run(const Scene& scene, const Method& m) {
   ScanStreamClassifier classifier(params, kDefaultWindow, false);
   auto reader = openLog(scene.log_path);
   Row row;
-  std::vector<ClassifiedScan> ready;
   double ms = 0;
   std::size_t scans = 0;
-  auto consume = [&] {
-    for (const auto& c : ready) {
-      for (std::size_t b = 0; b < c.beam_labels.size(); ++b) {
-        const Label t = scene.truth[c.scan.index * 180 + b];
-        if (t == Label::Invalid) continue;
-        const bool pd = c.beam_labels[b] == Label::Dynamic, td = t == Label::Dynamic;
-        auto& k = row.metrics;
-        (pd && td ? k.true_positive : pd ? k.false_positive : td ? k.false_negative : k.true_negative)++;
-      }
-      ms += c.milliseconds;
-      row.unreliable += !c.window.reliable;
-      ++scans;
+  classifyStream(*reader, classifier, [&](const ClassifiedScan& c) {
+    for (std::size_t b = 0; b < c.beam_labels.size(); ++b) {
+      const Label t = scene.truth[c.scan.index * 180 + b];
+      if (t == Label::Invalid) continue;
+      const bool pd = c.beam_labels[b] == Label::Dynamic, td = t == Label::Dynamic;
+      auto& k = row.metrics;
+      (pd && td ? k.true_positive : pd ? k.false_positive : td ? k.false_negative : k.true_negative)++;
     }
-    ready.clear();
-  };
-  Scan scan;
-  while (reader->next(scan)) {
-    classifier.push(scan, ready);
-    consume();
-  }
-  classifier.finish(ready);
-  consume();
+    ms += c.milliseconds;
+    row.unreliable += !c.window.reliable;
+    ++scans;
+  });
   finishLabelMetrics(row.metrics);
   row.ms_per_scan = ms / static_cast<double>(std::max<std::size_t>(1, scans));
   return row;
@@ -113,12 +105,16 @@ int main(int argc, char** argv) {
     if (std::string(argv[i]) == "--scans") scans = static_cast<std::size_t>(std::atol(argv[i + 1]));
     if (std::string(argv[i]) == "--wean-map") wean_map = argv[i + 1];
   }
-  const std::string dir = (std::filesystem::temp_directory_path() / ("landscape-results-" + std::to_string(::getpid()))).string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("landscape-results-" + std::to_string(::getpid()))).string();
   std::filesystem::create_directories(dir);
-  std::vector<std::string> scenes = {"sample", "sparse", "crowd", "dominant-crowd", "slow", "static", "stop-and-go", "loop"};
+  std::vector<std::string> scenes = {"sample", "sparse", "crowd",       "dominant-crowd",
+                                     "slow",   "static", "stop-and-go", "loop"};
   if (!wean_map.empty()) scenes.push_back("wean");
   const std::vector<std::string> noises = {"good", "medium", "bad"};
-  std::printf("| scene | odometry | method | dynamic IoU | precision | recall | static acc. | dynamic rate | ms / scan |\n");
+  std::printf(
+      "| scene | odometry | method | dynamic IoU | precision | recall | static acc. | dynamic rate | ms / "
+      "scan |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& name : scenes) {
     for (const auto& noise : noises) {
@@ -126,8 +122,9 @@ int main(int argc, char** argv) {
       for (const auto& m : kMethods) {
         const Row r = run(scene, m);
         const auto& k = r.metrics;
-        std::printf("| %s | %s | %s | %.3f | %.3f | %.3f | %.4f | %.4f | %.3f |\n", name.c_str(), noise.c_str(), m.name,
-                    k.iou, k.precision, k.recall, k.static_accuracy, k.predicted_dynamic_rate, r.ms_per_scan);
+        std::printf("| %s | %s | %s | %.3f | %.3f | %.3f | %.4f | %.4f | %.3f |\n", name.c_str(),
+                    noise.c_str(), m.name, k.iou, k.precision, k.recall, k.static_accuracy,
+                    k.predicted_dynamic_rate, r.ms_per_scan);
         std::fflush(stdout);
       }
     }

@@ -3,10 +3,12 @@
 /// neighbours, with bounded memory (only the window is kept).
 
 #include <deque>
+#include <functional>
 #include <memory>
 #include <vector>
 
 #include "landscape/landscape_classifier.h"
+#include "landscape/log_reader.h"
 #include "landscape/scan.h"
 
 namespace landscape {
@@ -48,6 +50,11 @@ private:
   std::deque<std::unique_ptr<Entry>> entries_;  // scans still needed
   std::size_t next_ = 0;                        // index in entries_ of the next scan to classify
 };
+
+/// Streams every scan of `reader` through `classifier` (finishing at the end of the log) and
+/// hands each classified scan, in file order, to `on_scan`.
+void classifyStream(LogReader& reader, ScanStreamClassifier& classifier,
+                    const std::function<void(const ClassifiedScan&)>& on_scan);
 
 /// The points of a scan's returns in its sensor frame (z = 0), and the beam of each.
 void scanPoints(const Scan& scan, std::vector<Eigen::Vector3f>& points, std::vector<int>& beams);
