@@ -631,7 +631,7 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
         if (!tracks.has(a, k)) continue;
         const float residual = (core_alignment[a] * tracks.l0[k] - tracks.l[a * P + k]).norm();
         const float bound = static_cast<float>(params.consistency_floor) + rigid.slide[a * P + k];
-        off += residual > bound;
+        off += residual > bound + static_cast<float>(params.displacement_excess);
       }
       // Motion evidence of both kinds together: scans that see through the point's place, and
       // tracked scans off the core's motion, against every scan that had it in view.

@@ -45,8 +45,9 @@ TEST(CustomPointType, FiltersWithPclNoPrecompile) {
   auto now = make(0.0f);
   landscape::LandscapeFilter<RadarPoint> filter(true);
   filter.setInputCloud(now);
-  filter.setWindow({make(0.2f), make(0.4f), make(0.6f)});  // it walked 0.2 m a scan
-  filter.setGateRadius(0.5);
+  // it walked 0.25 m a scan (1.25 m/s at 5 Hz), clearly beyond the ~0.2 m correspondence bound
+  filter.setWindow({make(0.25f), make(0.5f), make(0.75f)});
+  filter.setGateRadius(1.0);
   pcl::PointCloud<RadarPoint> kept;
   filter.filter(kept);
   ASSERT_EQ(filter.getRemovedIndices()->size(), 1u);

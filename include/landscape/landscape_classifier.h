@@ -69,7 +69,8 @@ struct ClassifierParams {
   int vote_partners = 32;           ///< static nodes a partially tracked point is compared with
   double neighbour_radius = 0.3;    ///< m: untracked points take the label of decided neighbours
   double rigid_fit_factor = 3.0;    ///< unreliable when the static fit RMS exceeds factor * mean bound
-  double min_static_share = 0.2;    ///< unreliable when fewer of the points than this are static
+  double min_static_share = 0.2;
+  double displacement_excess = 0.025;  ///< m beyond its slide bound a correspondence must be to count as moved    ///< unreliable when fewer of the points than this are static
   double object_gap = 0.25;         ///< m: points closer than this belong to one cluster
   double object_extent = 1.0;       ///< m: clusters at most this large move as one (0: off)
 };
