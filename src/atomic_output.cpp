@@ -95,7 +95,6 @@ void StagedFolder::commit() {
     fs::rename(fs::path(staging_) / name, finalPath(name), ec);
     if (ec) throw OutputError(finalPath(name), "cannot move into place: " + ec.message());
   }
-  committed_ = true;
 }
 
 }  // namespace landscape

@@ -32,7 +32,7 @@ std::vector<Eigen::Vector3f> transformed(const std::vector<Eigen::Vector3f>& pts
 
 Slam2D::Slam2D(const SlamParams& params) : params_(params) {}
 
-std::vector<Eigen::Vector3f> Slam2D::submap(const Pose2D&) const {
+std::vector<Eigen::Vector3f> Slam2D::submap() const {
   std::vector<Eigen::Vector3f> pts;
   const std::size_t first = keyframes_.size() > static_cast<std::size_t>(params_.submap_keyframes) ? keyframes_.size() - params_.submap_keyframes : 0;
   for (std::size_t k = first; k < keyframes_.size(); ++k) {
@@ -71,7 +71,7 @@ void Slam2D::add(const ClassifiedScan& c) {
   const auto t0 = Clock::now();
   bool matched = false;
   if (points.size() >= 20) {
-    const RegistrationResult r = registerClouds(points, submap(predicted), params_.registration, iso(compose(predicted, mount)));
+    const RegistrationResult r = registerClouds(points, submap(), params_.registration, iso(compose(predicted, mount)));
     const Pose2D robot = compose(planar(r.T_target_source), inverse(mount));
     const Pose2D disagreement = between(predicted, robot);
     matched = r.inlier_ratio >= params_.min_inlier_ratio && std::hypot(disagreement.x, disagreement.y) <= params_.motion_check_translation &&

@@ -52,7 +52,6 @@ private:
   std::string folder_;
   std::string staging_;
   std::vector<std::string> names_;
-  bool committed_ = false;
 };
 
 }  // namespace landscape

@@ -65,7 +65,8 @@ private:
     int keyframe;   // index into keyframes_
     Pose2D offset;  // robot pose relative to that keyframe's robot pose
   };
-  std::vector<Eigen::Vector3f> submap(const Pose2D& around) const;
+  /// The static points of the last submap_keyframes keyframes, in the map frame, downsampled.
+  std::vector<Eigen::Vector3f> submap() const;
   void tryLoop(std::size_t keyframe);
 
   SlamParams params_;
