@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 
 #include <Eigen/Geometry>
@@ -541,13 +542,16 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
   }
   result.nodes = nodes.size();
   const bool rigidity = params.propensity == Propensity::Rigidity;
-  const RigidityModel rigid(tracks, params, window_offsets);
-  const HuaModel hua(tracks, params, window_offsets);
+  // only the selected propensity's model is built (both walk every track and scan)
+  std::optional<RigidityModel> rigid_model;
+  std::optional<HuaModel> hua_model;
+  if (rigidity) rigid_model.emplace(tracks, params, window_offsets);
+  else hua_model.emplace(tracks, params, window_offsets);
   std::vector<float> sizes(nodes.size(), 1.0f);
   if (!rigidity)
-    for (std::size_t n = 0; n < nodes.size(); ++n) sizes[n] = hua.size[nodes[n]];
-  const SignedGraph graph = rigidity ? buildGraph(rigid, nodes, sizes, tracks, params)
-                                     : buildGraph(hua, nodes, sizes, tracks, params);
+    for (std::size_t n = 0; n < nodes.size(); ++n) sizes[n] = hua_model->size[nodes[n]];
+  const SignedGraph graph = rigidity ? buildGraph(*rigid_model, nodes, sizes, tracks, params)
+                                     : buildGraph(*hua_model, nodes, sizes, tracks, params);
   result.sparse = !graph.dense;
   if (graph_out) *graph_out = graph;
 
@@ -567,7 +571,7 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
       // F_i(c) = (1/s_i) sum_{j assigned} s_j p_ij [c != x_j].
       std::vector<int> assigned(nodes.size(), -1);
       for (std::size_t n = 0; n < nodes.size(); ++n) {
-        const int s = hua.seed(nodes[n]);
+        const int s = hua_model->seed(nodes[n]);
         if (s != 0) assigned[n] = s > 0 ? 0 : 1;
       }
       for (std::size_t n = 0; n < nodes.size(); ++n) {
@@ -575,7 +579,7 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
         double f[2] = {0.0, 0.0};
         for (std::size_t m = 0; m < nodes.size(); ++m) {
           if (assigned[m] < 0 || m == n) continue;
-          const double sp = sizes[m] * hua.propensity(nodes[n], nodes[m]) / sizes[n];
+          const double sp = sizes[m] * hua_model->propensity(nodes[n], nodes[m]) / sizes[n];
           f[1 - assigned[m]] += sp;  // being in the other group than m costs s_m p_nm / s_n
         }
         assigned[n] = f[0] <= f[1] ? 0 : 1;
@@ -593,13 +597,13 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
   if (!rigidity) {
     // the published rule: the group holding the static seeds
     std::size_t seeds[2] = {0, 0};
-    for (std::size_t n = 0; n < nodes.size(); ++n) seeds[x[n]] += hua.seed(nodes[n]) > 0;
+    for (std::size_t n = 0; n < nodes.size(); ++n) seeds[x[n]] += hua_model->seed(nodes[n]) > 0;
     if (seeds[0] != seeds[1]) static_group = seeds[0] > seeds[1] ? 0 : 1;
   } else if (!nodes.empty()) {
     // the group holding the largest rigid set: its rigid fit must be within the noise
     auto isRigid = [&](int gi, double& residual) {
       residual = rigidResidual(tracks, group[gi]);
-      return group[gi].size() >= 3 && residual <= params.rigid_fit_factor * rigid.meanBound(group[gi]);
+      return group[gi].size() >= 3 && residual <= params.rigid_fit_factor * rigid_model->meanBound(group[gi]);
     };
     double res[2] = {0.0, 0.0};
     const bool rigid_group[2] = {isRigid(0, res[0]), isRigid(1, res[1])};
@@ -613,7 +617,8 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
   // whose correspondence is off its predicted place by more than its slide bound in most scans
   // has moved, whatever its pairs said (a slow mover shifts few pair distances beyond the bound).
   std::vector<std::uint8_t> moved(P, 0);
-  {
+  if (rigidity) {
+    const RigidityModel& rigid = *rigid_model;
     std::vector<Eigen::Isometry3f> core_alignment = tracks.correction;
     for (std::size_t a = 0; a < tracks.scans; ++a) {
       std::vector<Eigen::Vector3f> src, dst;
@@ -662,10 +667,10 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
     result.evidence[k] = Evidence::PartialTrack;
     if (rigidity) {
       double vote = 0.0;
-      for (std::size_t j : partners) vote += rigid.propensity(k, j);
+      for (std::size_t j : partners) vote += rigid_model->propensity(k, j);
       decided[k] = vote < 0.0 ? 1 : 0;
     } else {
-      decided[k] = hua.seed(k) < 0 ? 1 : 0;
+      decided[k] = hua_model->seed(k) < 0 ? 1 : 0;
     }
   }
   // Untracked points: the majority of decided neighbours in the reference scan, else static.
