@@ -10,6 +10,8 @@
 #include <pcl/point_types.h>
 #include <pcl/registration/ndt.h>
 
+#include "landscape/error.h"
+#include "landscape/line_source.h"
 #include "landscape/point_index.h"
 
 namespace landscape {
@@ -222,6 +224,40 @@ RegistrationResult ndt(const std::vector<Eigen::Vector3f>& source, const std::ve
 }
 
 }  // namespace
+
+Eigen::Isometry3d readTransform(const std::string& path, const std::string& row) {
+  LineSource source(path);
+  std::vector<double> values;
+  std::vector<std::string_view> fields;
+  std::string_view line;
+  std::size_t at = 0;
+  while (source.next(line)) {
+    if (!row.empty() && line.substr(0, row.size()) != row) continue;
+    std::string text(line);
+    for (auto& c : text)
+      if (c == ',') c = ' ';
+    splitFields(text, fields);
+    std::size_t first = 0;
+    if (!row.empty()) {
+      if (fields.size() < 16) throw InputError(path, source.lineNumber(), "row '" + row + "' has fewer than 16 numbers");
+      first = fields.size() - 16;
+      values.clear();
+    }
+    for (std::size_t i = first; i < fields.size(); ++i) values.push_back(parseNumber(fields[i], source, "matrix entry"));
+    at = source.lineNumber();
+    if (!row.empty()) break;
+  }
+  if (values.size() != 16)
+    throw InputError(path, at, "expected 16 numbers (a 4x4 matrix), found " + std::to_string(values.size()));
+  Eigen::Matrix4d m;
+  for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = values[static_cast<std::size_t>(i)];
+  if (!m.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 1e-6)) throw InputError(path, at, "last row must be 0 0 0 1");
+  if (std::abs(m.topLeftCorner<3, 3>().determinant() - 1.0) > 1e-3)
+    throw InputError(path, at, "the rotation block is not a rotation (determinant != 1)");
+  Eigen::Isometry3d T;
+  T.matrix() = m;
+  return T;
+}
 
 std::vector<Eigen::Vector3f> voxelDownsample(const std::vector<Eigen::Vector3f>& points, double voxel) {
   if (voxel <= 0.0) return points;

@@ -10,6 +10,7 @@
 #include "landscape/labels.h"
 #include "landscape/log_reader.h"
 #include "landscape/point_types.h"
+#include "landscape/registration.h"
 #include "landscape/scan_classifier.h"
 #include "landscape/scan_cloud.h"
 #include "test_support.h"
@@ -213,4 +214,27 @@ TEST(CliClassify, BadInputAndOptions) {
   const auto help = runCli("classify --help");
   EXPECT_NE(help.out.find("--gate FLOAT=0.5"), std::string::npos) << help.out;  // defaults from the code
   EXPECT_NE(help.out.find("--window UINT=" + std::to_string(kDefaultWindow)), std::string::npos) << help.out;
+}
+
+// ---- register ----------------------------------------------------------------------------------
+TEST(CliRegister, AlignsTheKoidePairWithinTheReferenceAndRejectsBadMatrices) {
+  TempDir dir;
+  const auto k = sharedData("registration-pairs/koide");
+  const auto r = runCli("register " + k + "/251371071.pcd " + k + "/251370668.pcd --method icp --voxel 0.25 --min-range 0.5 --json " +
+                        dir.file("r.json") + " --out " + dir.file("aligned.pcd"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream js(dir.file("r.json"));
+  const auto j = nlohmann::json::parse(js);
+  const Eigen::Isometry3d reference = readTransform(k + "/T_target_source.txt");
+  Eigen::Matrix4d T;
+  for (int i = 0; i < 4; ++i)
+    for (int c = 0; c < 4; ++c) T(i, c) = j["T_target_source"][i][c].get<double>();
+  const Eigen::Isometry3d E = reference.inverse() * Eigen::Isometry3d(T);
+  EXPECT_LT(E.translation().norm(), 0.05);
+  EXPECT_LT(Eigen::AngleAxisd(E.rotation()).angle() * 180.0 / M_PI, 0.3);
+  EXPECT_TRUE(fs::exists(dir.file("aligned.pcd")));
+  const auto bad = dir.write("m.txt", "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0\n");
+  const auto e = runCli("register " + k + "/251371071.pcd " + k + "/251370668.pcd --init " + bad);
+  EXPECT_EQ(e.exit_code, 2);
+  EXPECT_NE(e.err.find("m.txt:4: expected 16 numbers"), std::string::npos) << e.err;
 }

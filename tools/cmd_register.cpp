@@ -10,7 +10,6 @@
 #include "landscape/atomic_output.h"
 #include "landscape/cloud_io.h"
 #include "landscape/error.h"
-#include "landscape/line_source.h"
 #include "landscape/registration.h"
 
 namespace landscape::cli {
@@ -23,31 +22,6 @@ struct RegisterOptions {
   double min_range = 0.0;
   RegistrationSettings settings;
 };
-
-/// A 4x4 row-major matrix as 16 numbers (whitespace or commas), e.g. T_target_source.txt.
-Eigen::Isometry3d readMatrix(const std::string& path) {
-  LineSource source(path);
-  std::vector<double> values;
-  std::vector<std::string_view> fields;
-  std::string_view line;
-  while (source.next(line)) {
-    std::string text(line);
-    for (auto& c : text)
-      if (c == ',') c = ' ';
-    splitFields(text, fields);
-    for (auto f : fields) values.push_back(parseNumber(f, source, "matrix entry"));
-  }
-  if (values.size() != 16) throw InputError(path, 0, "expected 16 numbers (a 4x4 matrix), found " + std::to_string(values.size()));
-  Eigen::Matrix4d m;
-  for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = values[static_cast<std::size_t>(i)];
-  if (!(m.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 1e-6)))
-    throw InputError(path, 4, "last row must be 0 0 0 1");
-  if (std::abs(m.topLeftCorner<3, 3>().determinant() - 1.0) > 1e-3)
-    throw InputError(path, 0, "the rotation block is not a rotation (determinant != 1)");
-  Eigen::Isometry3d T;
-  T.matrix() = m;
-  return T;
-}
 
 std::vector<Eigen::Vector3f> points(const Cloud& cloud, double min_range) {
   std::vector<Eigen::Vector3f> out;
@@ -63,7 +37,7 @@ void runRegister(RegisterOptions& opt) {
   opt.settings.method = parseRegistrationMethod(opt.method);
   const Cloud source = loadCloud(opt.source, opt.format);
   const Cloud target = loadCloud(opt.target, opt.format);
-  const Eigen::Isometry3d init = opt.init.empty() ? Eigen::Isometry3d::Identity() : readMatrix(opt.init);
+  const Eigen::Isometry3d init = opt.init.empty() ? Eigen::Isometry3d::Identity() : readTransform(opt.init);
   const RegistrationResult r = registerClouds(points(source, opt.min_range), points(target, opt.min_range), opt.settings, init);
   const Eigen::Matrix4d& T = r.T_target_source.matrix();
   nlohmann::json rows = nlohmann::json::array();

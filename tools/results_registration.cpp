@@ -16,7 +16,6 @@
 #include <pcl/registration/ndt.h>
 
 #include "landscape/cloud_io.h"
-#include "landscape/line_source.h"
 #include "landscape/registration.h"
 
 using namespace landscape;
@@ -35,30 +34,6 @@ std::vector<Eigen::Vector3f> points(const Cloud& c, double min_range) {
   for (const auto& p : c)
     if (Eigen::Vector3f(p.x, p.y, p.z).norm() >= min_range) out.emplace_back(p.x, p.y, p.z);
   return out;
-}
-
-Eigen::Isometry3d matrixFrom(const std::vector<double>& v) {
-  Eigen::Isometry3d T;
-  Eigen::Matrix4d m;
-  for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = v[static_cast<std::size_t>(i)];
-  T.matrix() = m;
-  return T;
-}
-
-std::vector<double> numbersOf(const std::string& path, bool skip_first_field_and_header, const std::string& row) {
-  LineSource src(path);
-  std::string_view line;
-  std::vector<std::string_view> f;
-  std::vector<double> v;
-  while (src.next(line)) {
-    std::string text(line);
-    if (!row.empty() && text.rfind(row, 0) != 0) continue;
-    for (auto& c : text)
-      if (c == ',') c = ' ';
-    splitFields(text, f);
-    for (std::size_t i = skip_first_field_and_header ? 1 : 0; i < f.size(); ++i) v.push_back(parseNumber(f[i], src, "value"));
-  }
-  return v;
 }
 
 pcl::PointCloud<pcl::PointXYZ>::Ptr pclDown(const std::vector<Eigen::Vector3f>& pts, double voxel) {
@@ -109,14 +84,14 @@ int main(int argc, char** argv) {
     k.name = "koide";
     k.source = points(loadCloud(data + "/registration-pairs/koide/251371071.pcd"), 0.5);
     k.target = points(loadCloud(data + "/registration-pairs/koide/251370668.pcd"), 0.5);
-    k.reference = matrixFrom(numbersOf(data + "/registration-pairs/koide/T_target_source.txt", false, ""));
+    k.reference = readTransform(data + "/registration-pairs/koide/T_target_source.txt");
     k.voxel = 0.25;
     pairs.push_back(k);
     Pair c;
     c.name = "car";
     c.source = points(loadCloud(data + "/registration-pairs/libpointmatcher-car/car_cloud401.csv"), 0.0);
     c.target = points(loadCloud(data + "/registration-pairs/libpointmatcher-car/car_cloud400.csv"), 0.0);
-    c.reference = matrixFrom(numbersOf(data + "/registration-pairs/libpointmatcher-car/carCloudList.csv", true, "car_cloud401"));
+    c.reference = readTransform(data + "/registration-pairs/libpointmatcher-car/carCloudList.csv", "car_cloud401");
     c.voxel = 0.1;
     pairs.push_back(c);
   }

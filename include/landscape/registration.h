@@ -47,6 +47,11 @@ RegistrationResult registerClouds(const std::vector<Eigen::Vector3f>& source, co
                                   const RegistrationSettings& settings,
                                   const Eigen::Isometry3d& init = Eigen::Isometry3d::Identity());
 
+/// \brief Reads a rigid transform: 16 numbers of a row-major 4x4 matrix (whitespace or commas),
+/// e.g. T_target_source.txt. With `row`, only the line starting with it is read and its last 16
+/// numbers taken (a CSV list such as carCloudList.csv). \throws InputError naming file and line.
+Eigen::Isometry3d readTransform(const std::string& path, const std::string& row = "");
+
 /// Voxel-grid downsampling (PCL's VoxelGrid: one centroid per occupied voxel).
 std::vector<Eigen::Vector3f> voxelDownsample(const std::vector<Eigen::Vector3f>& points, double voxel);
 
