@@ -50,6 +50,8 @@ add_library(landscape_slam
   src/cmu_writer.cpp
   src/registration.cpp
   src/log_noise.cpp
+  src/correlative_matcher.cpp
+  src/occupancy_map.cpp
   src/pose_graph.cpp
   src/slam2d.cpp
   filters/src/landscape_filter.cpp
@@ -62,9 +64,9 @@ target_include_directories(landscape_slam PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # PCL's targets are not exported under a namespace: pass its include dirs and
 # libraries on so that downstream projects see them through find_dependency(PCL).
-target_include_directories(landscape_slam SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
+target_include_directories(landscape_slam SYSTEM PUBLIC ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(landscape_slam
-  PUBLIC ${PCL_LIBRARIES} Eigen3::Eigen
+  PUBLIC ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES} Eigen3::Eigen
   PRIVATE ZLIB::ZLIB PNG::PNG Ceres::ceres $<BUILD_INTERFACE:landscape_warnings>)
 target_compile_definitions(landscape_slam PUBLIC ${PCL_DEFINITIONS})
 set_target_properties(landscape_slam PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -79,6 +81,8 @@ add_executable(landscape
   tools/cmd_classify.cpp
   tools/cmd_register.cpp
   tools/cmd_slam.cpp
+  tools/cmd_map.cpp
+  tools/map_outputs.cpp
 )
 target_link_libraries(landscape PRIVATE landscape_slam CLI11::CLI11
   nlohmann_json::nlohmann_json landscape_warnings)

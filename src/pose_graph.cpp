@@ -41,12 +41,20 @@ int PoseGraph2D::addPose(const Pose2D& pose) {
 
 void PoseGraph2D::addEdge(const PoseEdge& edge) { edges_.push_back(edge); }
 
+double PoseGraph2D::chi2(std::size_t e) const {
+  const PoseEdge& edge = edges_[e];
+  const Pose2D r = between(edge.measurement, between(poses_[static_cast<std::size_t>(edge.from)], poses_[static_cast<std::size_t>(edge.to)]));
+  const Eigen::Vector3d v(r.x, r.y, normalizeAngle(r.theta));
+  return v.dot(edge.information * v);
+}
+
 double PoseGraph2D::optimise(int max_iterations, double huber) {
   if (poses_.size() < 2) return 0.0;
   std::vector<std::array<double, 3>> x(poses_.size());
   for (std::size_t i = 0; i < poses_.size(); ++i) x[i] = {poses_[i].x, poses_[i].y, poses_[i].theta};
   ceres::Problem problem;
   for (const auto& e : edges_) {
+    if (!e.enabled) continue;
     const Eigen::Matrix3d L = Eigen::LLT<Eigen::Matrix3d>(e.information).matrixU();
     auto* cost = new ceres::AutoDiffCostFunction<EdgeResidual, 3, 3, 3>(new EdgeResidual{e.measurement, L});
     problem.AddResidualBlock(cost, e.loop ? new ceres::HuberLoss(huber) : nullptr, x[static_cast<std::size_t>(e.from)].data(),

@@ -1,8 +1,15 @@
 // 2D SLAM on the static points (see slam2d.h).
 #include "landscape/slam2d.h"
 
+#include "landscape/correlative_matcher.h"
+
 #include <chrono>
+#include <algorithm>
 #include <cmath>
+
+#include <Eigen/Eigenvalues>
+#include <cstdio>
+#include <cstdlib>
 
 namespace landscape {
 namespace {
@@ -18,6 +25,25 @@ Pose2D planar(const Eigen::Isometry3d& T) {
 /// Information of a relative pose known to sigma_t (m) and sigma_r (rad).
 Eigen::Matrix3d information(double sigma_t, double sigma_r) {
   return Eigen::Vector3d(1 / (sigma_t * sigma_t), 1 / (sigma_t * sigma_t), 1 / (sigma_r * sigma_r)).asDiagonal();
+}
+
+/// Information of a closure from the registration's Hessian H (left perturbation of the sensor
+/// pose in the map frame), moved to a right perturbation of the robot pose P = (R, t) that the
+/// pose graph's residual uses: xi_map = A delta with A = [R, (t_y, -t_x)^T; 0 1], I = A^T H A.
+/// Then scaled so that its best-known translation direction has sigma_t: the Hessian's shape is
+/// kept (a corridor's axis stays weak), its overconfidence (errors are not independent) is not.
+Eigen::Matrix3d closureInformation(const RegistrationResult& r, const Pose2D& robot, double sigma_t) {
+  const int idx[3] = {3, 4, 2};  // tx, ty, rz in (rx ry rz tx ty tz)
+  Eigen::Matrix3d H;
+  for (int u = 0; u < 3; ++u)
+    for (int v = 0; v < 3; ++v) H(u, v) = r.information(idx[u], idx[v]);
+  const double c = std::cos(robot.theta), s = std::sin(robot.theta);
+  Eigen::Matrix3d A;
+  A << c, -s, robot.y, s, c, -robot.x, 0, 0, 1;
+  const Eigen::Matrix3d I = A.transpose() * H * A;
+  const double strongest = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(I.topLeftCorner<2, 2>()).eigenvalues()(1);
+  if (!(strongest > 0)) return information(sigma_t, sigma_t);
+  return I * (1.0 / (sigma_t * sigma_t * strongest)) + 1e-2 * Eigen::Matrix3d::Identity();
 }
 
 std::vector<Eigen::Vector3f> transformed(const std::vector<Eigen::Vector3f>& pts, const Pose2D& pose) {
@@ -57,7 +83,7 @@ void Slam2D::add(const ClassifiedScan& c) {
   if (!started_) {
     started_ = true;
     estimate_ = {};
-    keyframes_.push_back({graph_.addPose(estimate_), points, mount, 0.0});
+    keyframes_.push_back({graph_.addPose(estimate_), points, mount, 0.0, c.scan.odometry});
     last_keyframe_estimate_ = estimate_;
     last_odometry_ = c.scan.odometry;
     scans_.push_back({c.scan.timestamp, 0, {}});
@@ -74,8 +100,10 @@ void Slam2D::add(const ClassifiedScan& c) {
     const RegistrationResult r = registerClouds(points, submap(), params_.registration, iso(compose(predicted, mount)));
     const Pose2D robot = compose(planar(r.T_target_source), inverse(mount));
     const Pose2D disagreement = between(predicted, robot);
-    matched = r.inlier_ratio >= params_.min_inlier_ratio && std::hypot(disagreement.x, disagreement.y) <= params_.motion_check_translation &&
-              std::abs(disagreement.theta) <= params_.motion_check_rotation;
+    const OdometrySigma sigma = odometrySigma(step);
+    matched = r.inlier_ratio >= params_.min_inlier_ratio &&
+              std::hypot(disagreement.x, disagreement.y) <= std::max(params_.motion_check_translation, params_.motion_check_sigmas * sigma.translation) &&
+              std::abs(disagreement.theta) <= std::max(params_.motion_check_rotation, params_.motion_check_sigmas * sigma.rotation);
     if (matched) estimate_ = robot;
   }
   if (!matched) {
@@ -90,9 +118,10 @@ void Slam2D::add(const ClassifiedScan& c) {
     const int node = graph_.addPose(estimate_);
     graph_.addEdge({previous.node, node, between(graph_.poses()[static_cast<std::size_t>(previous.node)], estimate_),
                     matched ? information(0.02, 0.01) : information(0.1, 0.05), false});
-    keyframes_.push_back({node, points, mount, path_});
+    if (params_.odometry_constraint) graph_.addEdge(odometryEdge(previous.node, node, between(previous.odometry, c.scan.odometry)));
+    keyframes_.push_back({node, points, mount, path_, c.scan.odometry});
     last_keyframe_estimate_ = estimate_;
-    tryLoop(keyframes_.size() - 1);
+    closeLoops(keyframes_.size() - 1);
     estimate_ = graph_.poses()[static_cast<std::size_t>(node)];  // after a closure the estimate moved with the graph
     last_keyframe_estimate_ = estimate_;
   }
@@ -100,24 +129,48 @@ void Slam2D::add(const ClassifiedScan& c) {
   scans_.push_back({c.scan.timestamp, static_cast<int>(kf), between(graph_.poses()[static_cast<std::size_t>(keyframes_[kf].node)], estimate_)});
 }
 
-void Slam2D::tryLoop(std::size_t k) {
-  const auto t0 = Clock::now();
+Slam2D::OdometrySigma Slam2D::odometrySigma(const Pose2D& motion) const {
+  const double d = std::hypot(motion.x, motion.y);
+  return {std::max(0.005, params_.odometry_translation * std::sqrt(d)),
+          std::max(0.002, params_.odometry_rotation * std::sqrt(d + std::abs(motion.theta)))};
+}
+
+PoseEdge Slam2D::odometryEdge(int from, int to, const Pose2D& motion) const {
+  const OdometrySigma sigma = odometrySigma(motion);
+  return {from, to, motion, information(sigma.translation, sigma.rotation), false};
+}
+
+double Slam2D::driftPath(std::size_t k, std::size_t j) const {
+  // a closure anchors the robot to the map: from there on it drifts afresh
+  return std::min(keyframes_[k].path - keyframes_[j].path, keyframes_[k].path - last_closure_path_);
+}
+
+std::vector<std::size_t> Slam2D::loopCandidates(std::size_t k) const {
   const Keyframe& kf = keyframes_[k];
   const Pose2D here = graph_.poses()[static_cast<std::size_t>(kf.node)];
-  int best = -1;
-  double best_distance = 1e9;
+  std::vector<std::pair<double, std::size_t>> near;
   for (std::size_t j = 0; j + static_cast<std::size_t>(params_.loop_min_separation) < k; ++j) {
     const Pose2D there = graph_.poses()[static_cast<std::size_t>(keyframes_[j].node)];
     const double d = std::hypot(there.x - here.x, there.y - here.y);
-    if (d <= params_.loop_search_radius + params_.loop_drift * (kf.path - keyframes_[j].path) && d < best_distance) {
-      best_distance = d;
-      best = static_cast<int>(j);
-    }
+    if (d <= params_.loop_search_radius + params_.loop_drift * driftPath(k, j)) near.emplace_back(d, j);
   }
-  if (best < 0) {
-    summary_.loop_ms += msSince(t0);
-    return;
+  std::sort(near.begin(), near.end());
+  // the nearest first, then the nearest of those at least loop_candidate_spacing keyframes from every pick
+  std::vector<std::size_t> picked;
+  for (const auto& [d, j] : near) {
+    if (static_cast<int>(picked.size()) >= params_.loop_candidates) break;
+    const bool spread = std::all_of(picked.begin(), picked.end(), [&](std::size_t p) {
+      return std::abs(static_cast<long>(p) - static_cast<long>(j)) >= params_.loop_candidate_spacing;
+    });
+    if (spread) picked.push_back(j);
   }
+  return picked;
+}
+
+bool Slam2D::tryLoop(std::size_t k, std::size_t candidate) {
+  const Keyframe& kf = keyframes_[k];
+  const Pose2D here = graph_.poses()[static_cast<std::size_t>(kf.node)];
+  const int best = static_cast<int>(candidate);
   // verify by registering the keyframe against the map around the candidate
   std::vector<Eigen::Vector3f> local;
   for (int j = std::max(0, best - 5); j <= std::min(static_cast<int>(k) - params_.loop_min_separation, best + 5); ++j) {
@@ -125,26 +178,76 @@ void Slam2D::tryLoop(std::size_t k) {
     const auto moved = transformed(other.points, compose(graph_.poses()[static_cast<std::size_t>(other.node)], other.mount));
     local.insert(local.end(), moved.begin(), moved.end());
   }
-  RegistrationSettings coarse = params_.registration;
-  coarse.max_distance = 1.5;
-  RegistrationResult r = registerClouds(kf.points, voxelDownsample(local, params_.submap_voxel), coarse, iso(compose(here, kf.mount)));
-  r = registerClouds(kf.points, voxelDownsample(local, params_.submap_voxel), params_.registration, r.T_target_source);
+  local = voxelDownsample(local, params_.submap_voxel);
+  // global search within the pose uncertainty (correlative matching), then ICP from its answer
+  const double path = driftPath(k, candidate);
+  CorrelativeSettings cs;
+  cs.resolution = params_.loop_resolution;
+  cs.sigma = params_.loop_resolution;
+  cs.max_range = params_.loop_max_range;
+  cs.linear_window = std::min(params_.loop_max_window, params_.loop_max_correction + params_.loop_drift * path);
+  cs.angular_window = std::min(params_.loop_max_angular_window, params_.loop_angular_window + params_.loop_angular_drift * path);
+  cs.min_score = params_.loop_min_score;
+  cs.translation_sigma = cs.linear_window;
+  cs.rotation_sigma = cs.angular_window;
+  const Pose2D sensor_start = compose(here, kf.mount);
+  // the field only where the scan can land: around the start, out to the scan's range plus the window
+  const double reach = cs.max_range + cs.linear_window;
+  local.erase(std::remove_if(local.begin(), local.end(), [&](const Eigen::Vector3f& p) {
+                return std::abs(p.x() - sensor_start.x) > reach || std::abs(p.y() - sensor_start.y) > reach;
+              }), local.end());
+  const CorrelativeMatcher matcher(local, cs);
+  const CorrelativeResult found = matcher.match(kf.points, sensor_start);
+  if (!found.found) return false;
+  const RegistrationResult r = registerClouds(kf.points, local, params_.registration, iso(found.pose));
   const Pose2D closed = compose(planar(r.T_target_source), inverse(kf.mount));
   const double correction = std::hypot(closed.x - here.x, closed.y - here.y);
-  const bool accepted = r.fitness <= params_.loop_max_fitness && r.inlier_ratio >= params_.loop_min_inlier_ratio &&
-                        correction <= params_.loop_max_correction + params_.loop_drift * (kf.path - keyframes_[static_cast<std::size_t>(best)].path);
-  if (accepted) {
-    const int node_j = keyframes_[static_cast<std::size_t>(best)].node;
-    graph_.addEdge({node_j, kf.node, between(graph_.poses()[static_cast<std::size_t>(node_j)], closed), information(0.03, 0.015), true});
-    ++summary_.loops_accepted;
-    summary_.loop_ms += msSince(t0);
-    const auto t1 = Clock::now();
-    graph_.optimise(30, 1.0);
-    summary_.optimise_ms += msSince(t1);
-  } else {
-    ++summary_.loops_rejected;
-    summary_.loop_ms += msSince(t0);
+  // ICP refines the correlative answer; it must not slide away from it (a corridor's axis)
+  const Pose2D refined = between(found.pose, planar(r.T_target_source));
+  const bool agrees = std::hypot(refined.x, refined.y) <= params_.loop_max_refinement && std::abs(refined.theta) <= 2 * params_.loop_max_refinement;
+  const bool accepted = agrees && r.fitness <= params_.loop_max_fitness && r.inlier_ratio >= params_.loop_min_inlier_ratio;
+  if (std::getenv("LANDSCAPE_DEBUG")) std::fprintf(stderr, "loop %zu-%zu csm %.3f %.3f %.3f score %.2f fit %.4f inl %.2f corr %.3f %s\n", k, candidate, between(sensor_start, found.pose).x, between(sensor_start, found.pose).y, between(sensor_start, found.pose).theta, found.score, r.fitness, r.inlier_ratio, correction, accepted ? "OK" : "");
+  if (!accepted) return false;
+  const int node_j = keyframes_[candidate].node;
+  graph_.addEdge({node_j, kf.node, between(graph_.poses()[static_cast<std::size_t>(node_j)], closed),
+                  closureInformation(r, closed, params_.loop_sigma), true});
+  return true;
+}
+
+void Slam2D::closeLoops(std::size_t k) {
+  const auto t0 = Clock::now();
+  const std::size_t first_new = graph_.edges().size();
+  std::size_t added = 0;
+  for (std::size_t j : loopCandidates(k)) {
+    if (tryLoop(k, j)) {
+      ++added;
+    } else {
+      ++summary_.loops_rejected;
+    }
   }
+  summary_.loop_ms += msSince(t0);
+  if (added == 0) return;
+  // consistency with the other constraints: optimise, then drop the new closures the graph
+  // cannot agree with (chi2 beyond loop_max_chi2) and optimise again without them
+  const auto t1 = Clock::now();
+  const std::vector<Pose2D> before = graph_.poses();
+  graph_.optimise(30, 1.0);
+  bool dropped = false;
+  for (std::size_t e = first_new; e < graph_.edges().size(); ++e) {
+    if (graph_.chi2(e) <= params_.loop_max_chi2) {
+      ++summary_.loops_accepted;
+      continue;
+    }
+    if (std::getenv("LANDSCAPE_DEBUG")) std::fprintf(stderr, "inconsistent %d-%d chi2 %.1f\n", graph_.edges()[e].from, graph_.edges()[e].to, graph_.chi2(e));
+    graph_.disableEdge(e);
+    ++summary_.loops_inconsistent;
+    dropped = true;
+  }
+  if (dropped) {
+    graph_.setPoses(before);
+    graph_.optimise(30, 1.0);
+  }
+  summary_.optimise_ms += msSince(t1);
 }
 
 Trajectory Slam2D::finish() {

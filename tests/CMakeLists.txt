@@ -24,6 +24,7 @@ landscape_test(test_evaluation)
 landscape_test(test_landscape_filter)
 landscape_test(test_classifier)
 landscape_test(test_slam)
+landscape_test(test_occupancy_map)
 landscape_test(test_filter_custom_point)
 
 # The installed package, used from a separate project through find_package().

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "landscape/correlative_matcher.h"
 #include "landscape/evaluation.h"
 #include "landscape/pose_graph.h"
 #include "landscape/trajectory.h"
@@ -63,4 +64,101 @@ TEST(SlamCli, WritesTrajectoryLabelsAndSummaryForTheSample) {
   const auto odo = landscape::test::runCli("slam " + sample + ".log --odometry-only --out " + dir.file("odo"));
   ASSERT_EQ(odo.exit_code, 0) << odo.err;
   EXPECT_EQ(readTum(dir.file("odo/trajectory.tum")).size(), 300u);
+}
+
+namespace {
+
+/// A 6 m x 4 m room with a pillar, sampled every 2 cm: the target map of the matcher tests.
+std::vector<Eigen::Vector3f> roomPoints() {
+  std::vector<Eigen::Vector3f> pts;
+  for (double t = 0; t <= 6.0; t += 0.02) {
+    pts.emplace_back(float(t), 0.0f, 0.0f);
+    pts.emplace_back(float(t), 4.0f, 0.0f);
+  }
+  for (double t = 0; t <= 4.0; t += 0.02) {
+    pts.emplace_back(0.0f, float(t), 0.0f);
+    pts.emplace_back(6.0f, float(t), 0.0f);
+  }
+  for (double a = 0; a < 2 * M_PI; a += 0.05) pts.emplace_back(float(4.0 + 0.3 * std::cos(a)), float(1.5 + 0.3 * std::sin(a)), 0.0f);
+  return pts;
+}
+
+/// The room's points seen from `pose`, in that pose's frame (every third point, no occlusion).
+std::vector<Eigen::Vector3f> seenFrom(const std::vector<Eigen::Vector3f>& map, const Pose2D& pose) {
+  std::vector<Eigen::Vector3f> out;
+  const Pose2D inv = inverse(pose);
+  for (std::size_t i = 0; i < map.size(); i += 3) {
+    const Pose2D p = compose(inv, Pose2D{map[i].x(), map[i].y(), 0});
+    out.emplace_back(float(p.x), float(p.y), 0.0f);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(CorrelativeMatcher, FindsAPoseFarOutsideIcpsBasin) {
+  const auto map = roomPoints();
+  const Pose2D truth{2.0, 2.0, 0.4};
+  const auto scan = seenFrom(map, truth);
+  CorrelativeSettings st;
+  st.linear_window = 1.0;
+  st.angular_window = 0.4;
+  const CorrelativeMatcher matcher(map, st);
+  // start 0.7 m and 17 degrees off
+  const CorrelativeResult r = matcher.match(scan, {2.5, 1.5, 0.1});
+  ASSERT_TRUE(r.found);
+  EXPECT_NEAR(r.pose.x, truth.x, 0.05);
+  EXPECT_NEAR(r.pose.y, truth.y, 0.05);
+  EXPECT_NEAR(r.pose.theta, truth.theta, 0.02);
+  EXPECT_GT(r.score, 0.5);
+}
+
+TEST(CorrelativeMatcher, BranchAndBoundScoresLikeTheExhaustiveSearchWithFarFewerNodes) {
+  const auto map = roomPoints();
+  CorrelativeSettings st;
+  st.linear_window = 0.6;
+  st.angular_window = 0.2;
+  const CorrelativeMatcher matcher(map, st);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 5; ++trial) {
+    const Pose2D truth{3.0 + u(rng), 2.0 + 0.5 * u(rng), u(rng)};
+    const Pose2D start{truth.x + 0.5 * u(rng), truth.y + 0.5 * u(rng), truth.theta + 0.15 * u(rng)};
+    const auto scan = seenFrom(map, truth);
+    const CorrelativeResult bb = matcher.match(scan, start), ex = matcher.matchExhaustive(scan, start);
+    ASSERT_TRUE(bb.found && ex.found);
+    EXPECT_NEAR(bb.score, ex.score, 1e-9) << "trial " << trial;
+    EXPECT_LT(bb.evaluated * 10, ex.evaluated) << "trial " << trial;
+  }
+}
+
+TEST(CorrelativeMatcher, ReportsNothingBelowTheMinimumScore) {
+  const auto map = roomPoints();
+  CorrelativeSettings st;
+  st.min_score = 0.9;
+  const CorrelativeMatcher matcher(map, st);
+  // a scan of a different room (a 2 m square) cannot reach 0.9 anywhere
+  std::vector<Eigen::Vector3f> other;
+  for (double t = 0; t <= 2.0; t += 0.02) other.emplace_back(float(t), 1.0f, 0.0f), other.emplace_back(1.0f, float(t), 0.0f);
+  EXPECT_FALSE(matcher.match(other, {3, 2, 0}).found);
+}
+
+TEST(CorrelativeMatcher, ThePriorPicksTheNearestOfEquallyGoodPosesInACorridor) {
+  // two long parallel walls: every shift along x scores the same
+  std::vector<Eigen::Vector3f> corridor;
+  for (double t = -10; t <= 10; t += 0.02) corridor.emplace_back(float(t), -1.0f, 0.0f), corridor.emplace_back(float(t), 1.0f, 0.0f);
+  std::vector<Eigen::Vector3f> scan;
+  for (double t = -3; t <= 3; t += 0.05) scan.emplace_back(float(t), -1.0f, 0.0f), scan.emplace_back(float(t), 1.0f, 0.0f);
+  CorrelativeSettings st;
+  st.linear_window = 1.0;
+  st.angular_window = 0.1;
+  st.translation_sigma = 1.0;
+  st.rotation_sigma = 0.3;
+  const CorrelativeMatcher matcher(corridor, st);
+  const CorrelativeResult bb = matcher.match(scan, {0.3, 0.2, 0.0});
+  const CorrelativeResult ex = matcher.matchExhaustive(scan, {0.3, 0.2, 0.0});
+  ASSERT_TRUE(bb.found);
+  EXPECT_NEAR(bb.pose.x, 0.3, 0.051);  // stays where it started along the corridor ...
+  EXPECT_NEAR(bb.pose.y, 0.0, 0.051);  // ... and is pulled onto the walls across it
+  EXPECT_NEAR(bb.score, ex.score, 1e-9);
 }

@@ -9,6 +9,7 @@
 #include "landscape/error.h"
 #include "landscape/log_reader.h"
 #include "landscape/slam2d.h"
+#include "map_outputs.h"
 
 namespace landscape::cli {
 namespace {
@@ -20,6 +21,13 @@ struct SlamOptions {
   bool no_filter = false, odometry_only = false;
   SlamParams slam;
   ClassifierParams classifier;
+  MapOutputOptions map;
+};
+
+/// What the map needs of a scan once the trajectory is known.
+struct KeptScan {
+  Scan scan;
+  std::vector<Label> labels;
 };
 
 void runSlam(SlamOptions& opt) {
@@ -33,6 +41,7 @@ void runSlam(SlamOptions& opt) {
   ScanStreamClassifier classifier(opt.classifier, opt.window);
   Slam2D slam(opt.slam);
   Trajectory odometry;
+  std::vector<KeptScan> kept;
   double classify_ms = 0, first_t = 0, last_t = 0;
   std::size_t scans = 0;
   Progress progress("slam: scan");
@@ -42,6 +51,7 @@ void runSlam(SlamOptions& opt) {
     classify_ms += c.milliseconds;
     odometry.push_back({c.scan.timestamp, c.scan.odometry});
     if (!opt.odometry_only) slam.add(c);
+    kept.push_back({c.scan, c.beam_labels});
     if (scans == 0) first_t = c.scan.timestamp;
     last_t = c.scan.timestamp;
     progress.update(++scans);
@@ -52,6 +62,16 @@ void runSlam(SlamOptions& opt) {
   labels.close();
   const Trajectory trajectory = opt.odometry_only ? relativeToFirst(odometry) : slam.finish();
   writeTum(out.stagedPath("trajectory.tum"), trajectory);
+  // the occupancy map: every scan's static points at its optimised pose
+  const auto map_start = std::chrono::steady_clock::now();
+  OccupancyMapBuilder builder(opt.map.map);
+  MapProducts products;
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    auto dynamic = insertScan(builder, kept[i].scan, trajectory[i].pose, opt.no_filter ? nullptr : &kept[i].labels, &products.static_points);
+    products.dynamic_points.insert(products.dynamic_points.end(), dynamic.begin(), dynamic.end());
+  }
+  nlohmann::json map_summary = writeMapOutputs(out, builder, trajectory, products, opt.map);
+  const double map_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - map_start).count();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   const SlamSummary& s = slam.summary();
   const double duration = last_t - first_t;
@@ -62,21 +82,23 @@ void runSlam(SlamOptions& opt) {
       {"odometry_only", opt.odometry_only},
       {"keyframes", s.keyframes},
       {"matches_rejected", s.matches_rejected},
-      {"loop_closures", {{"accepted", s.loops_accepted}, {"rejected", s.loops_rejected}}},
+      {"loop_closures", {{"accepted", s.loops_accepted}, {"rejected", s.loops_rejected}, {"inconsistent", s.loops_inconsistent}}},
       {"time_ms",
        {{"classify", classify_ms},
         {"match", s.match_ms},
         {"loops", s.loop_ms},
         {"optimise", s.optimise_ms},
+        {"map", map_ms},
         {"total", seconds * 1000.0}}},
+      {"map", map_summary},
       {"log_duration_s", duration},
       {"real_time_factor", seconds > 0 ? duration / seconds : 0.0}};
   writeTextAtomic(out.stagedPath("summary.json"), summary.dump(2) + "\n");
   out.commit();
-  std::printf("slam: %zu scans, %zu keyframes, %zu loop closures (%zu rejected), %zu scan matches rejected\n",
-              scans, s.keyframes, s.loops_accepted, s.loops_rejected, s.matches_rejected);
+  std::printf("slam: %zu scans, %zu keyframes, %zu loop closures (%zu rejected by registration, %zu inconsistent), %zu scan matches rejected\n",
+              scans, s.keyframes, s.loops_accepted, s.loops_rejected, s.loops_inconsistent, s.matches_rejected);
   std::printf(
-      "%.2f s for %.1f s of data (%.0fx real time); wrote %s/{trajectory.tum,labels.csv,summary.json}\n",
+      "%.2f s for %.1f s of data (%.0fx real time); wrote %s/{trajectory.tum,labels.csv,summary.json,map.bt,map.pgm,map.yaml,map.png,static_points.pcd}\n",
       seconds, duration, seconds > 0 ? duration / seconds : 0.0, opt.out.c_str());
 }
 
@@ -99,6 +121,23 @@ void addSlamCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--loop-drift", opt->slam.loop_drift, "share of the path a loop may have drifted")
       ->capture_default_str();
+  cmd->add_option("--odometry-sigma-translation", opt->slam.odometry_translation,
+                  "odometry noise: sigma of translation, m per sqrt(m)")
+      ->capture_default_str();
+  cmd->add_option("--odometry-sigma-rotation", opt->slam.odometry_rotation,
+                  "odometry noise: sigma of rotation, rad per sqrt(m + rad)")
+      ->capture_default_str();
+  cmd->add_option("--odometry-constraint", opt->slam.odometry_constraint,
+                  "odometry between keyframes as a pose-graph constraint (true/false)")
+      ->capture_default_str();
+  cmd->add_option("--motion-check-sigmas", opt->slam.motion_check_sigmas,
+                  "a scan match may disagree with odometry by this many sigmas of the odometry noise ...")
+      ->capture_default_str();
+  cmd->add_option("--motion-check-translation", opt->slam.motion_check_translation, "... and at least by this (m) ...")
+      ->capture_default_str();
+  cmd->add_option("--motion-check-rotation", opt->slam.motion_check_rotation, "... and this (rad)")
+      ->capture_default_str();
+  addMapOptions(*cmd, opt->map);
   cmd->callback([opt] { runSlam(*opt); });
 }
 

@@ -17,6 +17,7 @@ void addEvalCommand(CLI::App& app);
 void addClassifyCommand(CLI::App& app);
 void addRegisterCommand(CLI::App& app);
 void addSlamCommand(CLI::App& app);
+void addMapCommand(CLI::App& app);
 
 /// Adds `--format` (auto, cmu, carmen, ...) bound to `format`.
 void addFormatOption(CLI::App& command, Format& format);

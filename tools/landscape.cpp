@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
   landscape::cli::addClassifyCommand(app);
   landscape::cli::addRegisterCommand(app);
   landscape::cli::addSlamCommand(app);
+  landscape::cli::addMapCommand(app);
   landscape::cli::addSimulateCommand(app);
   landscape::cli::addEvalCommand(app);
   try {

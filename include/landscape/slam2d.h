@@ -28,19 +28,41 @@ struct SlamParams {
     return s;
   }();
   double min_inlier_ratio = 0.5;      ///< a scan match needs this share of points matched
-  double motion_check_translation = 0.25;  ///< m a match may disagree with odometry (per step) ...
-  double motion_check_rotation = 0.15;     ///< ... rad; beyond, odometry is used instead
+  /// Motion check: a match may disagree with the odometry of its step by motion_check_sigmas
+  /// standard deviations of the odometry model below, and at least by the floors; beyond, the
+  /// odometry is used instead.
+  double motion_check_sigmas = 3.0;
+  double motion_check_translation = 0.1;   ///< m, floor
+  double motion_check_rotation = 0.1;      ///< rad, floor
   double loop_search_radius = 2.5;    ///< m, plus loop_drift of the path since the candidate
   int loop_min_separation = 40;       ///< keyframes between a loop's two ends
   double loop_max_fitness = 0.003;    ///< m^2 mean squared residual of an accepted closure
   double loop_min_inlier_ratio = 0.75;
-  double loop_max_correction = 0.3;   ///< m a closure may move the pose, plus loop_drift of the path between
+  double loop_max_correction = 0.3;   ///< m: the loop search window is +- this, plus loop_drift of the path between ...
+  double loop_max_window = 4.0;       ///< ... but at most this
+  double loop_angular_window = 0.2;   ///< rad: the search covers +- this, plus loop_angular_drift per m of path ...
+  double loop_angular_drift = 0.005;
+  double loop_max_angular_window = 0.8;  ///< ... but at most this
+  double loop_sigma = 0.03;           ///< m, a closure's uncertainty along its best-constrained direction
+  double loop_resolution = 0.1;       ///< m, cell of the correlative search's likelihood field
+  double loop_max_range = 15.0;       ///< m, scan points the correlative search uses
+  double loop_min_score = 0.5;
+  double loop_max_refinement = 0.15;  ///< m (and 2x in rad) ICP may move a closure from the correlative answer        ///< mean likelihood (correlative matching) a closure needs
   double loop_drift = 0.03;           ///< share of the path between a loop's ends it may have drifted
+  int loop_candidates = 3;            ///< closures tried per keyframe (the nearest, spread along the path)
+  int loop_candidate_spacing = 10;    ///< keyframes between two candidates of one keyframe
+  double loop_max_chi2 = 16.0;        ///< a closure whose error after optimisation exceeds this is dropped
+  /// Odometry noise model (a random walk, as the simulator's): over a motion of distance d and
+  /// turn a, sigma_t = odometry_translation * sqrt(d), sigma_r = odometry_rotation * sqrt(d + |a|).
+  /// It sets the motion check and the odometry constraint between keyframes.
+  bool odometry_constraint = true;     ///< odometry between keyframes as a pose-graph edge
+  double odometry_translation = 0.05;  ///< m per sqrt(m)
+  double odometry_rotation = 0.05;     ///< rad per sqrt(m + rad)
 };
 
 struct SlamSummary {
   std::size_t scans = 0, keyframes = 0, matches_rejected = 0;
-  std::size_t loops_accepted = 0, loops_rejected = 0;
+  std::size_t loops_accepted = 0, loops_rejected = 0, loops_inconsistent = 0;
   double classify_ms = 0, match_ms = 0, loop_ms = 0, optimise_ms = 0;
 };
 
@@ -59,6 +81,7 @@ private:
     std::vector<Eigen::Vector3f> points; // static points in the keyframe's sensor frame
     Pose2D mount;                        // sensor in the robot frame
     double path;                         // m travelled when taken
+    Pose2D odometry;                     // the robot's odometry pose when taken
   };
   struct ScanRef {
     double t;
@@ -67,7 +90,20 @@ private:
   };
   /// The static points of the last submap_keyframes keyframes, in the map frame, downsampled.
   std::vector<Eigen::Vector3f> submap() const;
-  void tryLoop(std::size_t keyframe);
+  /// Past keyframes close enough to keyframe k to be a loop's other end, nearest first.
+  std::vector<std::size_t> loopCandidates(std::size_t k) const;
+  /// Registers keyframe k against the map around keyframe j; adds the closure when it passes.
+  bool tryLoop(std::size_t k, std::size_t j);
+  /// Closes loops at keyframe k, optimises, then drops closures the other constraints disagree with.
+  void closeLoops(std::size_t k);
+  /// Path (m) over which keyframe k may have drifted from keyframe j: since j, or since the last
+  /// accepted closure if that is more recent.
+  double driftPath(std::size_t k, std::size_t j) const;
+  struct OdometrySigma {
+    double translation, rotation;
+  };
+  OdometrySigma odometrySigma(const Pose2D& motion) const;
+  PoseEdge odometryEdge(int from, int to, const Pose2D& motion) const;
 
   SlamParams params_;
   SlamSummary summary_;
@@ -76,6 +112,7 @@ private:
   std::vector<ScanRef> scans_;
   Pose2D last_odometry_, estimate_, last_keyframe_estimate_;
   double path_ = 0.0;
+  double last_closure_path_ = -1e18;  // path at the last accepted closure (none yet: far in the past)
   bool started_ = false;
 };
 

@@ -1,0 +1,111 @@
+#pragma once
+/// \file occupancy_map.h  OctoMap occupancy maps of the static points: insertion with ray casting
+/// from the sensor origin (free space along every beam, no-return beams up to a clearing range),
+/// exports (.bt, .ot, map_server PGM + YAML projection, PCD of the static points).
+
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Core>
+#include <octomap/OcTree.h>
+
+#include "landscape/labels.h"
+#include "landscape/occupancy_grid.h"
+#include "landscape/pose.h"
+#include "landscape/scan.h"
+
+namespace landscape {
+
+/// How scans go into the tree. All three give the same leaf log-odds (tests prove it).
+enum class MapInsertion {
+  Plain,    ///< octomap::OcTree::insertPointCloud per scan (the baseline)
+  Lazy,     ///< the same with lazy_eval, one updateInnerOccupancy() at the end
+  Batched,  ///< per scan the same free / occupied key sets as OcTree::computeUpdate, applied to a
+            ///< hash table of leaf log-odds with OctoMap's clamped update; the table goes into the
+            ///< tree once (setNodeValue, lazy) at the end
+};
+std::string mapInsertionName(MapInsertion m);
+MapInsertion parseMapInsertion(const std::string& name);
+
+/// OctoMap's defaults (OccupancyOcTreeBase's constructor) and the project's ranges.
+struct MapSettings {
+  double resolution = 0.05;       ///< m, leaf size
+  double prob_hit = 0.7;          ///< P(occupied | return in the cell)
+  double prob_miss = 0.4;         ///< P(occupied | beam through the cell)
+  double clamping_min = 0.1192;   ///< probability clamps of the log-odds
+  double clamping_max = 0.971;
+  double occupancy_threshold = 0.5;
+  double max_range = -1.0;        ///< m, returns farther away only clear space up to here (< 0: no limit)
+  double clearing_range = 4.0;    ///< m, no-return beams clear space up to here (0: they clear nothing)
+  MapInsertion insertion = MapInsertion::Batched;
+};
+
+/// \brief Builds an octomap::OcTree scan by scan. Points and origins are in the map frame.
+class OccupancyMapBuilder {
+public:
+  explicit OccupancyMapBuilder(const MapSettings& settings);
+
+  /// One scan: `hits` (returns, cast from `origin` and occupied at their end) and `clear_ends`
+  /// (the directions of no-return beams, given as any point along the beam: space is cleared to
+  /// clearing_range along them). Per scan a cell is updated once, occupied winning over free.
+  void insert(const std::vector<Eigen::Vector3f>& hits, const std::vector<Eigen::Vector3f>& clear_ends,
+              const Eigen::Vector3f& origin);
+
+  /// Finishes pending updates (inner nodes, pruning) and returns the tree.
+  octomap::OcTree& tree();
+  const MapSettings& settings() const { return settings_; }
+  std::size_t scans() const { return scans_; }
+  std::size_t points() const { return points_; }
+
+private:
+  struct Cell {
+    float log_odds = 0.0f;  // a new leaf starts at 0, as in OctoMap
+    std::uint32_t stamp = 0;
+    bool occupied = false;
+  };
+  /// Marks one cell for this scan's update (occupied wins over free).
+  void touch(const octomap::OcTreeKey& key, bool occupied);
+  /// OctoMap's clamped log-odds update (OccupancyOcTreeBase::updateNode and updateNodeLogOdds).
+  void apply(Cell& cell, float update) const;
+  void castScan(const std::vector<Eigen::Vector3f>& hits, const std::vector<Eigen::Vector3f>& clear_ends,
+                const Eigen::Vector3f& origin);
+  void flush();
+
+  MapSettings settings_;
+  octomap::OcTree tree_;
+  std::unordered_map<octomap::OcTreeKey, Cell, octomap::OcTreeKey::KeyHash> cells_;
+  std::vector<Cell*> touched_;
+  octomap::KeyRay ray_;
+  std::uint32_t stamp_ = 0;
+  std::size_t scans_ = 0, points_ = 0;
+  bool dirty_ = false;
+};
+
+/// \brief A 2D scan into the builder with the robot at `robot` (map frame, z = 0): returns
+/// labelled static (every return when `labels` is null) are hits, no-return beams clear space up
+/// to the clearing range, dynamic returns are left out. Returns the dynamic points (map frame).
+std::vector<Eigen::Vector3f> insertScan(OccupancyMapBuilder& builder, const Scan& scan, const Pose2D& robot,
+                                        const std::vector<Label>* labels, std::vector<Eigen::Vector3f>* static_points = nullptr);
+
+/// The clear_ends of no-return beams for OccupancyMapBuilder::insert are placed this much beyond
+/// the clearing range, so that OctoMap's max-range rule treats them as free rays only.
+constexpr double kClearEndMargin = 1.01;
+
+/// \brief The 2D projection of the tree's slice z in [z_min, z_max]: a cell is occupied when any
+/// leaf of its column in the slice is occupied, free when the slice holds only free leaves,
+/// unknown otherwise; values are P(occupied) of the most occupied leaf. Grid cells are the
+/// tree's leaves (resolution and origin on OctoMap's key grid).
+OccupancyGrid projectTo2D(const octomap::OcTree& tree, double z_min, double z_max);
+
+/// Writes a tree as .bt (binary, most likely state) or .ot (full probabilities), atomically.
+/// \throws OutputError
+void writeOctree(const octomap::OcTree& tree, const std::string& path);
+/// Reads .bt or .ot. \throws InputError naming the file.
+std::unique_ptr<octomap::OcTree> readOctree(const std::string& path);
+
+/// Leaf log-odds of a tree at its finest resolution (pruned leaves expanded), for comparing maps.
+std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash> leafLogOdds(const octomap::OcTree& tree);
+
+}  // namespace landscape

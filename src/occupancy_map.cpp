@@ -1,0 +1,242 @@
+// OctoMap insertion, projection and file IO (see occupancy_map.h).
+#include "landscape/occupancy_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <stdexcept>
+
+#include "landscape/atomic_output.h"
+#include "landscape/error.h"
+
+namespace landscape {
+
+std::string mapInsertionName(MapInsertion m) {
+  switch (m) {
+    case MapInsertion::Plain: return "plain";
+    case MapInsertion::Lazy: return "lazy";
+    case MapInsertion::Batched: return "batched";
+  }
+  return "batched";
+}
+
+MapInsertion parseMapInsertion(const std::string& name) {
+  for (auto m : {MapInsertion::Plain, MapInsertion::Lazy, MapInsertion::Batched})
+    if (mapInsertionName(m) == name) return m;
+  throw std::invalid_argument("unknown map insertion '" + name + "' (plain, lazy, batched)");
+}
+
+OccupancyMapBuilder::OccupancyMapBuilder(const MapSettings& settings) : settings_(settings), tree_(settings.resolution) {
+  tree_.setProbHit(settings_.prob_hit);
+  tree_.setProbMiss(settings_.prob_miss);
+  tree_.setClampingThresMin(settings_.clamping_min);
+  tree_.setClampingThresMax(settings_.clamping_max);
+  tree_.setOccupancyThres(settings_.occupancy_threshold);
+}
+
+namespace {
+
+octomap::point3d toOcto(const Eigen::Vector3f& p) { return {p.x(), p.y(), p.z()}; }
+
+/// The end of a no-return beam's clearing ray: clearing_range * kClearEndMargin along it, so
+/// that with max range = clearing_range OctoMap casts it as free space only.
+octomap::point3d clearEnd(const Eigen::Vector3f& along, const Eigen::Vector3f& origin, double clearing_range) {
+  const Eigen::Vector3f d = (along - origin).normalized();
+  return toOcto(origin + d * static_cast<float>(clearing_range * kClearEndMargin));
+}
+
+}  // namespace
+
+void OccupancyMapBuilder::insert(const std::vector<Eigen::Vector3f>& hits, const std::vector<Eigen::Vector3f>& clear_ends,
+                                 const Eigen::Vector3f& origin) {
+  ++scans_;
+  points_ += hits.size() + clear_ends.size();
+  dirty_ = true;
+  if (settings_.insertion == MapInsertion::Batched) {
+    castScan(hits, clear_ends, origin);
+    return;
+  }
+  // OctoMap's own insertion: the returns, then the no-return beams as free rays
+  const bool lazy = settings_.insertion == MapInsertion::Lazy;
+  const octomap::point3d o = toOcto(origin);
+  octomap::Pointcloud returns;
+  returns.reserve(hits.size());
+  for (const auto& p : hits) returns.push_back(toOcto(p));
+  tree_.insertPointCloud(returns, o, settings_.max_range, lazy, false);
+  if (settings_.clearing_range > 0 && !clear_ends.empty()) {
+    octomap::Pointcloud clear;
+    clear.reserve(clear_ends.size());
+    for (const auto& p : clear_ends) clear.push_back(clearEnd(p, origin, settings_.clearing_range));
+    tree_.insertPointCloud(clear, o, settings_.clearing_range, lazy, false);
+  }
+}
+
+void OccupancyMapBuilder::touch(const octomap::OcTreeKey& key, bool occupied) {
+  Cell& c = cells_[key];
+  if (c.stamp != stamp_) {
+    c.stamp = stamp_;
+    c.occupied = occupied;
+    touched_.push_back(&c);
+  } else if (occupied) {
+    c.occupied = true;
+  }
+}
+
+void OccupancyMapBuilder::apply(Cell& c, float update) const {
+  // OccupancyOcTreeBase::updateNode: no change once clamped in the update's direction ...
+  if ((update >= 0 && c.log_odds >= tree_.getClampingThresMaxLog()) || (update <= 0 && c.log_odds <= tree_.getClampingThresMinLog())) return;
+  // ... updateNodeLogOdds: add, then clamp
+  c.log_odds += update;
+  if (c.log_odds < tree_.getClampingThresMinLog()) c.log_odds = tree_.getClampingThresMinLog();
+  if (c.log_odds > tree_.getClampingThresMaxLog()) c.log_odds = tree_.getClampingThresMaxLog();
+}
+
+void OccupancyMapBuilder::castScan(const std::vector<Eigen::Vector3f>& hits, const std::vector<Eigen::Vector3f>& clear_ends,
+                                   const Eigen::Vector3f& origin) {
+  const octomap::point3d o = toOcto(origin);
+  const float hit = tree_.getProbHitLog(), miss = tree_.getProbMissLog();
+  auto applyTouched = [&] {
+    for (Cell* c : touched_) apply(*c, c->occupied ? hit : miss);
+    touched_.clear();
+  };
+  // the returns: the key sets of OcTree::computeUpdate (free along the ray, occupied at its end)
+  ++stamp_;
+  for (const auto& h : hits) {
+    const octomap::point3d p = toOcto(h);
+    if (settings_.max_range < 0.0 || (p - o).norm() <= settings_.max_range) {
+      if (tree_.computeRayKeys(o, p, ray_))
+        for (const auto& k : ray_) touch(k, false);
+      octomap::OcTreeKey key;
+      if (tree_.coordToKeyChecked(p, key)) touch(key, true);
+    } else {
+      const octomap::point3d end = o + (p - o).normalized() * static_cast<float>(settings_.max_range);
+      if (tree_.computeRayKeys(o, end, ray_))
+        for (const auto& k : ray_) touch(k, false);
+    }
+  }
+  applyTouched();
+  // the no-return beams: free rays to the clearing range
+  if (settings_.clearing_range <= 0 || clear_ends.empty()) return;
+  ++stamp_;
+  for (const auto& c : clear_ends) {
+    const octomap::point3d p = clearEnd(c, origin, settings_.clearing_range);
+    const octomap::point3d end = o + (p - o).normalized() * static_cast<float>(settings_.clearing_range);
+    if (tree_.computeRayKeys(o, end, ray_))
+      for (const auto& k : ray_) touch(k, false);
+  }
+  applyTouched();
+}
+
+void OccupancyMapBuilder::flush() {
+  if (settings_.insertion == MapInsertion::Batched) {
+    for (const auto& [key, cell] : cells_) tree_.setNodeValue(key, cell.log_odds, true);
+    cells_.clear();
+  }
+  if (settings_.insertion != MapInsertion::Plain) tree_.updateInnerOccupancy();
+  tree_.prune();
+}
+
+octomap::OcTree& OccupancyMapBuilder::tree() {
+  if (dirty_) {
+    flush();
+    dirty_ = false;
+  }
+  return tree_;
+}
+
+std::vector<Eigen::Vector3f> insertScan(OccupancyMapBuilder& builder, const Scan& scan, const Pose2D& robot,
+                                        const std::vector<Label>* labels, std::vector<Eigen::Vector3f>* static_points) {
+  const Pose2D sensor = compose(robot, between(scan.odometry, scan.sensor));
+  const double c = std::cos(sensor.theta), s = std::sin(sensor.theta);
+  std::vector<Eigen::Vector3f> hits, clear, dynamic;
+  hits.reserve(scan.size());
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    const double a = scan.angle(i);
+    const double r = scan.hit[i] ? scan.ranges[i] : 1.0;  // a no-return beam: its direction only
+    const double lx = r * std::cos(a), ly = r * std::sin(a);
+    const Eigen::Vector3f p(static_cast<float>(sensor.x + c * lx - s * ly), static_cast<float>(sensor.y + s * lx + c * ly), 0.0f);
+    const Label l = labels ? (*labels)[i] : (scan.hit[i] ? Label::Static : Label::Invalid);
+    if (!scan.hit[i] || l == Label::Invalid) {
+      if (!scan.hit[i]) clear.push_back(p);
+    } else if (l == Label::Dynamic) {
+      dynamic.push_back(p);
+    } else {
+      hits.push_back(p);
+    }
+  }
+  builder.insert(hits, clear, Eigen::Vector3f(static_cast<float>(sensor.x), static_cast<float>(sensor.y), 0.0f));
+  if (static_points) static_points->insert(static_points->end(), hits.begin(), hits.end());
+  return dynamic;
+}
+
+OccupancyGrid projectTo2D(const octomap::OcTree& tree, double z_min, double z_max) {
+  const double res = tree.getResolution();
+  double min_x, min_y, min_z, max_x, max_y, max_z;
+  tree.getMetricMin(min_x, min_y, min_z);
+  tree.getMetricMax(max_x, max_y, max_z);
+  if (tree.size() == 0 || !(max_x > min_x)) return OccupancyGrid(1, 1, res, Eigen::Vector2d::Zero());
+  // cells on OctoMap's key grid: boundaries at multiples of the resolution
+  const Eigen::Vector2d origin(std::floor(min_x / res + 1e-6) * res, std::floor(min_y / res + 1e-6) * res);
+  const int width = static_cast<int>(std::ceil((max_x - origin.x()) / res - 1e-6));
+  const int height = static_cast<int>(std::ceil((max_y - origin.y()) / res - 1e-6));
+  OccupancyGrid grid(std::max(1, width), std::max(1, height), res, origin);
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    const double half = it.getSize() / 2.0;
+    if (it.getZ() + half <= z_min || it.getZ() - half > z_max) continue;
+    const float p = static_cast<float>(it->getOccupancy());
+    const int c0 = static_cast<int>(std::floor((it.getX() - half - origin.x()) / res + 0.5));
+    const int r0 = static_cast<int>(std::floor((it.getY() - half - origin.y()) / res + 0.5));
+    const int n = static_cast<int>(std::lround(it.getSize() / res));
+    for (int r = r0; r < r0 + n; ++r)
+      for (int c = c0; c < c0 + n; ++c)
+        if (grid.inside(c, r)) grid.at(c, r) = std::max(grid.at(c, r), p);  // unknown is -1
+  }
+  return grid;
+}
+
+void writeOctree(const octomap::OcTree& tree, const std::string& path) {
+  AtomicFile file(path);
+  {
+    std::ofstream out(file.temporaryPath(), std::ios::binary);
+    const bool binary = path.size() >= 3 && path.compare(path.size() - 3, 3, ".bt") == 0;
+    const bool ok = binary ? tree.writeBinaryConst(out) : tree.write(out);
+    out.flush();
+    if (!ok || !out) throw OutputError(path, "write failed (disk full?)");
+  }
+  file.commit();
+}
+
+std::unique_ptr<octomap::OcTree> readOctree(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "cannot open the octree file");
+  const bool binary = path.size() >= 3 && path.compare(path.size() - 3, 3, ".bt") == 0;
+  if (binary) {
+    auto tree = std::make_unique<octomap::OcTree>(0.1);
+    if (!tree->readBinary(in)) throw InputError(path, 0, "not a binary OctoMap (.bt) file");
+    return tree;
+  }
+  std::unique_ptr<octomap::AbstractOcTree> any(octomap::AbstractOcTree::read(in));
+  auto* tree = dynamic_cast<octomap::OcTree*>(any.get());
+  if (!tree) throw InputError(path, 0, "not an OctoMap OcTree (.ot) file");
+  any.release();
+  return std::unique_ptr<octomap::OcTree>(tree);
+}
+
+std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash> leafLogOdds(const octomap::OcTree& tree) {
+  std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash> out;
+  const unsigned depth = tree.getTreeDepth();
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    // a leaf at depth d stands for 2^(depth - d) finest keys along each axis
+    const octomap::OcTreeKey k = it.getKey();
+    const unsigned span = 1u << (depth - it.getDepth());
+    const unsigned mask = ~(span - 1u);
+    for (unsigned x = 0; x < span; ++x)
+      for (unsigned y = 0; y < span; ++y)
+        for (unsigned z = 0; z < span; ++z)
+          out[octomap::OcTreeKey(static_cast<octomap::key_type>((k[0] & mask) + x), static_cast<octomap::key_type>((k[1] & mask) + y),
+                                 static_cast<octomap::key_type>((k[2] & mask) + z))] = it->getLogOdds();
+  }
+  return out;
+}
+
+}  // namespace landscape

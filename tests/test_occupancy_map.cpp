@@ -1,0 +1,183 @@
+// OctoMap insertion (three modes, one map), projection, file round trips, `landscape map`.
+#include <cmath>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "landscape/error.h"
+#include "landscape/evaluation.h"
+#include "landscape/labels.h"
+#include "landscape/log_reader.h"
+#include "landscape/occupancy_map.h"
+#include "landscape/trajectory.h"
+#include "test_support.h"
+
+using namespace landscape;
+
+namespace {
+
+/// The bundled sample (simulated): its scans, true trajectory and true labels.
+struct Sample {
+  std::vector<Scan> scans;
+  Trajectory truth;
+  std::vector<std::vector<Label>> labels;
+};
+
+const Sample& sample() {
+  static const Sample s = [] {
+    Sample out;
+    const std::string base = landscape::test::sourcePath("data/sample/sample");
+    auto reader = openLog(base + ".log", Format::Auto);
+    Scan scan;
+    while (reader->next(scan)) out.scans.push_back(scan);
+    out.truth = readTum(base + ".tum");
+    out.labels.assign(out.scans.size(), {});
+    for (const LabelRow& r : readLabels(base + ".labels.csv")) {
+      auto& v = out.labels[r.scan];
+      if (v.size() <= r.beam) v.resize(r.beam + 1);
+      v[r.beam] = r.label;
+    }
+    return out;
+  }();
+  return s;
+}
+
+std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash> buildSample(MapInsertion mode, std::size_t scans) {
+  MapSettings settings;
+  settings.insertion = mode;
+  settings.max_range = 8.0;  // some returns beyond it: the max-range rule is exercised too
+  OccupancyMapBuilder builder(settings);
+  const Sample& s = sample();
+  for (std::size_t i = 0; i < scans; ++i) insertScan(builder, s.scans[i], s.truth[i].pose, &s.labels[i]);
+  return leafLogOdds(builder.tree());
+}
+
+}  // namespace
+
+TEST(OccupancyMap, PlainLazyAndBatchedInsertionGiveTheSameLeaves) {
+  const auto plain = buildSample(MapInsertion::Plain, 120);
+  const auto lazy = buildSample(MapInsertion::Lazy, 120);
+  const auto batched = buildSample(MapInsertion::Batched, 120);
+  ASSERT_GT(plain.size(), 10000u);
+  EXPECT_EQ(plain.size(), lazy.size());
+  EXPECT_EQ(plain.size(), batched.size());
+  std::size_t differ_lazy = 0, differ_batched = 0, clamped = 0;
+  for (const auto& [key, value] : plain) {
+    const auto l = lazy.find(key), b = batched.find(key);
+    if (l == lazy.end() || l->second != value) ++differ_lazy;
+    if (b == batched.end() || b->second != value) ++differ_batched;
+    if (value >= octomap::logodds(0.971f) - 1e-6f) ++clamped;
+  }
+  EXPECT_EQ(differ_lazy, 0u);
+  EXPECT_EQ(differ_batched, 0u);
+  EXPECT_GT(clamped, 100u);  // the clamping path is exercised
+}
+
+TEST(OccupancyMap, AWallInFrontOfTheSensorIsOccupiedAndTheSpaceBeforeItFree) {
+  MapSettings settings;
+  settings.resolution = 0.1;
+  settings.clearing_range = 3.0;
+  OccupancyMapBuilder builder(settings);
+  // returns on a wall x = 2 for y in [-1, 1]; beams to y > 1 have no return
+  std::vector<Eigen::Vector3f> hits, clear;
+  for (double y = -1.0; y <= 1.0; y += 0.02) hits.emplace_back(2.0f, float(y), 0.0f);
+  for (double a = 0.6; a < 1.5; a += 0.05) clear.emplace_back(float(std::cos(a)), float(std::sin(a)), 0.0f);
+  builder.insert(hits, clear, Eigen::Vector3f::Zero());
+  const octomap::OcTree& tree = builder.tree();
+  auto at = [&](double x, double y) { return tree.search(x, y, 0.0); };
+  ASSERT_NE(at(2.02, 0.0), nullptr);
+  EXPECT_TRUE(tree.isNodeOccupied(at(2.02, 0.0)));
+  ASSERT_NE(at(1.0, 0.0), nullptr);
+  EXPECT_FALSE(tree.isNodeOccupied(at(1.0, 0.0)));
+  // along a no-return beam (angle 1.0): free up to the clearing range, unknown beyond
+  ASSERT_NE(at(2.5 * std::cos(1.0), 2.5 * std::sin(1.0)), nullptr);
+  EXPECT_FALSE(tree.isNodeOccupied(at(2.5 * std::cos(1.0), 2.5 * std::sin(1.0))));
+  EXPECT_EQ(at(3.5 * std::cos(1.0), 3.5 * std::sin(1.0)), nullptr);
+  // behind the wall: never seen
+  EXPECT_EQ(at(2.5, 0.0), nullptr);
+
+  const OccupancyGrid g = projectTo2D(tree, -0.05, 0.05);
+  const Eigen::Vector2i wall = g.cellOf({2.02, 0.0}), before = g.cellOf({1.0, 0.0}), behind = g.cellOf({2.5, 0.0});
+  ASSERT_TRUE(g.inside(wall.x(), wall.y()));
+  EXPECT_GT(g.at(wall.x(), wall.y()), 0.5f);
+  EXPECT_LT(g.at(before.x(), before.y()), 0.5f);
+  EXPECT_GE(g.at(before.x(), before.y()), 0.0f);
+  if (g.inside(behind.x(), behind.y())) EXPECT_EQ(g.at(behind.x(), behind.y()), OccupancyGrid::kUnknown);
+}
+
+TEST(OccupancyMap, BtAndOtRoundTrip) {
+  MapSettings settings;
+  OccupancyMapBuilder builder(settings);
+  const Sample& s = sample();
+  for (std::size_t i = 0; i < 60; ++i) insertScan(builder, s.scans[i], s.truth[i].pose, &s.labels[i]);
+  const octomap::OcTree& tree = builder.tree();
+  landscape::test::TempDir dir;
+  writeOctree(tree, dir.file("m.bt"));
+  writeOctree(tree, dir.file("m.ot"));
+  const auto ot = readOctree(dir.file("m.ot"));
+  const auto bt = readOctree(dir.file("m.bt"));
+  EXPECT_EQ(leafLogOdds(*ot), leafLogOdds(tree));  // .ot keeps the probabilities exactly
+  // .bt keeps the most likely state of every leaf
+  const auto original = leafLogOdds(tree), binary = leafLogOdds(*bt);
+  ASSERT_EQ(original.size(), binary.size());
+  for (const auto& [key, value] : original) {
+    const auto it = binary.find(key);
+    ASSERT_NE(it, binary.end());
+    EXPECT_EQ(value > tree.getOccupancyThresLog(), it->second > bt->getOccupancyThresLog());
+  }
+  EXPECT_DOUBLE_EQ(bt->getResolution(), tree.getResolution());
+}
+
+TEST(OccupancyMap, ReadsTheSharedGeb079Map) {
+  const auto tree = readOctree(landscape::test::sharedData("octomap/geb079.bt"));
+  EXPECT_GT(tree->getNumLeafNodes(), 10000u);
+  std::size_t occupied = 0;
+  for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it) occupied += tree->isNodeOccupied(*it);
+  EXPECT_GT(occupied, 1000u);
+  EXPECT_GT(tree->getResolution(), 0.0);
+}
+
+TEST(OccupancyMap, NotAnOctreeIsAnInputError) {
+  landscape::test::TempDir dir;
+  const std::string bad = dir.write("bad.bt", "this is not an octree\n");
+  EXPECT_THROW(readOctree(bad), InputError);
+  EXPECT_THROW(readOctree(dir.write("bad.ot", "# Octomap OcTree file\nid NoSuchTree\n")), InputError);
+}
+
+TEST(MapCli, WritesEveryProductAndTheMapMatchesTheTruth) {
+  landscape::test::TempDir dir;
+  const std::string base = landscape::test::sourcePath("data/sample/sample");
+  const auto r = landscape::test::runCli("map " + base + ".log --trajectory " + base + ".tum --labels " + base +
+                                         ".labels.csv --ot --out " + dir.file("out"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"map.bt", "map.ot", "map.pgm", "map.yaml", "map.png", "static_points.pcd", "map.json"})
+    EXPECT_TRUE(std::ifstream(dir.file(std::string("out/") + f)).good()) << f;
+  // the PGM/YAML re-read by the project's map_server parser; on the true trajectory, walls land
+  // on the true map's walls and the filter leaves (almost) no ghosts
+  const OccupancyGrid map = readMapServer(dir.file("out/map.yaml"));
+  const MapMetrics m = evaluateMap(map, readMapServer(base + ".map.yaml"), kMapTolerance, false);
+  EXPECT_GT(m.precision, 0.99);
+  EXPECT_GT(m.recall, 0.8);
+  EXPECT_LT(m.ghost_fraction, 0.005);
+  // the PNG is a PNG
+  std::ifstream png(dir.file("out/map.png"), std::ios::binary);
+  char magic[8] = {};
+  png.read(magic, 8);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  // without the filter the people leave ghosts on identical poses
+  const auto nf = landscape::test::runCli("map " + base + ".log --trajectory " + base + ".tum --no-filter --out " + dir.file("nf"));
+  ASSERT_EQ(nf.exit_code, 0) << nf.err;
+  const MapMetrics m_nf = evaluateMap(readMapServer(dir.file("nf/map.yaml")), readMapServer(base + ".map.yaml"), kMapTolerance, false);
+  EXPECT_GT(m_nf.ghosts, m.ghosts + 10);
+}
+
+TEST(MapCli, ATrajectoryOfTheWrongLengthIsRejectedWithNoOutput) {
+  landscape::test::TempDir dir;
+  const std::string base = landscape::test::sourcePath("data/sample/sample");
+  const std::string tum = dir.write("short.tum", "0 0 0 0 0 0 0 1\n0.2 0.1 0 0 0 0 0 1\n");
+  const auto r = landscape::test::runCli("map " + base + ".log --trajectory " + tum + " --out " + dir.file("out"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("short.tum"), std::string::npos) << r.err;
+  EXPECT_EQ(landscape::test::countEntries(dir.file("out")), 0u);
+}

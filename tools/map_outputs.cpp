@@ -1,0 +1,99 @@
+// Occupancy-map products of `landscape slam` and `landscape map` (see map_outputs.h).
+#include "map_outputs.h"
+
+#include <chrono>
+
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+
+#include "landscape/error.h"
+#include "landscape/image.h"
+
+namespace landscape::cli {
+
+void addMapOptions(CLI::App& cmd, MapOutputOptions& o) {
+  cmd.add_option("--resolution", o.map.resolution, "map: OctoMap leaf size, m")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd.add_option("--prob-hit", o.map.prob_hit, "map: P(occupied) of a return")->capture_default_str()->check(CLI::Range(0.5, 1.0));
+  cmd.add_option("--prob-miss", o.map.prob_miss, "map: P(occupied) of a pass-through")->capture_default_str()->check(CLI::Range(0.0, 0.5));
+  cmd.add_option("--clamping-min", o.map.clamping_min, "map: lower probability clamp")->capture_default_str()->check(CLI::Range(0.0, 0.5));
+  cmd.add_option("--clamping-max", o.map.clamping_max, "map: upper probability clamp")->capture_default_str()->check(CLI::Range(0.5, 1.0));
+  cmd.add_option("--max-range", o.map.max_range, "map: returns farther than this only clear space, m (< 0: no limit)")->capture_default_str();
+  cmd.add_option("--clearing-range", o.map.clearing_range, "map: no-return beams clear space up to this, m (0: off)")->capture_default_str();
+  static std::string insertion;
+  insertion = mapInsertionName(o.map.insertion);
+  cmd.add_option_function<std::string>(
+         "--insertion", [&o](const std::string& name) { o.map.insertion = parseMapInsertion(name); },
+         "map: plain (insertPointCloud per scan), lazy, batched (same map, faster)")
+      ->default_str(insertion);
+  cmd.add_flag("--ot", o.ot, "also write map.ot (full probabilities)");
+  cmd.add_flag("--no-png{false}", o.png, "do not draw map.png");
+  cmd.add_flag("--no-png-dynamic{false}", o.png_dynamic, "leave the removed dynamic points out of map.png");
+}
+
+namespace {
+
+/// The projection as map_server trinary values: OctoMap's occupancy threshold decides
+/// occupied (1) and free (0); cells no beam reached stay unknown.
+OccupancyGrid trinary(const OccupancyGrid& projection, double threshold) {
+  OccupancyGrid g = projection;
+  for (float& v : g.cells)
+    if (v >= 0.0f) v = v > threshold ? 1.0f : 0.0f;
+  return g;
+}
+
+void drawMap(const std::string& path, const OccupancyGrid& grid, const Trajectory& trajectory,
+             const std::vector<Eigen::Vector3f>* dynamic) {
+  const int scale = std::max(1, std::min(4, 1200 / std::max(grid.width, grid.height)));
+  MapCanvas canvas(grid, scale);
+  if (dynamic)
+    for (const auto& p : *dynamic) canvas.dot(p.head<2>().cast<double>(), 0, {220, 30, 30});
+  std::vector<Eigen::Vector2d> path_points;
+  for (const auto& s : trajectory) path_points.emplace_back(s.pose.x, s.pose.y);
+  canvas.polyline(path_points, {30, 80, 220}, 2);
+  if (!path_points.empty()) canvas.dot(path_points.front(), 4, {30, 170, 60});
+  canvas.image().writePng(path);
+}
+
+}  // namespace
+
+nlohmann::json writeMapOutputs(StagedFolder& out, OccupancyMapBuilder& builder, const Trajectory& trajectory,
+                               const MapProducts& products, const MapOutputOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  octomap::OcTree& tree = builder.tree();
+  writeOctree(tree, out.stagedPath("map.bt"));
+  if (options.ot) writeOctree(tree, out.stagedPath("map.ot"));
+  // the 2D slice of the sensor plane (z = 0 for planar scans)
+  const double res = tree.getResolution();
+  const OccupancyGrid grid = trinary(projectTo2D(tree, -0.5 * res, 0.5 * res), tree.getOccupancyThres());
+  const std::string pgm = out.stagedPath("map.pgm");
+  out.stagedPath("map.yaml");
+  writeMapServer(grid, pgm.substr(0, pgm.size() - 4));
+  if (options.png) drawMap(out.stagedPath("map.png"), grid, trajectory, options.png_dynamic ? &products.dynamic_points : nullptr);
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  cloud.reserve(products.static_points.size());
+  for (const auto& p : products.static_points) cloud.push_back({p.x(), p.y(), p.z()});
+  cloud.width = static_cast<std::uint32_t>(cloud.size());
+  cloud.height = 1;
+  const std::string pcd = out.stagedPath("static_points.pcd");
+  if (cloud.empty() || pcl::io::savePCDFileBinary(pcd, cloud) != 0) {
+    if (!cloud.empty()) throw OutputError(out.finalPath("static_points.pcd"), "write failed");
+    writeTextAtomic(pcd, "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+                         "COUNT 1 1 1\nWIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA ascii\n");
+  }
+  std::size_t occupied = 0, free = 0;
+  for (float v : grid.cells) {
+    if (v == 1.0f) ++occupied;
+    if (v == 0.0f) ++free;
+  }
+  const double write_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return {{"resolution_m", res},
+          {"insertion", mapInsertionName(builder.settings().insertion)},
+          {"scans", builder.scans()},
+          {"leaves", tree.getNumLeafNodes()},
+          {"grid", {{"width", grid.width}, {"height", grid.height}, {"occupied_cells", occupied}, {"free_cells", free}}},
+          {"static_points", products.static_points.size()},
+          {"dynamic_points", products.dynamic_points.size()},
+          {"write_ms", write_ms}};
+}
+
+}  // namespace landscape::cli
