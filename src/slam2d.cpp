@@ -8,8 +8,6 @@
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
-#include <cstdio>
-#include <cstdlib>
 
 namespace landscape {
 namespace {
@@ -104,7 +102,10 @@ void Slam2D::add(const ClassifiedScan& c) {
     matched = r.inlier_ratio >= params_.min_inlier_ratio &&
               std::hypot(disagreement.x, disagreement.y) <= std::max(params_.motion_check_translation, params_.motion_check_sigmas * sigma.translation) &&
               std::abs(disagreement.theta) <= std::max(params_.motion_check_rotation, params_.motion_check_sigmas * sigma.rotation);
-    if (matched) estimate_ = robot;
+    if (matched) {
+      estimate_ = robot;
+      match_fitness_.push_back(r.fitness);
+    }
   }
   if (!matched) {
     estimate_ = predicted;
@@ -138,6 +139,14 @@ Slam2D::OdometrySigma Slam2D::odometrySigma(const Pose2D& motion) const {
 PoseEdge Slam2D::odometryEdge(int from, int to, const Pose2D& motion) const {
   const OdometrySigma sigma = odometrySigma(motion);
   return {from, to, motion, information(sigma.translation, sigma.rotation), false};
+}
+
+double Slam2D::maxLoopFitness() {
+  // the sensor's own scale: how well consecutive scans fit the submap (median so far)
+  if (match_fitness_.empty()) return params_.loop_max_fitness;
+  std::vector<double> f = match_fitness_;
+  std::nth_element(f.begin(), f.begin() + static_cast<std::ptrdiff_t>(f.size() / 2), f.end());
+  return std::max(params_.loop_max_fitness, params_.loop_fitness_factor * f[f.size() / 2]);
 }
 
 double Slam2D::driftPath(std::size_t k, std::size_t j) const {
@@ -201,12 +210,10 @@ bool Slam2D::tryLoop(std::size_t k, std::size_t candidate) {
   if (!found.found) return false;
   const RegistrationResult r = registerClouds(kf.points, local, params_.registration, iso(found.pose));
   const Pose2D closed = compose(planar(r.T_target_source), inverse(kf.mount));
-  const double correction = std::hypot(closed.x - here.x, closed.y - here.y);
   // ICP refines the correlative answer; it must not slide away from it (a corridor's axis)
   const Pose2D refined = between(found.pose, planar(r.T_target_source));
   const bool agrees = std::hypot(refined.x, refined.y) <= params_.loop_max_refinement && std::abs(refined.theta) <= 2 * params_.loop_max_refinement;
-  const bool accepted = agrees && r.fitness <= params_.loop_max_fitness && r.inlier_ratio >= params_.loop_min_inlier_ratio;
-  if (std::getenv("LANDSCAPE_DEBUG")) std::fprintf(stderr, "loop %zu-%zu csm %.3f %.3f %.3f score %.2f fit %.4f inl %.2f corr %.3f %s\n", k, candidate, between(sensor_start, found.pose).x, between(sensor_start, found.pose).y, between(sensor_start, found.pose).theta, found.score, r.fitness, r.inlier_ratio, correction, accepted ? "OK" : "");
+  const bool accepted = agrees && r.fitness <= maxLoopFitness() && r.inlier_ratio >= params_.loop_min_inlier_ratio;
   if (!accepted) return false;
   const int node_j = keyframes_[candidate].node;
   graph_.addEdge({node_j, kf.node, between(graph_.poses()[static_cast<std::size_t>(node_j)], closed),
@@ -238,8 +245,7 @@ void Slam2D::closeLoops(std::size_t k) {
       ++summary_.loops_accepted;
       continue;
     }
-    if (std::getenv("LANDSCAPE_DEBUG")) std::fprintf(stderr, "inconsistent %d-%d chi2 %.1f\n", graph_.edges()[e].from, graph_.edges()[e].to, graph_.chi2(e));
-    graph_.disableEdge(e);
+      graph_.disableEdge(e);
     ++summary_.loops_inconsistent;
     dropped = true;
   }

@@ -8,6 +8,7 @@
 
 #include "landscape/correlative_matcher.h"
 #include "landscape/evaluation.h"
+#include "landscape/occupancy_grid.h"
 #include "landscape/pose_graph.h"
 #include "landscape/trajectory.h"
 #include "test_support.h"
@@ -60,7 +61,13 @@ TEST(SlamCli, WritesTrajectoryLabelsAndSummaryForTheSample) {
   EXPECT_EQ(j["scans"], 300);
   EXPECT_GT(j["real_time_factor"].get<double>(), 1.0);
   EXPECT_TRUE(j["loop_closures"].contains("accepted"));
-  EXPECT_EQ(landscape::test::countEntries(dir.file("out")), 3u);
+  // trajectory, labels, summary and the map products (bt, pgm, yaml, png, static points)
+  EXPECT_EQ(landscape::test::countEntries(dir.file("out")), 8u);
+  EXPECT_TRUE(j["map"].contains("leaves"));
+  // the map from the SLAM poses lies on the true map's walls once aligned, with few ghosts
+  const MapMetrics m = evaluateMap(readMapServer(dir.file("out/map.yaml")), readMapServer(sample + ".map.yaml"), kMapTolerance, true);
+  EXPECT_GT(m.precision, 0.95);
+  EXPECT_LT(m.ghost_fraction, 0.02);
   const auto odo = landscape::test::runCli("slam " + sample + ".log --odometry-only --out " + dir.file("odo"));
   ASSERT_EQ(odo.exit_code, 0) << odo.err;
   EXPECT_EQ(readTum(dir.file("odo/trajectory.tum")).size(), 300u);

@@ -32,11 +32,12 @@ struct SlamParams {
   /// standard deviations of the odometry model below, and at least by the floors; beyond, the
   /// odometry is used instead.
   double motion_check_sigmas = 3.0;
-  double motion_check_translation = 0.1;   ///< m, floor
-  double motion_check_rotation = 0.1;      ///< rad, floor
+  double motion_check_translation = 0.25;  ///< m, floor
+  double motion_check_rotation = 0.15;     ///< rad, floor
   double loop_search_radius = 2.5;    ///< m, plus loop_drift of the path since the candidate
   int loop_min_separation = 40;       ///< keyframes between a loop's two ends
-  double loop_max_fitness = 0.003;    ///< m^2 mean squared residual of an accepted closure
+  double loop_max_fitness = 0.003;    ///< m^2 mean squared residual an accepted closure may have, ...
+  double loop_fitness_factor = 2.0;   ///< ... or this times the median of the scan matches so far (the sensor's scale)
   double loop_min_inlier_ratio = 0.75;
   double loop_max_correction = 0.3;   ///< m: the loop search window is +- this, plus loop_drift of the path between ...
   double loop_max_window = 4.0;       ///< ... but at most this
@@ -55,7 +56,10 @@ struct SlamParams {
   /// Odometry noise model (a random walk, as the simulator's): over a motion of distance d and
   /// turn a, sigma_t = odometry_translation * sqrt(d), sigma_r = odometry_rotation * sqrt(d + |a|).
   /// It sets the motion check and the odometry constraint between keyframes.
-  bool odometry_constraint = true;     ///< odometry between keyframes as a pose-graph edge
+  /// Odometry between keyframes as a pose-graph edge besides the scan match. Off by default: it
+  /// lowers ATE on intel (0.076 -> 0.064 m) but carries a biased odometry's heading drift into
+  /// the graph (the long loop scene: 0.012 -> 0.077 m). See docs/results.md.
+  bool odometry_constraint = false;
   double odometry_translation = 0.05;  ///< m per sqrt(m)
   double odometry_rotation = 0.05;     ///< rad per sqrt(m + rad)
 };
@@ -99,6 +103,7 @@ private:
   /// Path (m) over which keyframe k may have drifted from keyframe j: since j, or since the last
   /// accepted closure if that is more recent.
   double driftPath(std::size_t k, std::size_t j) const;
+  double maxLoopFitness();
   struct OdometrySigma {
     double translation, rotation;
   };
@@ -112,6 +117,7 @@ private:
   std::vector<ScanRef> scans_;
   Pose2D last_odometry_, estimate_, last_keyframe_estimate_;
   double path_ = 0.0;
+  std::vector<double> match_fitness_;  // of the accepted scan matches
   double last_closure_path_ = -1e18;  // path at the last accepted closure (none yet: far in the past)
   bool started_ = false;
 };
