@@ -65,9 +65,9 @@ TEST(SlamCli, WritesTrajectoryLabelsAndSummaryForTheSample) {
   EXPECT_EQ(landscape::test::countEntries(dir.file("out")), 8u);
   EXPECT_TRUE(j["map"].contains("leaves"));
   // the map from the SLAM poses lies on the true map's walls once aligned, with few ghosts
-  const MapMetrics m = evaluateMap(readMapServer(dir.file("out/map.yaml")), readMapServer(sample + ".map.yaml"), kMapTolerance, true);
-  EXPECT_GT(m.precision, 0.95);
-  EXPECT_LT(m.ghost_fraction, 0.02);
+  const MapMetrics map_metrics = evaluateMap(readMapServer(dir.file("out/map.yaml")), readMapServer(sample + ".map.yaml"), kMapTolerance, true);
+  EXPECT_GT(map_metrics.precision, 0.95);
+  EXPECT_LT(map_metrics.ghost_fraction, 0.02);
   const auto odo = landscape::test::runCli("slam " + sample + ".log --odometry-only --out " + dir.file("odo"));
   ASSERT_EQ(odo.exit_code, 0) << odo.err;
   EXPECT_EQ(readTum(dir.file("odo/trajectory.tum")).size(), 300u);
