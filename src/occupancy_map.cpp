@@ -71,15 +71,50 @@ void OccupancyMapBuilder::insert(const std::vector<Eigen::Vector3f>& hits, const
   }
 }
 
+std::size_t OccupancyMapBuilder::slot(std::uint64_t key) {
+  const std::size_t mask = cells_.size() - 1;
+  std::size_t i = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+  while (cells_[i].key != key && cells_[i].key != kEmpty) i = (i + 1) & mask;
+  return i;
+}
+
+void OccupancyMapBuilder::reserve(std::size_t more) {
+  if (2 * (used_ + more) <= cells_.size()) return;
+  std::size_t capacity = 1024;
+  while (capacity < 4 * (used_ + more)) capacity *= 2;
+  std::vector<Cell> old(capacity);
+  old.swap(cells_);
+  for (const Cell& c : old)
+    if (c.key != kEmpty) cells_[slot(c.key)] = c;
+}
+
 void OccupancyMapBuilder::touch(const octomap::OcTreeKey& key, bool occupied) {
-  Cell& c = cells_[key];
+  const std::uint64_t packed = pack(key);
+  const std::size_t i = slot(packed);
+  Cell& c = cells_[i];
+  if (c.key == kEmpty) {
+    c.key = packed;
+    ++used_;
+  }
   if (c.stamp != stamp_) {
     c.stamp = stamp_;
     c.occupied = occupied;
-    touched_.push_back(&c);
+    touched_.push_back(i);
   } else if (occupied) {
     c.occupied = true;
   }
+}
+
+std::size_t OccupancyMapBuilder::rayCellBound(const std::vector<Eigen::Vector3f>& ends, const Eigen::Vector3f& origin,
+                                              double cap) const {
+  // a 3D DDA ray of length L visits at most 3 (L / res + 1) cells, plus its end cell
+  std::size_t n = 0;
+  for (const auto& e : ends) {
+    double length = static_cast<double>((e - origin).norm());
+    if (cap >= 0) length = std::min(length, cap);
+    n += static_cast<std::size_t>(3.0 * (length / settings_.resolution + 1.0)) + 2;
+  }
+  return n;
 }
 
 void OccupancyMapBuilder::apply(Cell& c, float update) const {
@@ -96,10 +131,11 @@ void OccupancyMapBuilder::castScan(const std::vector<Eigen::Vector3f>& hits, con
   const octomap::point3d o = toOcto(origin);
   const float hit = tree_.getProbHitLog(), miss = tree_.getProbMissLog();
   auto applyTouched = [&] {
-    for (Cell* c : touched_) apply(*c, c->occupied ? hit : miss);
+    for (std::size_t i : touched_) apply(cells_[i], cells_[i].occupied ? hit : miss);
     touched_.clear();
   };
   // the returns: the key sets of OcTree::computeUpdate (free along the ray, occupied at its end)
+  reserve(rayCellBound(hits, origin, settings_.max_range) + rayCellBound(clear_ends, origin, settings_.clearing_range));
   ++stamp_;
   for (const auto& h : hits) {
     const octomap::point3d p = toOcto(h);
@@ -129,8 +165,14 @@ void OccupancyMapBuilder::castScan(const std::vector<Eigen::Vector3f>& hits, con
 
 void OccupancyMapBuilder::flush() {
   if (settings_.insertion == MapInsertion::Batched) {
-    for (const auto& [key, cell] : cells_) tree_.setNodeValue(key, cell.log_odds, true);
+    for (const Cell& c : cells_) {
+      if (c.key == kEmpty) continue;
+      const octomap::OcTreeKey key(static_cast<octomap::key_type>(c.key & 0xFFFF), static_cast<octomap::key_type>((c.key >> 16) & 0xFFFF),
+                                   static_cast<octomap::key_type>((c.key >> 32) & 0xFFFF));
+      tree_.setNodeValue(key, c.log_odds, true);
+    }
     cells_.clear();
+    used_ = 0;
   }
   if (settings_.insertion != MapInsertion::Plain) tree_.updateInnerOccupancy();
   tree_.prune();

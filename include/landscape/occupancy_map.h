@@ -3,6 +3,7 @@
 /// from the sensor origin (free space along every beam, no-return beams up to a clearing range),
 /// exports (.bt, .ot, map_server PGM + YAML projection, PCD of the static points).
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <unordered_map>
@@ -60,23 +61,36 @@ public:
   std::size_t points() const { return points_; }
 
 private:
+  /// A leaf's pending log-odds in an open-addressing table (linear probing) keyed by the packed
+  /// OcTreeKey; a node-based std::unordered_map cost a third of the insertion time.
   struct Cell {
+    std::uint64_t key = kEmpty;
     float log_odds = 0.0f;  // a new leaf starts at 0, as in OctoMap
     std::uint32_t stamp = 0;
     bool occupied = false;
   };
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+  static std::uint64_t pack(const octomap::OcTreeKey& k) {
+    return std::uint64_t{k[0]} | (std::uint64_t{k[1]} << 16) | (std::uint64_t{k[2]} << 32);
+  }
+  /// Grows the table (between scans only: touched_ holds indices) to fit `more` new cells.
+  void reserve(std::size_t more);
+  std::size_t slot(std::uint64_t key);
   /// Marks one cell for this scan's update (occupied wins over free).
   void touch(const octomap::OcTreeKey& key, bool occupied);
   /// OctoMap's clamped log-odds update (OccupancyOcTreeBase::updateNode and updateNodeLogOdds).
   void apply(Cell& cell, float update) const;
   void castScan(const std::vector<Eigen::Vector3f>& hits, const std::vector<Eigen::Vector3f>& clear_ends,
                 const Eigen::Vector3f& origin);
+  /// Upper bound of the cells the rays of one call of castScan can touch.
+  std::size_t rayCellBound(const std::vector<Eigen::Vector3f>& ends, const Eigen::Vector3f& origin, double cap) const;
   void flush();
 
   MapSettings settings_;
   octomap::OcTree tree_;
-  std::unordered_map<octomap::OcTreeKey, Cell, octomap::OcTreeKey::KeyHash> cells_;
-  std::vector<Cell*> touched_;
+  std::vector<Cell> cells_;
+  std::size_t used_ = 0;
+  std::vector<std::size_t> touched_;
   octomap::KeyRay ray_;
   std::uint32_t stamp_ = 0;
   std::size_t scans_ = 0, points_ = 0;

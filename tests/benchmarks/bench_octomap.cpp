@@ -1,0 +1,58 @@
+// OctoMap insertion of a real log: OctoMap's plain insertPointCloud per scan, the same with lazy
+// evaluation, and the project's batched insertion (the same leaves: tests/test_occupancy_map.cpp),
+// at 5 cm and 10 cm. robotdata1.log at its odometry poses, every return, no-return beams
+// clearing 4 m. Counters: scans/s and points/s (returns + clearing rays).
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "landscape/log_reader.h"
+#include "landscape/occupancy_map.h"
+
+namespace {
+
+std::string sharedData(const std::string& relative) {
+  const char* env = std::getenv("LANDSCAPE_SHARED_DATA");
+  return std::string(env ? env : LANDSCAPE_SHARED_DATA) + "/" + relative;
+}
+
+const std::vector<landscape::Scan>& scans() {
+  static const std::vector<landscape::Scan> s = [] {
+    std::vector<landscape::Scan> out;
+    auto reader = landscape::openLog(sharedData("cmu16833/robotdata1.log"), landscape::Format::Auto);
+    landscape::Scan scan;
+    while (reader->next(scan)) out.push_back(scan);
+    return out;
+  }();
+  return s;
+}
+
+void insertion(benchmark::State& state, landscape::MapInsertion mode) {
+  landscape::MapSettings settings;
+  settings.insertion = mode;
+  settings.resolution = static_cast<double>(state.range(0)) / 100.0;
+  const auto& log = scans();
+  std::size_t points = 0, leaves = 0;
+  for (auto _ : state) {
+    landscape::OccupancyMapBuilder builder(settings);
+    for (const auto& s : log) landscape::insertScan(builder, s, s.odometry, nullptr);
+    leaves = builder.tree().getNumLeafNodes();  // includes the final inner update and pruning
+    points = builder.points();
+  }
+  state.counters["scans/s"] = benchmark::Counter(static_cast<double>(log.size()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["points/s"] = benchmark::Counter(static_cast<double>(points), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["leaves"] = static_cast<double>(leaves);
+}
+
+void BM_InsertPlain(benchmark::State& s) { insertion(s, landscape::MapInsertion::Plain); }
+void BM_InsertLazy(benchmark::State& s) { insertion(s, landscape::MapInsertion::Lazy); }
+void BM_InsertBatched(benchmark::State& s) { insertion(s, landscape::MapInsertion::Batched); }
+
+}  // namespace
+
+BENCHMARK(BM_InsertPlain)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_InsertLazy)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_InsertBatched)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_MAIN();
