@@ -25,14 +25,18 @@ test: build
 
 demo: build
 	$(BUILD)/bin/landscape info $(SAMPLE)
-	$(BUILD)/bin/landscape convert $(SAMPLE) --out $(DEMO_OUT)/clouds --merged
-	$(BUILD)/bin/landscape classify $(SAMPLE) --out $(DEMO_OUT)/labels.csv --json $(DEMO_OUT)/classify.json --png $(DEMO_OUT)/scans
-	$(BUILD)/bin/landscape eval labels $(DEMO_OUT)/labels.csv data/sample/sample.labels.csv
+	$(BUILD)/bin/landscape slam $(SAMPLE) --out $(DEMO_OUT)/slam
+	$(BUILD)/bin/landscape eval traj $(DEMO_OUT)/slam/trajectory.tum data/sample/sample.tum
+	$(BUILD)/bin/landscape eval labels $(DEMO_OUT)/slam/labels.csv data/sample/sample.labels.csv
+	$(BUILD)/bin/landscape eval map $(DEMO_OUT)/slam/map.yaml data/sample/sample.map.yaml --align
+	$(BUILD)/bin/landscape classify $(SAMPLE) --out $(DEMO_OUT)/labels.csv --png $(DEMO_OUT)/scans > /dev/null
 	@echo
-	@echo "demo outputs: $(DEMO_OUT)/clouds/NNNNNN.pcd (one cloud per scan, VIEWPOINT = laser pose)"
-	@echo "              $(DEMO_OUT)/clouds/merged.pcd (every scan in the odometry frame)"
-	@echo "              $(DEMO_OUT)/labels.csv (static / dynamic / invalid for every beam), classify.json"
-	@echo "              $(DEMO_OUT)/scans/scan_N.png (scans with people: static green, dynamic red)"
+	@echo "demo outputs (landscape slam on the bundled simulated sample, evaluated against its truth above):"
+	@echo "  the map picture:  $(DEMO_OUT)/slam/map.png (occupied black, free white, path blue, removed people red)"
+	@echo "  OctoMap:          $(DEMO_OUT)/slam/map.bt;  2D map_server map: $(DEMO_OUT)/slam/map.pgm + map.yaml"
+	@echo "  trajectory (TUM): $(DEMO_OUT)/slam/trajectory.tum;  labels: $(DEMO_OUT)/slam/labels.csv"
+	@echo "  static points:    $(DEMO_OUT)/slam/static_points.pcd;  run summary: $(DEMO_OUT)/slam/summary.json"
+	@echo "  scans with people: $(DEMO_OUT)/scans/scan_N.png (static green, dynamic red)"
 
 results: build
 	scripts/results
