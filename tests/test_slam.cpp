@@ -1,5 +1,13 @@
 // The SE(2) pose graph, and landscape slam end to end on the bundled sample.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <chrono>
 #include <cmath>
+#include <iterator>
+#include <thread>
 #include <fstream>
 #include <random>
 
@@ -14,6 +22,8 @@
 #include "test_support.h"
 
 using namespace landscape;
+
+extern char** environ;  // for posix_spawn
 
 TEST(PoseGraph, ALoopClosureRemovesTheDriftOfASquare) {
   // A 4 m square driven in 40 steps; odometry turns 1 degree too much each step.
@@ -168,4 +178,64 @@ TEST(CorrelativeMatcher, ThePriorPicksTheNearestOfEquallyGoodPosesInACorridor) {
   EXPECT_NEAR(bb.pose.x, 0.3, 0.051);  // stays where it started along the corridor ...
   EXPECT_NEAR(bb.pose.y, 0.0, 0.051);  // ... and is pulled onto the walls across it
   EXPECT_NEAR(bb.score, ex.score, 1e-9);
+}
+
+namespace {
+
+/// Starts the CLI with `args` (no shell), stdout and stderr to `log`; returns its pid.
+pid_t spawnCli(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<std::string> all{LANDSCAPE_CLI};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  return rc == 0 ? pid : -1;
+}
+
+}  // namespace
+
+TEST(SlamCli, SigintStopsWithinASecondAndLeavesNoOutput) {
+  for (int sig : {SIGINT, SIGTERM}) {
+    landscape::test::TempDir dir;
+    const pid_t pid = spawnCli({"slam", landscape::test::sharedData("cmu16833/robotdata2.log"), "--out", dir.file("out")}, dir.file("log.txt"));
+    ASSERT_GT(pid, 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // well into the log (about 8 s of work)
+    const auto sent = std::chrono::steady_clock::now();
+    ASSERT_EQ(::kill(pid, sig), 0);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+    EXPECT_LT(seconds, 1.0) << "signal " << sig;
+    ASSERT_TRUE(WIFEXITED(status)) << "killed instead of a clean stop, signal " << sig;
+    EXPECT_EQ(WEXITSTATUS(status), 128 + sig);
+    EXPECT_EQ(landscape::test::countEntries(dir.file("out")), 0u);  // no file, not even a staging folder
+    std::ifstream log(dir.file("log.txt"));
+    const std::string said((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+    EXPECT_NE(said.find("interrupted by"), std::string::npos) << said;
+  }
+}
+
+TEST(SlamCli, TheSameInputGivesByteIdenticalOutputs) {
+  landscape::test::TempDir dir;
+  const auto sample = landscape::test::sourcePath("data/sample/sample");
+  for (const char* run : {"a", "b"}) {
+    const auto r = landscape::test::runCli("slam " + sample + ".log --ot --out " + dir.file(run));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  auto bytes = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  for (const char* f : {"labels.csv", "trajectory.tum", "map.bt", "map.ot", "map.pgm", "map.yaml", "map.png", "static_points.pcd"}) {
+    const std::string a = bytes(dir.file(std::string("a/") + f)), b = bytes(dir.file(std::string("b/") + f));
+    EXPECT_FALSE(a.empty()) << f;
+    EXPECT_TRUE(a == b) << f << " differs between two runs";
+  }
 }

@@ -60,6 +60,7 @@ void runSlam(SlamOptions& opt) {
   labels.flush();
   if (!labels) throw OutputError(out.finalPath("labels.csv"), "write failed (disk full?)");
   labels.close();
+  checkInterrupted();
   const Trajectory trajectory = opt.odometry_only ? relativeToFirst(odometry) : slam.finish();
   writeTum(out.stagedPath("trajectory.tum"), trajectory);
   // the occupancy map: every scan's static points at its optimised pose
@@ -67,6 +68,7 @@ void runSlam(SlamOptions& opt) {
   OccupancyMapBuilder builder(opt.map.map);
   MapProducts products;
   for (std::size_t i = 0; i < kept.size(); ++i) {
+    checkInterrupted();
     auto dynamic = insertScan(builder, kept[i].scan, trajectory[i].pose, opt.no_filter ? nullptr : &kept[i].labels, &products.static_points);
     products.dynamic_points.insert(products.dynamic_points.end(), dynamic.begin(), dynamic.end());
   }

@@ -2,6 +2,7 @@
 // The `landscape` subcommands. Each add*Command registers one subcommand with its options and
 // a callback; errors leave as landscape::InputError / OutputError and become exit code 2.
 
+#include <stdexcept>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -22,10 +23,21 @@ void addMapCommand(CLI::App& app);
 /// Adds `--format` (auto, cmu, carmen, ...) bound to `format`.
 void addFormatOption(CLI::App& command, Format& format);
 
+/// \brief Thrown at the next progress step after SIGINT or SIGTERM: the command unwinds, its
+/// staged outputs are removed, main() says so and exits 128 + signal.
+struct Interrupted : std::runtime_error {
+  int signal;
+  explicit Interrupted(int sig);
+};
+/// SIGINT / SIGTERM set a flag (a second one kills at once); checkInterrupted() throws on it.
+void installInterruptHandlers();
+void checkInterrupted();
+
 /// True when stderr is a terminal (progress lines are drawn only then).
 bool stderrIsTerminal();
 
-/// Draws "\r<label> <done>[/<total>]" on stderr at most every 100 ms, when it is a terminal.
+/// Draws "\r<label> <done>[/<total>]" on stderr at most every 100 ms, when it is a terminal;
+/// every update() also calls checkInterrupted().
 class Progress {
 public:
   Progress(std::string label, std::size_t total = 0);

@@ -7,6 +7,7 @@
 #include "landscape/error.h"
 
 #include <chrono>
+#include <csignal>
 #include <unistd.h>
 
 namespace landscape::cli {
@@ -24,6 +25,32 @@ void addFormatOption(CLI::App& command, Format& format) {
 bool stderrIsTerminal() { return ::isatty(2) != 0; }
 
 namespace {
+volatile std::sig_atomic_t g_signal = 0;
+
+extern "C" void onInterrupt(int sig) {
+  if (g_signal != 0) {  // a second signal: stop at once
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+  }
+  g_signal = sig;
+}
+}  // namespace
+
+Interrupted::Interrupted(int sig)
+    : std::runtime_error(std::string("interrupted by ") + (sig == SIGINT ? "SIGINT" : "SIGTERM") +
+                         "; no output was written (partial files removed)"),
+      signal(sig) {}
+
+void installInterruptHandlers() {
+  std::signal(SIGINT, onInterrupt);
+  std::signal(SIGTERM, onInterrupt);
+}
+
+void checkInterrupted() {
+  if (g_signal != 0) throw Interrupted(g_signal);
+}
+
+namespace {
 double nowSeconds() {
   using namespace std::chrono;
   return duration<double>(steady_clock::now().time_since_epoch()).count();
@@ -34,6 +61,7 @@ Progress::Progress(std::string label, std::size_t total)
     : label_(std::move(label)), total_(total), enabled_(stderrIsTerminal()) {}
 
 void Progress::update(std::size_t done) {
+  checkInterrupted();
   if (!enabled_) return;
   const double t = nowSeconds();
   if (t - last_ < 0.1) return;
@@ -63,6 +91,7 @@ int main(int argc, char** argv) {
   landscape::cli::addMapCommand(app);
   landscape::cli::addSimulateCommand(app);
   landscape::cli::addEvalCommand(app);
+  landscape::cli::installInterruptHandlers();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -72,6 +101,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return 2;
+  } catch (const landscape::cli::Interrupted& e) {
+    std::cerr << "\nlandscape: " << e.what() << "\n";
+    return 128 + e.signal;
   } catch (const landscape::InputError& e) {
     std::cerr << "landscape: " << e.what() << "\n";
     return 2;
