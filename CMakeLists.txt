@@ -10,6 +10,11 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(LANDSCAPE_BUILD_TESTS "Build the tests" ON)
 option(LANDSCAPE_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(LANDSCAPE_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+if(LANDSCAPE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 set(LANDSCAPE_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of the real data sets used by tests and benchmarks")
 

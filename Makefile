@@ -7,7 +7,7 @@ BUILD_TYPE ?= Release
 SAMPLE := data/sample/sample.log
 DEMO_OUT := $(BUILD)/demo
 
-.PHONY: all deps configure build test demo results clean
+.PHONY: all deps configure build test test-sanitize demo results clean
 
 all: build
 
@@ -22,6 +22,16 @@ build: configure
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# The whole gtest suite under ASan + UBSan (separate build folder, no benchmarks; the downstream
+# packaging test runs in `make test`). Any report fails the run.
+SANITIZE_BUILD ?= build-sanitize
+test-sanitize: deps
+	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLANDSCAPE_SANITIZE=ON -DLANDSCAPE_BUILD_BENCHMARKS=OFF
+	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
+	cd $(SANITIZE_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_odr_violation=0 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
+	  ctest --output-on-failure -j $(JOBS) -E downstream_find_package
 
 demo: build
 	$(BUILD)/bin/landscape info $(SAMPLE)
