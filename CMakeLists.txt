@@ -10,6 +10,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(LANDSCAPE_BUILD_TESTS "Build the tests" ON)
 option(LANDSCAPE_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(LANDSCAPE_FUZZ "Build only the libFuzzer targets of the readers (needs clang)" OFF)
 option(LANDSCAPE_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 if(LANDSCAPE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
@@ -33,6 +34,12 @@ find_package(nlohmann_json REQUIRED)
 # Per-target warnings, used by every target of the project.
 add_library(landscape_warnings INTERFACE)
 target_compile_options(landscape_warnings INTERFACE -Wall -Wextra -Wpedantic)
+
+# ---- fuzzing build: only the readers' libFuzzer targets ---------------------
+if(LANDSCAPE_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 # ---- core library -----------------------------------------------------------
 add_library(landscape_slam

@@ -7,7 +7,7 @@ BUILD_TYPE ?= Release
 SAMPLE := data/sample/sample.log
 DEMO_OUT := $(BUILD)/demo
 
-.PHONY: all deps configure build test test-sanitize demo results clean
+.PHONY: all deps configure build test test-sanitize fuzz demo results clean
 
 all: build
 
@@ -32,6 +32,14 @@ test-sanitize: deps
 	cd $(SANITIZE_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_odr_violation=0 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
 	  ctest --output-on-failure -j $(JOBS) -E downstream_find_package
+
+# libFuzzer targets of every reader (clang), each run FUZZ_SECONDS on seeds from the shared data.
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 60
+fuzz: deps
+	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLANDSCAPE_FUZZ=ON
+	cmake --build $(FUZZ_BUILD) -j $(JOBS)
+	scripts/fuzz $(FUZZ_BUILD) $(FUZZ_SECONDS)
 
 demo: build
 	$(BUILD)/bin/landscape info $(SAMPLE)

@@ -4,6 +4,10 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <iterator>
+#include <cstdlib>
+#include <sstream>
+#include <map>
 #include <fstream>
 
 #include <pcl/PCLPointCloud2.h>
@@ -49,6 +53,8 @@ bool hasField(const pcl::PCLPointCloud2& blob, const std::string& name) {
 template <typename P>
 Cloud fromBlob(const pcl::PCLPointCloud2& blob) {
   pcl::PointCloud<P> in;
+  // pcl::fromPCLPointCloud2 takes &cloud[0] of an empty cloud (undefined behaviour, found by fuzz_ply)
+  if (static_cast<std::size_t>(blob.width) * blob.height == 0 || blob.data.empty()) return Cloud();
   pcl::fromPCLPointCloud2(blob, in);
   Cloud cloud;
   cloud.resize(in.size());
@@ -62,8 +68,74 @@ Cloud fromBlob(const pcl::PCLPointCloud2& blob) {
   return cloud;
 }
 
+/// Checks a PCD header before PCL's reader sees the file: PCL dereferences null pointers on
+/// headers without FIELDS or DATA and on empty files (found by fuzz_pcd). Throws InputError with
+/// the line of the problem.
+void checkPcdHeader(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "cannot open");
+  std::map<std::string, std::vector<std::string>> entries;
+  std::string line, data;
+  std::size_t number = 0;
+  std::streamoff header_end = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (number > 64) throw InputError(path, number, "no DATA line in the first 64 header lines (not a PCD file?)");
+    std::istringstream words(line);
+    std::string key;
+    if (!(words >> key) || key[0] == '#') continue;
+    std::vector<std::string> values;
+    for (std::string v; words >> v;) values.push_back(v);
+    static const char* known[] = {"VERSION", "FIELDS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+    if (std::find(std::begin(known), std::end(known), key) == std::end(known))
+      throw InputError(path, number, "unknown PCD header entry '" + key.substr(0, 40) + "'");
+    if (values.empty()) throw InputError(path, number, key + " without a value");
+    entries[key] = values;
+    if (key == "DATA") {
+      data = values[0];
+      header_end = in.tellg();
+      break;
+    }
+  }
+  if (data.empty()) throw InputError(path, number, "no DATA line (not a PCD file?)");
+  for (const char* key : {"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS"})
+    if (!entries.count(key)) throw InputError(path, number, std::string("PCD header has no ") + key + " line");
+  const std::size_t fields = entries["FIELDS"].size();
+  if (entries["SIZE"].size() != fields || entries["TYPE"].size() != fields || (entries.count("COUNT") && entries["COUNT"].size() != fields))
+    throw InputError(path, number, "FIELDS, SIZE, TYPE and COUNT name different numbers of fields");
+  auto count = [&](const std::string& text, const char* what) {
+    char* end = nullptr;
+    const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
+    if (end == text.c_str() || *end != '\0' || text[0] == '-' || v > (1ull << 32))
+      throw InputError(path, number, std::string("bad ") + what + " '" + text.substr(0, 40) + "'");
+    return static_cast<std::size_t>(v);
+  };
+  std::size_t point_bytes = 0;
+  for (std::size_t f = 0; f < fields; ++f) {
+    const std::size_t size = count(entries["SIZE"][f], "SIZE");
+    if (size != 1 && size != 2 && size != 4 && size != 8) throw InputError(path, number, "SIZE must be 1, 2, 4 or 8");
+    const std::string& type = entries["TYPE"][f];
+    if (type != "F" && type != "I" && type != "U") throw InputError(path, number, "TYPE must be F, I or U");
+    point_bytes += size * (entries.count("COUNT") ? count(entries["COUNT"][f], "COUNT") : 1);
+  }
+  const std::size_t points = count(entries["POINTS"][0], "POINTS");
+  if (count(entries["WIDTH"][0], "WIDTH") * count(entries["HEIGHT"][0], "HEIGHT") != points)
+    throw InputError(path, number, "WIDTH x HEIGHT differs from POINTS");
+  if (data != "ascii" && data != "binary" && data != "binary_compressed")
+    throw InputError(path, number, "DATA must be ascii, binary or binary_compressed");
+  in.seekg(0, std::ios::end);
+  const std::streamoff payload = in.tellg() - header_end;
+  if (data == "binary" && static_cast<double>(payload) < static_cast<double>(points) * static_cast<double>(point_bytes))
+    throw InputError(path, number, "binary data shorter than POINTS x point size (truncated file?)");
+  if (data == "binary_compressed" && points > 0 && payload < 8)
+    throw InputError(path, number, "compressed data missing (truncated file?)");
+}
+
 /// PCD and PLY: read through PCL's own readers into a blob, then into BeamPoint.
 Cloud loadWithPcl(const std::string& path, Format format) {
+  std::error_code ec;
+  if (std::filesystem::file_size(path, ec) == 0 && !ec) throw InputError(path, 0, "empty file");
+  if (format == Format::Pcd) checkPcdHeader(path);
   pcl::PCLPointCloud2 blob;
   Eigen::Vector4f origin = Eigen::Vector4f::Zero();
   Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();

@@ -118,3 +118,34 @@ TEST(CloudIo, DetectsFormatFromContentNotExtension) {
   EXPECT_THROW(detectFormat(dir.write("u.log", "")), InputError);
   EXPECT_THROW(detectFormat(dir.file("missing.log")), InputError);
 }
+
+// Regression tests for the fuzzers' findings (tests/fuzz, `make fuzz`).
+TEST(CloudIoFuzzFindings, AnEmptyPcdIsAnInputErrorNotACrashInPcl) {
+  landscape::test::TempDir dir;
+  const std::string path = dir.write("empty.pcd", "");
+  EXPECT_THROW(loadCloud(path, Format::Pcd), InputError);
+}
+
+TEST(CloudIoFuzzFindings, APlyWithZeroVerticesIsAnEmptyCloud) {
+  landscape::test::TempDir dir;
+  const std::string path = dir.write("zero.ply",
+                                     "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
+                                     "property float z\nend_header\n0 0 0\n1 0 0\n0 0 0\n");
+  EXPECT_TRUE(loadCloud(path, Format::Ply).empty());
+}
+
+TEST(CloudIoFuzzFindings, APcdHeaderWithoutFieldsOrDataIsAnInputErrorNamingTheLine) {
+  landscape::test::TempDir dir;
+  const std::string no_data = dir.write("nodata.pcd", "# .PCD v.5\nVERSION .cii\n0.05 0.11 0.07\n0.05 0.12 0.06\n");
+  try {
+    loadCloud(no_data, Format::Pcd);
+    FAIL() << "accepted a PCD without a header";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 3u) << e.what();
+  }
+  const std::string truncated = dir.write("short.pcd",
+                                          "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 10\nHEIGHT 1\nPOINTS 10\nDATA binary\n123");
+  EXPECT_THROW(loadCloud(truncated, Format::Pcd), InputError);
+  const std::string mismatch = dir.write("mismatch.pcd", "FIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  EXPECT_THROW(loadCloud(mismatch, Format::Pcd), InputError);
+}
