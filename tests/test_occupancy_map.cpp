@@ -181,3 +181,13 @@ TEST(MapCli, ATrajectoryOfTheWrongLengthIsRejectedWithNoOutput) {
   EXPECT_NE(r.err.find("short.tum"), std::string::npos) << r.err;
   EXPECT_EQ(landscape::test::countEntries(dir.file("out")), 0u);
 }
+
+TEST(OccupancyMap, DefaultsAreOctoMapsDefaults) {
+  const MapSettings settings;
+  const octomap::OcTree reference(settings.resolution);  // a tree as OctoMap constructs it
+  EXPECT_NEAR(settings.prob_hit, reference.getProbHit(), 1e-6);
+  EXPECT_NEAR(settings.prob_miss, reference.getProbMiss(), 1e-6);
+  EXPECT_NEAR(settings.clamping_min, reference.getClampingThresMin(), 1e-6);
+  EXPECT_NEAR(settings.clamping_max, reference.getClampingThresMax(), 1e-6);
+  EXPECT_NEAR(settings.occupancy_threshold, reference.getOccupancyThres(), 1e-6);
+}
