@@ -19,12 +19,10 @@ void addMapOptions(CLI::App& cmd, MapOutputOptions& o) {
   cmd.add_option("--clamping-max", o.map.clamping_max, "map: upper probability clamp")->capture_default_str()->check(CLI::Range(0.5, 1.0));
   cmd.add_option("--max-range", o.map.max_range, "map: returns farther than this only clear space, m (< 0: no limit)")->capture_default_str();
   cmd.add_option("--clearing-range", o.map.clearing_range, "map: no-return beams clear space up to this, m (0: off)")->capture_default_str();
-  static std::string insertion;
-  insertion = mapInsertionName(o.map.insertion);
   cmd.add_option_function<std::string>(
          "--insertion", [&o](const std::string& name) { o.map.insertion = parseMapInsertion(name); },
          "map: plain (insertPointCloud per scan), lazy, batched (same map, faster)")
-      ->default_str(insertion);
+      ->default_str(mapInsertionName(o.map.insertion));
   cmd.add_flag("--ot", o.ot, "also write map.ot (full probabilities)");
   cmd.add_flag("--no-png{false}", o.png, "do not draw map.png");
   cmd.add_flag("--no-png-dynamic{false}", o.png_dynamic, "leave the removed dynamic points out of map.png");
