@@ -57,9 +57,8 @@ void runMap(MapCommandOptions& opt) {
       scan_labels = &it->second;
     }
     const auto t0 = std::chrono::steady_clock::now();
-    auto dynamic = insertScan(builder, scan, trajectory[n].pose, scan_labels, &products.static_points);
+    products.insert(builder, scan, trajectory[n].pose, scan_labels);
     insert_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    products.dynamic_points.insert(products.dynamic_points.end(), dynamic.begin(), dynamic.end());
     progress.update(++n);
   }
   progress.finish();

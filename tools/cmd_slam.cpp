@@ -69,8 +69,7 @@ void runSlam(SlamOptions& opt) {
   MapProducts products;
   for (std::size_t i = 0; i < kept.size(); ++i) {
     checkInterrupted();
-    auto dynamic = insertScan(builder, kept[i].scan, trajectory[i].pose, opt.no_filter ? nullptr : &kept[i].labels, &products.static_points);
-    products.dynamic_points.insert(products.dynamic_points.end(), dynamic.begin(), dynamic.end());
+    products.insert(builder, kept[i].scan, trajectory[i].pose, opt.no_filter ? nullptr : &kept[i].labels);
   }
   nlohmann::json map_summary = writeMapOutputs(out, builder, trajectory, products, opt.map);
   const double map_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - map_start).count();

@@ -30,6 +30,12 @@ void addMapOptions(CLI::App& command, MapOutputOptions& options);
 struct MapProducts {
   std::vector<Eigen::Vector3f> static_points;   ///< map frame
   std::vector<Eigen::Vector3f> dynamic_points;  ///< map frame, left out of the map
+
+  /// One scan into `builder` at the robot pose (insertScan), its points gathered here.
+  void insert(OccupancyMapBuilder& builder, const Scan& scan, const Pose2D& robot, const std::vector<Label>* labels) {
+    const auto dynamic = insertScan(builder, scan, robot, labels, &static_points);
+    dynamic_points.insert(dynamic_points.end(), dynamic.begin(), dynamic.end());
+  }
 };
 
 /// Writes map.bt (+ map.ot), map.pgm + map.yaml (the 2D projection, map_server trinary),
