@@ -36,10 +36,11 @@ test-sanitize: deps
 # libFuzzer targets of every reader (clang), each run FUZZ_SECONDS on seeds from the shared data.
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
+FUZZ_RUNS ?=
 fuzz: deps
 	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLANDSCAPE_FUZZ=ON
 	cmake --build $(FUZZ_BUILD) -j $(JOBS)
-	scripts/fuzz $(FUZZ_BUILD) $(FUZZ_SECONDS)
+	scripts/fuzz $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_RUNS)
 
 demo: build
 	$(BUILD)/bin/landscape info $(SAMPLE)

@@ -1,5 +1,7 @@
 #include "landscape/atomic_output.h"
 
+#include <algorithm>
+
 #include <unistd.h>
 
 #include <cerrno>
@@ -83,7 +85,7 @@ StagedFolder::~StagedFolder() {
 }
 
 std::string StagedFolder::stagedPath(const std::string& name) {
-  names_.push_back(name);
+  if (std::find(names_.begin(), names_.end(), name) == names_.end()) names_.push_back(name);
   return (fs::path(staging_) / name).string();
 }
 

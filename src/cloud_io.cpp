@@ -1,6 +1,7 @@
 #include "landscape/cloud_io.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -71,6 +72,23 @@ Cloud fromBlob(const pcl::PCLPointCloud2& blob) {
 /// Checks a PCD header before PCL's reader sees the file: PCL dereferences null pointers on
 /// headers without FIELDS or DATA and on empty files (found by fuzz_pcd). Throws InputError with
 /// the line of the problem.
+/// Every line of an ASCII PCD body must start with a number (or nan/inf): PCL's reader takes a
+/// body line that starts with a header word such as COLUMNS for a header entry, drops its field
+/// list and then reads out of bounds (a segfault found by fuzz_pcd).
+void checkPcdAsciiBody(const std::string& path, std::istream& in, std::size_t number) {
+  std::string line;
+  while (std::getline(in, line)) {
+    ++number;
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos) continue;
+    const char c = static_cast<char>(std::tolower(static_cast<unsigned char>(line[first])));
+    const bool numeric = std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+' || c == '.' ||
+                         line.compare(first, 3, "nan") == 0 || line.compare(first, 3, "NaN") == 0 ||
+                         line.compare(first, 3, "inf") == 0 || line.compare(first, 3, "Inf") == 0;
+    if (!numeric) throw InputError(path, number, "ASCII data line does not start with a number");
+  }
+}
+
 void checkPcdHeader(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "cannot open");
@@ -90,7 +108,12 @@ void checkPcdHeader(const std::string& path) {
     if (std::find(std::begin(known), std::end(known), key) == std::end(known))
       throw InputError(path, number, "unknown PCD header entry '" + key.substr(0, 40) + "'");
     if (values.empty()) throw InputError(path, number, key + " without a value");
-    entries[key] = values;
+    // PCL's reader applies the entries in file order and trusts FIELDS, SIZE, TYPE and COUNT to
+    // agree; a repeated entry or COUNT 0 (which it drops, field and all) makes it index past
+    // its own field list (std::out_of_range, found by fuzz_pcd).
+    if (!entries.emplace(key, values).second) throw InputError(path, number, "PCD header entry " + key + " appears twice");
+    if ((key == "SIZE" || key == "TYPE" || key == "COUNT") && !entries.count("FIELDS"))
+      throw InputError(path, number, key + " before FIELDS");
     if (key == "DATA") {
       data = values[0];
       header_end = in.tellg();
@@ -116,13 +139,17 @@ void checkPcdHeader(const std::string& path) {
     if (size != 1 && size != 2 && size != 4 && size != 8) throw InputError(path, number, "SIZE must be 1, 2, 4 or 8");
     const std::string& type = entries["TYPE"][f];
     if (type != "F" && type != "I" && type != "U") throw InputError(path, number, "TYPE must be F, I or U");
-    point_bytes += size * (entries.count("COUNT") ? count(entries["COUNT"][f], "COUNT") : 1);
+    const std::size_t elements = entries.count("COUNT") ? count(entries["COUNT"][f], "COUNT") : 1;
+    if (elements == 0) throw InputError(path, number, "COUNT must be at least 1");
+    point_bytes += size * elements;
   }
   const std::size_t points = count(entries["POINTS"][0], "POINTS");
   if (count(entries["WIDTH"][0], "WIDTH") * count(entries["HEIGHT"][0], "HEIGHT") != points)
     throw InputError(path, number, "WIDTH x HEIGHT differs from POINTS");
   if (data != "ascii" && data != "binary" && data != "binary_compressed")
     throw InputError(path, number, "DATA must be ascii, binary or binary_compressed");
+  if (data == "ascii") checkPcdAsciiBody(path, in, number);
+  in.clear();
   in.seekg(0, std::ios::end);
   const std::streamoff payload = in.tellg() - header_end;
   if (data == "binary" && static_cast<double>(payload) < static_cast<double>(points) * static_cast<double>(point_bytes))
@@ -140,8 +167,15 @@ Cloud loadWithPcl(const std::string& path, Format format) {
   Eigen::Vector4f origin = Eigen::Vector4f::Zero();
   Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
   int version = 0;
-  const int status = format == Format::Pcd ? pcl::PCDReader().read(path, blob, origin, orientation, version)
-                                           : pcl::PLYReader().read(path, blob, origin, orientation, version);
+  int status = -1;
+  try {
+    status = format == Format::Pcd ? pcl::PCDReader().read(path, blob, origin, orientation, version)
+                                   : pcl::PLYReader().read(path, blob, origin, orientation, version);
+  } catch (const std::exception& e) {
+    // PCL's readers throw on some malformed input (pcl::IOException, std::out_of_range); the
+    // header checks above catch the known cases, this keeps any other one an input error.
+    throw InputError(path, 0, std::string("not a readable ") + formatName(format) + " file (PCL's reader failed: " + e.what() + ")");
+  }
   if (status < 0)
     throw InputError(path, 0, "not a readable " + formatName(format) + " file (PCL's reader rejected it)");
   if (!hasField(blob, "x") || !hasField(blob, "y") || !hasField(blob, "z"))

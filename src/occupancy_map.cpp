@@ -186,8 +186,25 @@ octomap::OcTree& OccupancyMapBuilder::tree() {
   return tree_;
 }
 
+VoxelPoints::VoxelPoints(double resolution) : resolution_(resolution) {
+  if (!(resolution > 0)) throw std::invalid_argument("VoxelPoints: resolution must be positive");
+}
+
+bool VoxelPoints::add(const Eigen::Vector3f& p) {
+  // 21 bits per axis: +-1e6 voxels, +-52 km at 5 cm; farther points share the border voxels
+  auto axis = [this](float v) {
+    const double i = std::floor(static_cast<double>(v) / resolution_) + (1 << 20);
+    return static_cast<std::uint64_t>(std::clamp(i, 0.0, static_cast<double>((1 << 21) - 1)));
+  };
+  if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) return false;
+  const std::uint64_t key = axis(p.x()) | axis(p.y()) << 21 | axis(p.z()) << 42;
+  if (!voxels_.insert(key).second) return false;
+  points_.push_back(p);
+  return true;
+}
+
 std::vector<Eigen::Vector3f> insertScan(OccupancyMapBuilder& builder, const Scan& scan, const Pose2D& robot,
-                                        const std::vector<Label>* labels, std::vector<Eigen::Vector3f>* static_points) {
+                                        const std::vector<Label>* labels, VoxelPoints* static_points) {
   const Pose2D sensor = compose(robot, between(scan.odometry, scan.sensor));
   const double c = std::cos(sensor.theta), s = std::sin(sensor.theta);
   std::vector<Eigen::Vector3f> hits, clear, dynamic;
@@ -207,7 +224,8 @@ std::vector<Eigen::Vector3f> insertScan(OccupancyMapBuilder& builder, const Scan
     }
   }
   builder.insert(hits, clear, Eigen::Vector3f(static_cast<float>(sensor.x), static_cast<float>(sensor.y), 0.0f));
-  if (static_points) static_points->insert(static_points->end(), hits.begin(), hits.end());
+  if (static_points)
+    for (const auto& p : hits) static_points->add(p);
   return dynamic;
 }
 

@@ -149,3 +149,58 @@ TEST(CloudIoFuzzFindings, APcdHeaderWithoutFieldsOrDataIsAnInputErrorNamingTheLi
   const std::string mismatch = dir.write("mismatch.pcd", "FIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
   EXPECT_THROW(loadCloud(mismatch, Format::Pcd), InputError);
 }
+
+// CI's fuzz_pcd run (stop 10): a header with COUNT 0 and repeated HEIGHT/POINTS entries made
+// pcl::PCDReader::readHeader throw std::out_of_range, which escaped as a crash.
+TEST(CloudIoFuzzFindings, AZeroCountOrARepeatedPcdEntryIsAnInputErrorNotAnEscapedException) {
+  landscape::test::TempDir dir;
+  const std::string zero_count = dir.write("zero_count.pcd",
+                                           "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 0 1 1\nWIDTH 1\nHEIGHT 1\n"
+                                           "POINTS 1\nDATA ascii\n1 2\n");
+  try {
+    loadCloud(zero_count, Format::Pcd);
+    FAIL() << "accepted COUNT 0";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 8u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("COUNT"), std::string::npos) << e.what();
+  }
+  const std::string repeated = dir.write("repeated.pcd",
+                                         "FIELDS x y z\nHEIGHT 1\nPOINTS 3\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\n"
+                                         "HEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  try {
+    loadCloud(repeated, Format::Pcd);
+    FAIL() << "accepted a repeated HEIGHT";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 8u) << e.what();
+  }
+  // the fuzzer's own input, byte for byte
+  const unsigned char found[] = {
+      0x23, 0x20, 0x2e, 0x50, 0x43, 0x44, 0x20, 0x76, 0x2e, 0x35, 0x20, 0x08, 0x20, 0xae, 0x00, 0x2e, 0x35, 0x0a, 0x46,
+      0x49, 0x45, 0x4c, 0x44, 0x53, 0x20, 0x78, 0x20, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24,
+      0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x20, 0x2f, 0x2f, 0x2f, 0x2f, 0x2f, 0x2f,
+      0x2f, 0x2f, 0x2f, 0x2f, 0x44, 0x41, 0x54, 0x41, 0x2f, 0xff, 0xff, 0xdf, 0xff, 0x37, 0x0a};
+  std::string text(reinterpret_cast<const char*>(found), sizeof(found));
+  text += "HEIGHT 1\nPOINTS  f$$$$y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 0 1 1\nWIDTH 361\nHEIGHT 1\nPOINTS 361\nDATA\x0b"
+          "ascii\n0530.025 0.11SIZE]349 0.0\xff\xff\xff\xff.0\xff\xff\n";
+  EXPECT_THROW(loadCloud(dir.write("found.pcd", text), Format::Pcd), InputError);
+}
+
+// fuzz_pcd: a body line of an ASCII PCD starting with a header word (COLUMNS) made PCL's reader
+// drop its field list and read out of bounds (segfault).
+TEST(CloudIoFuzzFindings, AHeaderWordInAnAsciiBodyIsAnInputErrorNamingTheLine) {
+  landscape::test::TempDir dir;
+  const std::string path = dir.write("columns.pcd",
+                                     "VERSION .5\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n"
+                                     "POINTS 3\nDATA ascii\n1 2 3\nCOLUMNS0.005#/\n\n4 5 6\n");
+  try {
+    loadCloud(path, Format::Pcd);
+    FAIL() << "accepted a header word in the data";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 11u) << e.what();
+  }
+  // nan and inf are numbers here, as PCL writes them
+  const std::string nan = dir.write("nan.pcd",
+                                    "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+                                    "POINTS 2\nDATA ascii\nnan nan nan\n1 2 3\n");
+  EXPECT_EQ(loadCloud(nan, Format::Pcd).size(), 1u);
+}

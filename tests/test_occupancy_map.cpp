@@ -103,7 +103,9 @@ TEST(OccupancyMap, AWallInFrontOfTheSensorIsOccupiedAndTheSpaceBeforeItFree) {
   EXPECT_GT(g.at(wall.x(), wall.y()), 0.5f);
   EXPECT_LT(g.at(before.x(), before.y()), 0.5f);
   EXPECT_GE(g.at(before.x(), before.y()), 0.0f);
-  if (g.inside(behind.x(), behind.y())) EXPECT_EQ(g.at(behind.x(), behind.y()), OccupancyGrid::kUnknown);
+  if (g.inside(behind.x(), behind.y())) {
+    EXPECT_EQ(g.at(behind.x(), behind.y()), OccupancyGrid::kUnknown);
+  }
 }
 
 TEST(OccupancyMap, BtAndOtRoundTrip) {

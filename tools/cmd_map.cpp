@@ -3,7 +3,6 @@
 // filters on identical poses).
 #include <chrono>
 #include <cstdio>
-#include <map>
 
 #include "commands.h"
 #include "landscape/error.h"
@@ -21,50 +20,15 @@ struct MapCommandOptions {
   MapOutputOptions map;
 };
 
-/// The labels file as one vector per scan. \throws InputError for a row outside the log.
-std::map<std::uint32_t, std::vector<Label>> labelsByScan(const std::string& path) {
-  std::map<std::uint32_t, std::vector<Label>> out;
-  for (const LabelRow& row : readLabels(path)) {
-    auto& v = out[row.scan];
-    if (v.size() <= row.beam) v.resize(row.beam + 1, Label::Invalid);
-    v[row.beam] = row.label;
-  }
-  return out;
-}
-
 void runMap(MapCommandOptions& opt) {
   const auto started = std::chrono::steady_clock::now();
   const Trajectory trajectory = readTum(opt.trajectory);
-  std::map<std::uint32_t, std::vector<Label>> labels;
-  if (!opt.labels.empty() && !opt.no_filter) labels = labelsByScan(opt.labels);
-  auto reader = openLog(opt.input, opt.format);
   StagedFolder out(opt.out);
   OccupancyMapBuilder builder(opt.map.map);
-  MapProducts products;
-  Progress progress("map: scan");
-  Scan scan;
-  std::size_t n = 0;
-  double insert_ms = 0;
-  while (reader->next(scan)) {
-    if (n >= trajectory.size())
-      throw InputError(opt.trajectory, trajectory.size(), "the trajectory has " + std::to_string(trajectory.size()) +
-                                                              " poses but the log has more scans (one pose per scan)");
-    const std::vector<Label>* scan_labels = nullptr;
-    if (!labels.empty()) {
-      const auto it = labels.find(static_cast<std::uint32_t>(n));
-      if (it == labels.end() || it->second.size() != scan.size())
-        throw InputError(opt.labels, 0, "no row for every beam of scan " + std::to_string(n) + " (" + std::to_string(scan.size()) + " beams)");
-      scan_labels = &it->second;
-    }
-    const auto t0 = std::chrono::steady_clock::now();
-    products.insert(builder, scan, trajectory[n].pose, scan_labels);
-    insert_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    progress.update(++n);
-  }
-  progress.finish();
-  if (n != trajectory.size())
-    throw InputError(opt.trajectory, trajectory.size(), "the trajectory has " + std::to_string(trajectory.size()) +
-                                                            " poses for a log of " + std::to_string(n) + " scans (one pose per scan)");
+  MapProducts products(opt.map.map.resolution);
+  const std::string labels = opt.no_filter ? std::string() : opt.labels;
+  const double insert_ms = insertLog(opt.input, opt.format, trajectory, opt.trajectory, labels, builder, products, "map: scan");
+  const std::size_t n = trajectory.size();
   nlohmann::json summary = writeMapOutputs(out, builder, trajectory, products, opt.map);
   summary["input"] = opt.input;
   summary["trajectory"] = opt.trajectory;

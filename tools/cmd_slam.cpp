@@ -1,6 +1,7 @@
 // `landscape slam LOG --out DIR`: classify every scan, then SLAM on the static points.
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -24,15 +25,13 @@ struct SlamOptions {
   MapOutputOptions map;
 };
 
-/// What the map needs of a scan once the trajectory is known.
-struct KeptScan {
-  Scan scan;
-  std::vector<Label> labels;
-};
-
 void runSlam(SlamOptions& opt) {
   const auto started = std::chrono::steady_clock::now();
   opt.slam.filter = !opt.no_filter;
+  // the map is built in a second pass over the log once the trajectory is final, so that no
+  // scan is kept in memory: the log must be a file that can be read twice
+  if (!std::filesystem::is_regular_file(opt.input) && std::filesystem::exists(opt.input))
+    throw InputError(opt.input, 0, "slam reads the log twice (trajectory, then map): give a file, not a pipe");
   auto reader = openLog(opt.input, opt.format);
   StagedFolder out(opt.out);
   std::ofstream labels(out.stagedPath("labels.csv"), std::ios::binary);
@@ -41,7 +40,6 @@ void runSlam(SlamOptions& opt) {
   ScanStreamClassifier classifier(opt.classifier, opt.window);
   Slam2D slam(opt.slam);
   Trajectory odometry;
-  std::vector<KeptScan> kept;
   double classify_ms = 0, first_t = 0, last_t = 0;
   std::size_t scans = 0;
   Progress progress("slam: scan");
@@ -51,7 +49,6 @@ void runSlam(SlamOptions& opt) {
     classify_ms += c.milliseconds;
     odometry.push_back({c.scan.timestamp, c.scan.odometry});
     if (!opt.odometry_only) slam.add(c);
-    kept.push_back({c.scan, c.beam_labels});
     if (scans == 0) first_t = c.scan.timestamp;
     last_t = c.scan.timestamp;
     progress.update(++scans);
@@ -63,14 +60,12 @@ void runSlam(SlamOptions& opt) {
   checkInterrupted();
   const Trajectory trajectory = opt.odometry_only ? relativeToFirst(odometry) : slam.finish();
   writeTum(out.stagedPath("trajectory.tum"), trajectory);
-  // the occupancy map: every scan's static points at its optimised pose
+  // the occupancy map: every scan's static points at its optimised pose (second pass)
   const auto map_start = std::chrono::steady_clock::now();
   OccupancyMapBuilder builder(opt.map.map);
-  MapProducts products;
-  for (std::size_t i = 0; i < kept.size(); ++i) {
-    checkInterrupted();
-    products.insert(builder, kept[i].scan, trajectory[i].pose, opt.no_filter ? nullptr : &kept[i].labels);
-  }
+  MapProducts products(opt.map.map.resolution);
+  insertLog(opt.input, opt.format, trajectory, out.finalPath("trajectory.tum"), opt.no_filter ? std::string() : out.stagedPath("labels.csv"),
+            builder, products, "slam: map, scan");
   nlohmann::json map_summary = writeMapOutputs(out, builder, trajectory, products, opt.map);
   const double map_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - map_start).count();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

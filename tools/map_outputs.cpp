@@ -6,8 +6,11 @@
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
+#include "commands.h"
 #include "landscape/error.h"
 #include "landscape/image.h"
+#include "landscape/labels.h"
+#include "landscape/log_reader.h"
 
 namespace landscape::cli {
 
@@ -66,10 +69,10 @@ nlohmann::json writeMapOutputs(StagedFolder& out, OccupancyMapBuilder& builder, 
   const std::string pgm = out.stagedPath("map.pgm");
   out.stagedPath("map.yaml");
   writeMapServer(grid, pgm.substr(0, pgm.size() - 4));
-  if (options.png) drawMap(out.stagedPath("map.png"), grid, trajectory, options.png_dynamic ? &products.dynamic_points : nullptr);
+  if (options.png) drawMap(out.stagedPath("map.png"), grid, trajectory, options.png_dynamic ? &products.dynamic_points.points() : nullptr);
   pcl::PointCloud<pcl::PointXYZ> cloud;
   cloud.reserve(products.static_points.size());
-  for (const auto& p : products.static_points) cloud.push_back({p.x(), p.y(), p.z()});
+  for (const auto& p : products.static_points.points()) cloud.push_back({p.x(), p.y(), p.z()});
   cloud.width = static_cast<std::uint32_t>(cloud.size());
   cloud.height = 1;
   const std::string pcd = out.stagedPath("static_points.pcd");
@@ -91,7 +94,41 @@ nlohmann::json writeMapOutputs(StagedFolder& out, OccupancyMapBuilder& builder, 
           {"grid", {{"width", grid.width}, {"height", grid.height}, {"occupied_cells", occupied}, {"free_cells", free}}},
           {"static_points", products.static_points.size()},
           {"dynamic_points", products.dynamic_points.size()},
+          {"dynamic_returns", products.dynamic_returns},
           {"write_ms", write_ms}};
+}
+
+double insertLog(const std::string& input, Format format, const Trajectory& trajectory, const std::string& trajectory_path,
+                 const std::string& labels_path, OccupancyMapBuilder& builder, MapProducts& products, const char* progress_label) {
+  auto reader = openLog(input, format);
+  reader->setWarningHandler([](const std::string&) {});  // said once already, by the first pass
+  std::unique_ptr<LabelsReader> labels;
+  if (!labels_path.empty()) labels = std::make_unique<LabelsReader>(labels_path);
+  Progress progress(progress_label, trajectory.size());
+  Scan scan;
+  std::vector<Label> scan_labels;
+  std::uint32_t labelled_scan = 0;
+  std::size_t n = 0;
+  double insert_ms = 0;
+  while (reader->next(scan)) {
+    if (n >= trajectory.size())
+      throw InputError(trajectory_path, trajectory.size(), "the trajectory has " + std::to_string(trajectory.size()) +
+                                                              " poses but the log has more scans (one pose per scan)");
+    if (labels && (!labels->next(labelled_scan, scan_labels) || labelled_scan != n || scan_labels.size() != scan.size()))
+      throw InputError(labels_path, 0, "no row for every beam of scan " + std::to_string(n) + " (" + std::to_string(scan.size()) +
+                                           " beams; rows list every scan in log order)");
+    const auto t0 = std::chrono::steady_clock::now();
+    products.insert(builder, scan, trajectory[n].pose, labels ? &scan_labels : nullptr);
+    insert_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    progress.update(++n);
+  }
+  progress.finish();
+  if (n != trajectory.size())
+    throw InputError(trajectory_path, trajectory.size(), "the trajectory has " + std::to_string(trajectory.size()) +
+                                                            " poses for a log of " + std::to_string(n) + " scans (one pose per scan)");
+  if (labels && labels->next(labelled_scan, scan_labels))
+    throw InputError(labels_path, 0, "rows for scan " + std::to_string(labelled_scan) + " but the log has " + std::to_string(n) + " scans");
+  return insert_ms;
 }
 
 }  // namespace landscape::cli

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "landscape/atomic_output.h"
+#include "landscape/format.h"
 #include "landscape/occupancy_map.h"
 #include "landscape/trajectory.h"
 
@@ -26,17 +27,29 @@ struct MapOutputOptions {
 /// --clearing-range, --insertion, --ot, --no-png, --no-png-dynamic (defaults: OctoMap's).
 void addMapOptions(CLI::App& command, MapOutputOptions& options);
 
-/// What a mapping run gathered besides the tree.
+/// What a mapping run gathered besides the tree: one point per map voxel (the first to reach
+/// it), so that memory grows with the mapped area, not with the log's length.
 struct MapProducts {
-  std::vector<Eigen::Vector3f> static_points;   ///< map frame
-  std::vector<Eigen::Vector3f> dynamic_points;  ///< map frame, left out of the map
+  explicit MapProducts(double resolution) : static_points(resolution), dynamic_points(resolution) {}
+  VoxelPoints static_points;   ///< map frame
+  VoxelPoints dynamic_points;  ///< map frame, left out of the map
+  std::size_t dynamic_returns = 0;  ///< every dynamic return, before thinning
 
   /// One scan into `builder` at the robot pose (insertScan), its points gathered here.
   void insert(OccupancyMapBuilder& builder, const Scan& scan, const Pose2D& robot, const std::vector<Label>* labels) {
     const auto dynamic = insertScan(builder, scan, robot, labels, &static_points);
-    dynamic_points.insert(dynamic_points.end(), dynamic.begin(), dynamic.end());
+    dynamic_returns += dynamic.size();
+    for (const auto& p : dynamic) dynamic_points.add(p);
   }
 };
+
+/// Streams the log `input` a second time, a scan at a time, into `builder` at the poses of
+/// `trajectory` (one per scan, read from `trajectory_path`), leaving out the dynamic beams of the
+/// labels file `labels_path` (every return is static when it is empty). Memory: one scan.
+/// Returns the milliseconds spent inserting.
+/// \throws InputError when the trajectory or the labels do not have one entry per scan (beam).
+double insertLog(const std::string& input, Format format, const Trajectory& trajectory, const std::string& trajectory_path,
+                 const std::string& labels_path, OccupancyMapBuilder& builder, MapProducts& products, const char* progress_label);
 
 /// Writes map.bt (+ map.ot), map.pgm + map.yaml (the 2D projection, map_server trinary),
 /// map.png and static_points.pcd into `out`; returns their summary for summary.json.

@@ -41,7 +41,7 @@ public:
   StagedFolder(const StagedFolder&) = delete;
   StagedFolder& operator=(const StagedFolder&) = delete;
 
-  /// Where to write the staged file `name`.
+  /// Where to write the staged file `name` (the same path each time it is asked for).
   std::string stagedPath(const std::string& name);
   /// The final path of `name` after commit().
   std::string finalPath(const std::string& name) const;

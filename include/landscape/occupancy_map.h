@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include <Eigen/Core>
@@ -97,11 +98,29 @@ private:
   bool dirty_ = false;
 };
 
+/// \brief Points thinned to the first one in each voxel of edge `resolution` (voxels aligned at
+/// the origin): a map's point cloud that grows with the mapped area, not with the log's length.
+class VoxelPoints {
+public:
+  explicit VoxelPoints(double resolution);
+  /// Keeps `p` when its voxel has no point yet; returns whether it was kept.
+  bool add(const Eigen::Vector3f& p);
+  const std::vector<Eigen::Vector3f>& points() const { return points_; }
+  std::size_t size() const { return points_.size(); }
+  double resolution() const { return resolution_; }
+
+private:
+  double resolution_;
+  std::vector<Eigen::Vector3f> points_;
+  std::unordered_set<std::uint64_t> voxels_;
+};
+
 /// \brief A 2D scan into the builder with the robot at `robot` (map frame, z = 0): returns
 /// labelled static (every return when `labels` is null) are hits, no-return beams clear space up
-/// to the clearing range, dynamic returns are left out. Returns the dynamic points (map frame).
+/// to the clearing range, dynamic returns are left out. Returns the dynamic points (map frame);
+/// the static ones go into `static_points` when given.
 std::vector<Eigen::Vector3f> insertScan(OccupancyMapBuilder& builder, const Scan& scan, const Pose2D& robot,
-                                        const std::vector<Label>* labels, std::vector<Eigen::Vector3f>* static_points = nullptr);
+                                        const std::vector<Label>* labels, VoxelPoints* static_points = nullptr);
 
 /// The clear_ends of no-return beams for OccupancyMapBuilder::insert are placed this much beyond
 /// the clearing range, so that OctoMap's max-range rule treats them as free rays only.
