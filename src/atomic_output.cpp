@@ -31,16 +31,29 @@ void requireWritableFolder(const fs::path& folder, const std::string& what) {
 }  // namespace
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
+  std::error_code ec;
+  const auto status = fs::status(path_, ec);
+  if (!ec && fs::exists(status) && !fs::is_regular_file(status) && !fs::is_directory(status)) {
+    // A device or pipe (/dev/stdout, /dev/full): written straight into, never renamed over
+    // (as root a rename would replace the device with a regular file) and never removed.
+    device_ = true;
+    temporary_ = path_;
+    return;
+  }
   const fs::path target(path_);
   requireWritableFolder(target.parent_path(), path_);
   temporary_ = (target.parent_path() / ("." + target.filename().string() + ".tmp-" + uniqueSuffix())).string();
 }
 
 AtomicFile::~AtomicFile() {
-  if (!committed_) std::remove(temporary_.c_str());
+  if (!committed_ && !device_) std::remove(temporary_.c_str());
 }
 
 void AtomicFile::commit() {
+  if (device_) {
+    committed_ = true;
+    return;
+  }
   if (std::rename(temporary_.c_str(), path_.c_str()) != 0)
     throw OutputError(path_, std::string("cannot rename the finished file into place: ") + std::strerror(errno));
   committed_ = true;
@@ -57,13 +70,6 @@ void writeText(const std::string& path, const std::string& shown_as, const std::
 }  // namespace
 
 void writeTextAtomic(const std::string& path, const std::string& text) {
-  std::error_code ec;
-  const auto status = fs::status(path, ec);
-  if (!ec && fs::exists(status) && !fs::is_regular_file(status)) {
-    // A device or pipe (/dev/stdout, /dev/full): nothing to rename, write straight into it.
-    writeText(path, path, text);
-    return;
-  }
   AtomicFile file(path);
   writeText(file.temporaryPath(), path, text);
   file.commit();

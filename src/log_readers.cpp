@@ -39,12 +39,18 @@ public:
       scan.index = stats_.scans++;
       scan.line = source_.lineNumber();
       if (!stats_.has_timestamps) scan.timestamp = static_cast<double>(scan.index);
+      checkPose(scan.odometry, "robot");
+      checkPose(scan.sensor, "laser");
       checkTimestamp(scan);
       stats_.bytes = source_.bytesRead();
       return true;
     }
     stats_.bytes = source_.bytesRead();
     if (stats_.lines == 0) fail(0, "empty file");
+    // a log without one scan is the wrong file or the wrong --format (a CARMEN reader skips
+    // the records it does not know, so a CMU log read as CARMEN would be "empty")
+    if (stats_.scans == 0)
+      fail(0, "no laser scans in " + std::to_string(stats_.lines) + " lines (not a " + formatName(format()) + " log? check --format)");
     return false;
   }
 
@@ -90,11 +96,27 @@ protected:
   std::map<std::string, std::string> params_;
 
 private:
+  /// Finite numbers far beyond any building or city (1e300 cm parses) would overflow the float
+  /// points, the map keys and the pose graph downstream: out of range is an input error.
+  void checkPose(const Pose2D& pose, const char* what) const {
+    for (double v : {pose.x, pose.y})
+      if (std::abs(v) > kMaxCoordinate) {
+        std::ostringstream os;
+        os << what << " position " << v << " m is out of range (at most " << kMaxCoordinate << " m from the origin)";
+        fail(os.str());
+      }
+  }
+
   void checkTimestamp(const Scan& scan) {
     if (stats_.has_timestamps && stats_.scans > 1 && scan.timestamp < last_timestamp_) {
       ++stats_.timestamp_regressions;
       std::ostringstream os;
       os.precision(17);
+      if (last_timestamp_ - scan.timestamp > kMaxTimestampRegression) {
+        os << "timestamp " << scan.timestamp << " goes back " << last_timestamp_ - scan.timestamp
+           << " s from the previous scan's (more than " << kMaxTimestampRegression << " s: concatenated logs?)";
+        throw InputError(source_.path(), source_.lineNumber(), os.str());
+      }
       os << source_.path() << ":" << source_.lineNumber() << ": timestamp " << scan.timestamp
          << " is earlier than the previous scan's " << last_timestamp_ << "; kept in file order";
       warn_(os.str());

@@ -1,4 +1,5 @@
 // The `landscape` CLI end to end: info and convert on real data, and every bad-input case.
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -143,13 +144,92 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"unknown_format", "hello world\n", "bad.log: unknown format"},
         BadCase{"binary_garbage", std::string("\x01\x02\x00\x7f garbage", 12), "bad.log: unknown binary format"},
         BadCase{"wrong_format_forced", kGoodLine, "bad.log:1: unknown record type 'L'", "--format dpslam"},
-        BadCase{"carmen_wrong_count", "FLASER 3 1 1 0 0 0 0 0 0 h 0\n", "bad.log:1: FLASER record has 12 fields, expected 14"}),
+        BadCase{"carmen_wrong_count", "FLASER 3 1 1 0 0 0 0 0 0 h 0\n", "bad.log:1: FLASER record has 12 fields, expected 14"},
+        BadCase{"time_goes_back", kGoodLine + cmuScanLine("", 180, "100") + cmuScanLine("", 180, "20"),
+                "bad.log:3: timestamp 20 goes back 80 s"},
+        BadCase{"huge_position", "L 1e300" + kGoodLine.substr(3), "bad.log:1: robot position 1e+298 m is out of range"},
+        BadCase{"binary_forced", std::string("\x01\x02\x00\x7f garbage", 12), "bad.log:1: NUL byte", "--format cmu"},
+        BadCase{"no_scans_in_forced_format", kGoodLine + kGoodLine, "bad.log: no laser scans in 2 lines", "--format carmen"}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
+
+// The same bad logs through every command that reads one: the same one-line message, exit 2,
+// and nothing left where the output would have gone.
+TEST_P(CliBadInput, EveryCommandThatReadsALogExitsTwoAndLeavesNoOutput) {
+  const BadCase& c = GetParam();
+  TempDir dir;
+  const auto path = dir.write("bad.log", c.content);
+  std::string tum;
+  for (int i = 0; i < 10; ++i) tum += std::to_string(i) + " 0 0 0 0 0 0 1\n";
+  const auto trajectory = dir.write("t.tum", tum);
+  struct Command {
+    const char* name;
+    std::string args;
+  };
+  const std::vector<Command> commands = {
+      {"classify", "classify " + path + " --out " + dir.file("out/labels.csv")},
+      {"slam", "slam " + path + " --out " + dir.file("out")},
+      {"map", "map " + path + " --trajectory " + trajectory + " --out " + dir.file("out")},
+      {"info", "info " + path + " --json " + dir.file("out/info.json")}};
+  for (const Command& command : commands) {
+    fs::remove_all(dir.file("out"));
+    fs::create_directories(dir.file("out"));
+    const auto r = runCli(command.args + " " + c.extra_args);
+    EXPECT_EQ(r.exit_code, 2) << command.name << ": " << r.err;
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << command.name << " stderr: " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << command.name << ", one sentence: " << r.err;
+    EXPECT_EQ(countEntries(dir.file("out")), 0u) << command.name << ": partial output left";
+  }
+}
 
 TEST(CliBadInputFiles, MissingFile) {
   const auto r = runCli("info /nonexistent/robot.log");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("/nonexistent/robot.log: cannot open"), std::string::npos) << r.err;
+}
+
+TEST(CliBadInputFiles, EveryCommandNamesAMissingInput) {
+  TempDir dir;
+  const std::string missing = "/nonexistent/robot.log";
+  const auto good = landscape::test::sourcePath("data/sample/sample.log");
+  const auto tum = landscape::test::sourcePath("data/sample/sample.tum");
+  for (const std::string& args :
+       {"classify " + missing + " --out " + dir.file("l.csv"), "slam " + missing + " --out " + dir.file("o"),
+        "map " + missing + " --trajectory " + tum + " --out " + dir.file("o"), "map " + good + " --trajectory " + missing + " --out " + dir.file("o"),
+        "convert " + missing + " --out " + dir.file("o"), "register " + missing + " " + missing,
+        "eval traj " + missing + " " + tum, "eval labels " + missing + " " + missing, "eval map " + missing + " " + missing,
+        "simulate noise " + missing + " --out " + dir.file("n.log")}) {
+    const auto r = runCli(args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(missing + ": cannot open"), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
+  }
+  EXPECT_EQ(countEntries(dir.path()), 0u) << "nothing written";
+}
+
+TEST(CliBadInputFiles, AFullDiskIsAnErrorForEveryFileOutput) {
+  const auto sample = landscape::test::sourcePath("data/sample/sample.log");
+  const auto tum = landscape::test::sourcePath("data/sample/sample.tum");
+  for (const std::string& args : {"classify " + sample + " --out /dev/full", "info " + sample + " --json /dev/full",
+                                  "eval traj " + tum + " " + tum + " --json /dev/full",
+                                  "simulate noise " + sample + " --out /dev/full"}) {
+    const auto r = runCli(args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    EXPECT_NE(r.err.find("/dev/full"), std::string::npos) << args << ": " << r.err;
+    // written in place, never renamed over: as root a rename would replace the device
+    EXPECT_TRUE(fs::is_character_file("/dev/full")) << args << " replaced /dev/full";
+  }
+}
+
+TEST(CliBadInputFiles, ATruncatedGzipLogIsAnInputError) {
+  TempDir dir;
+  const auto gz = dir.file("cut.log.gz");
+  ASSERT_EQ(std::system(("gzip -c " + landscape::test::sourcePath("data/sample/sample.log") + " | head -c 20000 > " + gz).c_str()), 0);
+  for (const std::string command : {"info", "classify", "slam"}) {
+    const auto r = runCli(command + " " + gz + (command == "info" ? "" : " --out " + dir.file("out")));
+    EXPECT_EQ(r.exit_code, 2) << command << ": " << r.err;
+    EXPECT_NE(r.err.find("cut.log.gz"), std::string::npos) << command << ": " << r.err;
+    EXPECT_FALSE(fs::exists(dir.file("out")) && countEntries(dir.file("out")) > 0) << command << ": partial output";
+  }
 }
 
 TEST(CliBadInputFiles, UnwritableOutputFolder) {

@@ -6,6 +6,7 @@
 
 #include "landscape/error.h"
 #include "landscape/evaluation.h"
+#include "landscape/labels.h"
 #include "test_support.h"
 
 using namespace landscape;
@@ -89,6 +90,35 @@ TEST(LabelMetrics, MissingAndExtraRowsAreErrorsWithTheirLine) {
   }
   pred = rows({S, S, S, S});
   EXPECT_THROW(evaluateLabels(pred, truth, "p.csv", "g.csv"), InputError);
+}
+
+TEST(LabelsReader, StreamsOneScanAtATimeAndNamesTheLineOfAnOutOfOrderRow) {
+  TempDir dir;
+  const auto good = dir.write("l.csv", "scan,beam,label\n0,0,static\n0,1,dynamic\n1,0,invalid\n1,1,static\n1,2,dynamic\n");
+  LabelsReader reader(good);
+  std::uint32_t scan = 99;
+  std::vector<Label> labels;
+  ASSERT_TRUE(reader.next(scan, labels));
+  EXPECT_EQ(scan, 0u);
+  EXPECT_EQ(labels, (std::vector<Label>{Label::Static, Label::Dynamic}));
+  ASSERT_TRUE(reader.next(scan, labels));
+  EXPECT_EQ(scan, 1u);
+  EXPECT_EQ(labels, (std::vector<Label>{Label::Invalid, Label::Static, Label::Dynamic}));
+  EXPECT_FALSE(reader.next(scan, labels));
+  auto lineOfError = [&](const std::string& text) -> std::size_t {
+    LabelsReader r(dir.write("bad.csv", text));
+    try {
+      while (r.next(scan, labels)) {
+      }
+    } catch (const InputError& e) {
+      return e.line();
+    }
+    return 0;
+  };
+  EXPECT_EQ(lineOfError("scan,beam,label\n0,0,static\n0,2,static\n"), 3u);             // beam skipped
+  EXPECT_EQ(lineOfError("scan,beam,label\n0,0,static\n1,0,static\n0,1,static\n"), 4u); // scan split
+  EXPECT_EQ(lineOfError("scan,beam,label\n0,0,moving\n"), 2u);                           // unknown label
+  EXPECT_THROW(LabelsReader(dir.write("h.csv", "scan,label\n")), InputError);
 }
 
 TEST(TrajectoryMetrics, AlignmentRecoversAKnownRotationAndShift) {

@@ -193,3 +193,19 @@ TEST(OccupancyMap, DefaultsAreOctoMapsDefaults) {
   EXPECT_NEAR(settings.clamping_max, reference.getClampingThresMax(), 1e-6);
   EXPECT_NEAR(settings.occupancy_threshold, reference.getOccupancyThres(), 1e-6);
 }
+
+TEST(VoxelPoints, KeepsTheFirstPointOfEachVoxel) {
+  VoxelPoints points(0.1);
+  EXPECT_TRUE(points.add({0.01f, 0.01f, 0.0f}));
+  EXPECT_FALSE(points.add({0.09f, 0.05f, 0.0f}));  // same voxel
+  EXPECT_TRUE(points.add({-0.01f, 0.01f, 0.0f}));  // voxels are aligned at 0: -0.01 is the next one
+  EXPECT_TRUE(points.add({0.01f, 0.01f, 0.1f}));
+  EXPECT_FALSE(points.add({std::nanf(""), 0.0f, 0.0f}));
+  ASSERT_EQ(points.size(), 3u);
+  EXPECT_FLOAT_EQ(points.points()[0].x(), 0.01f);
+  // the same cloud added ten times is still one point per voxel
+  VoxelPoints many(0.05);
+  for (int pass = 0; pass < 10; ++pass)
+    for (int i = 0; i < 100; ++i) many.add({0.05f * static_cast<float>(i) + 0.01f, 0.0f, 0.0f});
+  EXPECT_EQ(many.size(), 100u);
+}

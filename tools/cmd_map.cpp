@@ -3,6 +3,7 @@
 // filters on identical poses).
 #include <chrono>
 #include <cstdio>
+#include <memory>
 
 #include "commands.h"
 #include "landscape/error.h"
@@ -23,11 +24,13 @@ struct MapCommandOptions {
 void runMap(MapCommandOptions& opt) {
   const auto started = std::chrono::steady_clock::now();
   const Trajectory trajectory = readTum(opt.trajectory);
-  StagedFolder out(opt.out);
+  auto log = openLog(opt.input, opt.format);
+  std::unique_ptr<LabelsReader> labels;
+  if (!opt.labels.empty() && !opt.no_filter) labels = std::make_unique<LabelsReader>(opt.labels);
+  StagedFolder out(opt.out);  // created once every input has opened
   OccupancyMapBuilder builder(opt.map.map);
   MapProducts products(opt.map.map.resolution);
-  const std::string labels = opt.no_filter ? std::string() : opt.labels;
-  const double insert_ms = insertLog(opt.input, opt.format, trajectory, opt.trajectory, labels, builder, products, "map: scan");
+  const double insert_ms = insertLog(*log, trajectory, opt.trajectory, labels.get(), builder, products, "map: scan");
   const std::size_t n = trajectory.size();
   nlohmann::json summary = writeMapOutputs(out, builder, trajectory, products, opt.map);
   summary["input"] = opt.input;

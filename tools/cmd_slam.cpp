@@ -64,8 +64,11 @@ void runSlam(SlamOptions& opt) {
   const auto map_start = std::chrono::steady_clock::now();
   OccupancyMapBuilder builder(opt.map.map);
   MapProducts products(opt.map.map.resolution);
-  insertLog(opt.input, opt.format, trajectory, out.finalPath("trajectory.tum"), opt.no_filter ? std::string() : out.stagedPath("labels.csv"),
-            builder, products, "slam: map, scan");
+  auto second_pass = openLog(opt.input, opt.format);
+  second_pass->setWarningHandler([](const std::string&) {});  // said once already, by the first pass
+  std::unique_ptr<LabelsReader> beam_labels;
+  if (!opt.no_filter) beam_labels = std::make_unique<LabelsReader>(out.stagedPath("labels.csv"));
+  insertLog(*second_pass, trajectory, out.finalPath("trajectory.tum"), beam_labels.get(), builder, products, "slam: map, scan");
   nlohmann::json map_summary = writeMapOutputs(out, builder, trajectory, products, opt.map);
   const double map_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - map_start).count();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

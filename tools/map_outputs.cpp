@@ -98,19 +98,16 @@ nlohmann::json writeMapOutputs(StagedFolder& out, OccupancyMapBuilder& builder, 
           {"write_ms", write_ms}};
 }
 
-double insertLog(const std::string& input, Format format, const Trajectory& trajectory, const std::string& trajectory_path,
-                 const std::string& labels_path, OccupancyMapBuilder& builder, MapProducts& products, const char* progress_label) {
-  auto reader = openLog(input, format);
-  reader->setWarningHandler([](const std::string&) {});  // said once already, by the first pass
-  std::unique_ptr<LabelsReader> labels;
-  if (!labels_path.empty()) labels = std::make_unique<LabelsReader>(labels_path);
+double insertLog(LogReader& log, const Trajectory& trajectory, const std::string& trajectory_path, LabelsReader* labels,
+                 OccupancyMapBuilder& builder, MapProducts& products, const char* progress_label) {
+  const std::string labels_path = labels ? labels->path() : std::string();
   Progress progress(progress_label, trajectory.size());
   Scan scan;
   std::vector<Label> scan_labels;
   std::uint32_t labelled_scan = 0;
   std::size_t n = 0;
   double insert_ms = 0;
-  while (reader->next(scan)) {
+  while (log.next(scan)) {
     if (n >= trajectory.size())
       throw InputError(trajectory_path, trajectory.size(), "the trajectory has " + std::to_string(trajectory.size()) +
                                                               " poses but the log has more scans (one pose per scan)");

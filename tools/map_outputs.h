@@ -10,7 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "landscape/atomic_output.h"
-#include "landscape/format.h"
+#include "landscape/labels.h"
+#include "landscape/log_reader.h"
 #include "landscape/occupancy_map.h"
 #include "landscape/trajectory.h"
 
@@ -43,13 +44,12 @@ struct MapProducts {
   }
 };
 
-/// Streams the log `input` a second time, a scan at a time, into `builder` at the poses of
-/// `trajectory` (one per scan, read from `trajectory_path`), leaving out the dynamic beams of the
-/// labels file `labels_path` (every return is static when it is empty). Memory: one scan.
-/// Returns the milliseconds spent inserting.
+/// Streams `log` a scan at a time into `builder` at the poses of `trajectory` (one per scan, read
+/// from `trajectory_path`), leaving out the dynamic beams of `labels` (every return is static
+/// when it is null). Memory: one scan. Returns the milliseconds spent inserting.
 /// \throws InputError when the trajectory or the labels do not have one entry per scan (beam).
-double insertLog(const std::string& input, Format format, const Trajectory& trajectory, const std::string& trajectory_path,
-                 const std::string& labels_path, OccupancyMapBuilder& builder, MapProducts& products, const char* progress_label);
+double insertLog(LogReader& log, const Trajectory& trajectory, const std::string& trajectory_path, LabelsReader* labels,
+                 OccupancyMapBuilder& builder, MapProducts& products, const char* progress_label);
 
 /// Writes map.bt (+ map.ot), map.pgm + map.yaml (the 2D projection, map_server trinary),
 /// map.png and static_points.pcd into `out`; returns their summary for summary.json.

@@ -8,7 +8,8 @@ namespace landscape {
 
 /// \brief A file written under a temporary name in the same folder and renamed into place by
 /// commit(). If commit() is never called (an exception, an interruption) the temporary file is
-/// removed, so no half-written output is left behind.
+/// removed, so no half-written output is left behind. A target that is a device or a pipe
+/// (/dev/stdout, /dev/full) is written in place.
 class AtomicFile {
 public:
   /// \throws OutputError when the target folder does not exist or is not writable.
@@ -26,6 +27,7 @@ private:
   std::string path_;
   std::string temporary_;
   bool committed_ = false;
+  bool device_ = false;  // the target is a device or pipe: written in place
 };
 
 /// \brief Writes `text` to `path` atomically. \throws OutputError (e.g. on a full disk).

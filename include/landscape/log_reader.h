@@ -50,6 +50,14 @@ public:
 std::unique_ptr<LogReader> openLog(const std::string& path, Format format = Format::Auto);
 
 /// Robot pose -> laser pose constants of the formats (metres ahead of the robot centre).
+/// A scan up to this much earlier than the one before it is kept with a warning (real logs
+/// jitter: intel's largest step back is 0.86 s); a larger step back is an input error: the log
+/// is corrupt or several logs were concatenated without shifting their time.
+constexpr double kMaxTimestampRegression = 5.0;  // s
+
+/// Largest |x| or |y| of a pose a reader accepts (m); a larger one is an input error.
+constexpr double kMaxCoordinate = 1e6;
+
 constexpr double kCmuLaserOffset = 0.25;
 constexpr double kDpslamLaserOffset = 0.40;
 /// CMU no-return reading: 8183 cm or more.
