@@ -96,12 +96,17 @@ void checkPcdHeader(const std::string& path) {
   std::string line, data;
   std::size_t number = 0;
   std::streamoff header_end = 0;
+  std::ptrdiff_t last_rank = 0;
   while (std::getline(in, line)) {
     ++number;
     if (number > 64) throw InputError(path, number, "no DATA line in the first 64 header lines (not a PCD file?)");
     std::istringstream words(line);
     std::string key;
-    if (!(words >> key) || key[0] == '#') continue;
+    // PCL skips an empty line but takes a line of only blanks ("\r" in a CRLF file) for the end
+    // of the header and then reads a cloud without fields (a null dereference found by fuzz_pcd)
+    if (line.empty()) continue;
+    if (!(words >> key)) throw InputError(path, number, "blank header line that is not empty (only spaces, tabs or CR)");
+    if (key[0] == '#') continue;
     std::vector<std::string> values;
     for (std::string v; words >> v;) values.push_back(v);
     static const char* known[] = {"VERSION", "FIELDS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
@@ -112,8 +117,10 @@ void checkPcdHeader(const std::string& path) {
     // agree; a repeated entry or COUNT 0 (which it drops, field and all) makes it index past
     // its own field list (std::out_of_range, found by fuzz_pcd).
     if (!entries.emplace(key, values).second) throw InputError(path, number, "PCD header entry " + key + " appears twice");
-    if ((key == "SIZE" || key == "TYPE" || key == "COUNT") && !entries.count("FIELDS"))
-      throw InputError(path, number, key + " before FIELDS");
+    // the PCD specification's order (VERSION, COUNT and VIEWPOINT may be left out)
+    const auto rank = std::find(std::begin(known), std::end(known), key) - std::begin(known);
+    if (rank < last_rank) throw InputError(path, number, key + " after " + known[last_rank] + " (the PCD header order is VERSION FIELDS SIZE TYPE COUNT WIDTH HEIGHT VIEWPOINT POINTS DATA)");
+    last_rank = rank;
     if (key == "DATA") {
       data = values[0];
       header_end = in.tellg();

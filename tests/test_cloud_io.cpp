@@ -169,9 +169,16 @@ TEST(CloudIoFuzzFindings, AZeroCountOrARepeatedPcdEntryIsAnInputErrorNotAnEscape
                                          "HEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
   try {
     loadCloud(repeated, Format::Pcd);
-    FAIL() << "accepted a repeated HEIGHT";
+    FAIL() << "accepted SIZE after POINTS";
   } catch (const InputError& e) {
-    EXPECT_EQ(e.line(), 8u) << e.what();
+    EXPECT_EQ(e.line(), 4u) << e.what();  // out of the specification's order
+  }
+  const std::string twice = dir.write("twice.pcd", "FIELDS x y z\nSIZE 4 4 4\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  try {
+    loadCloud(twice, Format::Pcd);
+    FAIL() << "accepted a repeated SIZE";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 3u) << e.what();
   }
   // the fuzzer's own input, byte for byte
   const unsigned char found[] = {
@@ -203,4 +210,18 @@ TEST(CloudIoFuzzFindings, AHeaderWordInAnAsciiBodyIsAnInputErrorNamingTheLine) {
                                     "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
                                     "POINTS 2\nDATA ascii\nnan nan nan\n1 2 3\n");
   EXPECT_EQ(loadCloud(nan, Format::Pcd).size(), 1u);
+}
+
+// fuzz_pcd: a header line of only "\r" ends PCL's header parsing early; it then dereferenced a
+// null field list (segfault).
+TEST(CloudIoFuzzFindings, ABlankNonEmptyHeaderLineIsAnInputErrorNamingTheLine) {
+  landscape::test::TempDir dir;
+  const std::string path = dir.write("cr.pcd", "\n\n\r\n# .PCD v.5\nVERSION .5\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+                                               "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  try {
+    loadCloud(path, Format::Pcd);
+    FAIL() << "accepted a blank header line";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 3u) << e.what();
+  }
 }
