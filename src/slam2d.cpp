@@ -1,8 +1,6 @@
 // 2D SLAM on the static points (see slam2d.h).
 #include "landscape/slam2d.h"
 
-#include "landscape/correlative_matcher.h"
-
 #include <chrono>
 #include <algorithm>
 #include <cmath>
@@ -56,7 +54,8 @@ std::vector<Eigen::Vector3f> transformed(const std::vector<Eigen::Vector3f>& pts
 
 Slam2D::Slam2D(const SlamParams& params) : params_(params) {}
 
-std::vector<Eigen::Vector3f> Slam2D::submap() const {
+const std::vector<Eigen::Vector3f>& Slam2D::submap() {
+  if (!submap_stale_) return submap_;
   std::vector<Eigen::Vector3f> pts;
   const std::size_t first = keyframes_.size() > static_cast<std::size_t>(params_.submap_keyframes) ? keyframes_.size() - params_.submap_keyframes : 0;
   for (std::size_t k = first; k < keyframes_.size(); ++k) {
@@ -64,7 +63,32 @@ std::vector<Eigen::Vector3f> Slam2D::submap() const {
     const auto moved = transformed(kf.points, compose(graph_.poses()[static_cast<std::size_t>(kf.node)], kf.mount));
     pts.insert(pts.end(), moved.begin(), moved.end());
   }
-  return voxelDownsample(pts, params_.submap_voxel);
+  submap_ = voxelDownsample(pts, params_.submap_voxel);
+  submap_field_.reset();
+  if (params_.correlative_front_end && !submap_.empty()) {
+    CorrelativeSettings cs;
+    cs.resolution = params_.front_resolution;
+    cs.sigma = 2 * params_.front_resolution;
+    cs.max_range = params_.front_max_range;
+    cs.linear_window = params_.front_linear_window;
+    cs.angular_window = params_.front_angular_window;
+    // among equally good poses (a corridor's axis) the one nearest the prediction
+    cs.translation_sigma = params_.front_linear_window;
+    cs.rotation_sigma = params_.front_angular_window;
+    submap_field_ = std::make_unique<CorrelativeMatcher>(submap_, cs, params_.front_linear_window + 0.5);
+  }
+  submap_stale_ = false;
+  return submap_;
+}
+
+RegistrationResult Slam2D::matchScan(const std::vector<Eigen::Vector3f>& points, const Pose2D& predicted_sensor) {
+  const std::vector<Eigen::Vector3f>& target = submap();
+  Pose2D start = predicted_sensor;
+  if (submap_field_) {
+    const CorrelativeResult seed = submap_field_->match(points, predicted_sensor);
+    if (seed.found) start = seed.pose;
+  }
+  return registerClouds(points, target, params_.registration, iso(start));
 }
 
 void Slam2D::add(const ClassifiedScan& c) {
@@ -82,6 +106,7 @@ void Slam2D::add(const ClassifiedScan& c) {
     started_ = true;
     estimate_ = {};
     keyframes_.push_back({graph_.addPose(estimate_), points, mount, 0.0, c.scan.odometry});
+    submap_stale_ = true;
     last_keyframe_estimate_ = estimate_;
     last_odometry_ = c.scan.odometry;
     scans_.push_back({c.scan.timestamp, 0, {}});
@@ -95,7 +120,7 @@ void Slam2D::add(const ClassifiedScan& c) {
   const auto t0 = Clock::now();
   bool matched = false;
   if (points.size() >= 20) {
-    const RegistrationResult r = registerClouds(points, submap(), params_.registration, iso(compose(predicted, mount)));
+    const RegistrationResult r = matchScan(points, compose(predicted, mount));
     const Pose2D robot = compose(planar(r.T_target_source), inverse(mount));
     const Pose2D disagreement = between(predicted, robot);
     const OdometrySigma sigma = odometrySigma(step);
@@ -121,6 +146,7 @@ void Slam2D::add(const ClassifiedScan& c) {
                     matched ? information(0.02, 0.01) : information(0.1, 0.05), false});
     if (params_.odometry_constraint) graph_.addEdge(odometryEdge(previous.node, node, between(previous.odometry, c.scan.odometry)));
     keyframes_.push_back({node, points, mount, path_, c.scan.odometry});
+    submap_stale_ = true;
     last_keyframe_estimate_ = estimate_;
     closeLoops(keyframes_.size() - 1);
     estimate_ = graph_.poses()[static_cast<std::size_t>(node)];  // after a closure the estimate moved with the graph
@@ -245,7 +271,7 @@ void Slam2D::closeLoops(std::size_t k) {
       ++summary_.loops_accepted;
       continue;
     }
-      graph_.disableEdge(e);
+    graph_.disableEdge(e);
     ++summary_.loops_inconsistent;
     dropped = true;
   }

@@ -83,6 +83,17 @@ TEST(SlamCli, WritesTrajectoryLabelsAndSummaryForTheSample) {
   EXPECT_EQ(readTum(dir.file("odo/trajectory.tum")).size(), 300u);
 }
 
+TEST(SlamCli, TheCorrelativeFrontEndTracksTheSampleToo) {
+  landscape::test::TempDir dir;
+  const auto sample = landscape::test::sourcePath("data/sample/sample");
+  const auto r = landscape::test::runCli("slam " + sample + ".log --correlative-front-end true --no-png --out " + dir.file("out"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const TrajectoryMetrics m = evaluateTrajectory(readTum(dir.file("out/trajectory.tum")), readTum(sample + ".tum"), true);
+  EXPECT_LT(m.ate_rmse, 0.1);
+  const auto help = landscape::test::runCli("slam --help");
+  EXPECT_NE(help.out.find("--correlative-front-end BOOLEAN=0"), std::string::npos) << help.out;
+}
+
 namespace {
 
 /// A 6 m x 4 m room with a pillar, sampled every 2 cm: the target map of the matcher tests.

@@ -133,6 +133,9 @@ void addSlamCommand(CLI::App& app) {
   cmd->add_option("--odometry-constraint", opt->slam.odometry_constraint,
                   "odometry between keyframes as a pose-graph constraint (true/false)")
       ->capture_default_str();
+  cmd->add_option("--correlative-front-end", opt->slam.correlative_front_end,
+                  "seed each scan match with a correlative search around the odometry (true/false)")
+      ->capture_default_str();
   cmd->add_option("--motion-check-sigmas", opt->slam.motion_check_sigmas,
                   "a scan match may disagree with odometry by this many sigmas of the odometry noise ...")
       ->capture_default_str();

@@ -2,10 +2,12 @@
 /// \file slam2d.h  2D SLAM on the static points: scan-to-submap matching seeded by odometry,
 /// keyframes, loop closures verified by registration, an SE(2) pose graph in Ceres.
 
+#include <memory>
 #include <vector>
 
 #include "landscape/pose_graph.h"
 #include "landscape/registration.h"
+#include "landscape/correlative_matcher.h"
 #include "landscape/scan_classifier.h"
 #include "landscape/trajectory.h"
 
@@ -28,6 +30,14 @@ struct SlamParams {
     return s;
   }();
   double min_inlier_ratio = 0.5;      ///< a scan match needs this share of points matched
+  /// Front end: a correlative search (Olson 2009) around the odometry prediction seeds the scan's
+  /// ICP against the submap, so that ICP starts in the right basin (a wrong local minimum was the
+  /// front end's largest error on intel). Off: ICP starts at the prediction.
+  bool correlative_front_end = false;
+  double front_linear_window = 0.2;   ///< m, +- around the prediction
+  double front_angular_window = 0.1;  ///< rad, +- around the prediction
+  double front_resolution = 0.03;     ///< m, likelihood field cell (and translation step)
+  double front_max_range = 15.0;      ///< m, scan points the search uses
   /// Motion check: a match may disagree with the odometry of its step by motion_check_sigmas
   /// standard deviations of the odometry model below, and at least by the floors; beyond, the
   /// odometry is used instead.
@@ -92,8 +102,11 @@ private:
     int keyframe;   // index into keyframes_
     Pose2D offset;  // robot pose relative to that keyframe's robot pose
   };
-  /// The static points of the last submap_keyframes keyframes, in the map frame, downsampled.
-  std::vector<Eigen::Vector3f> submap() const;
+  /// The static points of the last submap_keyframes keyframes, in the map frame, downsampled;
+  /// rebuilt (with its likelihood field) when a keyframe was added or the graph moved.
+  const std::vector<Eigen::Vector3f>& submap();
+  /// The scan-to-submap match of one scan's points from the odometry prediction.
+  RegistrationResult matchScan(const std::vector<Eigen::Vector3f>& points, const Pose2D& predicted_sensor);
   /// Past keyframes close enough to keyframe k to be a loop's other end, nearest first.
   std::vector<std::size_t> loopCandidates(std::size_t k) const;
   /// Registers keyframe k against the map around keyframe j; adds the closure when it passes.
@@ -115,6 +128,9 @@ private:
   PoseGraph2D graph_;
   std::vector<Keyframe> keyframes_;
   std::vector<ScanRef> scans_;
+  std::vector<Eigen::Vector3f> submap_;
+  std::unique_ptr<CorrelativeMatcher> submap_field_;
+  bool submap_stale_ = true;
   Pose2D last_odometry_, estimate_, last_keyframe_estimate_;
   double path_ = 0.0;
   std::vector<double> match_fitness_;  // of the accepted scan matches
