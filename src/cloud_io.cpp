@@ -166,7 +166,7 @@ void checkPcdHeader(const std::string& path) {
 }
 
 /// PCD and PLY: read through PCL's own readers into a blob, then into BeamPoint.
-Cloud loadWithPcl(const std::string& path, Format format) {
+Cloud loadWithPcl(const std::string& path, Format format, bool* has_intensity) {
   std::error_code ec;
   if (std::filesystem::file_size(path, ec) == 0 && !ec) throw InputError(path, 0, "empty file");
   if (format == Format::Pcd) checkPcdHeader(path);
@@ -187,6 +187,7 @@ Cloud loadWithPcl(const std::string& path, Format format) {
     throw InputError(path, 0, "not a readable " + formatName(format) + " file (PCL's reader rejected it)");
   if (!hasField(blob, "x") || !hasField(blob, "y") || !hasField(blob, "z"))
     throw InputError(path, 0, "cloud has no x, y, z fields");
+  if (has_intensity) *has_intensity = hasField(blob, "intensity");
   Cloud cloud = hasField(blob, "intensity") ? fromBlob<pcl::PointXYZI>(blob) : fromBlob<pcl::PointXYZ>(blob);
   cloud.sensor_origin_ = origin;
   cloud.sensor_orientation_ = orientation;
@@ -232,7 +233,7 @@ bool isHeader(const std::vector<std::string_view>& fields) {
 
 }  // namespace
 
-Cloud loadCsvCloud(const std::string& path) {
+Cloud loadCsvCloud(const std::string& path, bool* has_intensity) {
   LineSource source(path);
   std::vector<std::string_view> fields;
   std::size_t columns = 0, ix = 0, iy = 1, iz = 2;
@@ -273,6 +274,7 @@ Cloud loadCsvCloud(const std::string& path) {
   }
   if (source.lineNumber() == 0) throw InputError(path, 0, "empty file");
   finishCloud(cloud);
+  if (has_intensity) *has_intensity = ii >= 0;
   return cloud;
 }
 
@@ -312,14 +314,17 @@ std::vector<std::uint32_t> loadKittiLabels(const std::string& path, std::size_t 
   return labels;
 }
 
-Cloud loadCloud(const std::string& path, Format format) {
+Cloud loadCloud(const std::string& path, Format format, bool* has_intensity) {
   if (format == Format::Auto) format = detectFormat(path);
   Cloud cloud;
   switch (format) {
     case Format::Pcd:
-    case Format::Ply: cloud = loadWithPcl(path, format); break;  // drops NaN points
-    case Format::Csv: cloud = loadCsvCloud(path); break;
-    case Format::Kitti: cloud = loadKittiCloud(path); break;
+    case Format::Ply: cloud = loadWithPcl(path, format, has_intensity); break;  // drops NaN points
+    case Format::Csv: cloud = loadCsvCloud(path, has_intensity); break;
+    case Format::Kitti:
+      cloud = loadKittiCloud(path);
+      if (has_intensity) *has_intensity = true;  // the reflectance column
+      break;
     default: throw InputError(path, 0, "format '" + formatName(format) + "' is not a single cloud");
   }
   requireFinite(cloud, path);

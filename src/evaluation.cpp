@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "landscape/error.h"
+#include "landscape/point_index.h"
 
 namespace landscape {
 namespace {
@@ -306,6 +307,29 @@ MapMetrics evaluateMap(const OccupancyGrid& predicted, const OccupancyGrid& refe
   m.precision = ratioOr(static_cast<double>(m.matched_predicted), static_cast<double>(m.predicted_occupied), 0.0);
   m.recall = ratioOr(static_cast<double>(m.matched_reference), static_cast<double>(m.observed_reference), 0.0);
   m.ghost_fraction = ratioOr(static_cast<double>(m.ghosts), static_cast<double>(m.predicted_occupied), 0.0);
+  return m;
+}
+
+DynamicMapMetrics evaluateDynamicMap(const std::vector<Eigen::Vector3f>& output, const std::vector<Eigen::Vector3f>& truth,
+                                     const std::vector<bool>& truth_dynamic, double distance) {
+  if (truth.size() != truth_dynamic.size()) throw std::invalid_argument("evaluateDynamicMap: one label per ground-truth point");
+  DynamicMapMetrics m;
+  m.output_points = output.size();
+  const IndexedScan index(output, Eigen::Isometry3d::Identity());
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const bool kept = !output.empty() && index.nearest(truth[i], static_cast<float>(distance)) >= 0;
+    if (truth_dynamic[i]) {
+      ++m.dynamic_points;
+      m.removed_dynamic += kept ? 0 : 1;
+    } else {
+      ++m.static_points;
+      m.kept_static += kept ? 1 : 0;
+    }
+  }
+  m.sa = m.static_points ? 100.0 * static_cast<double>(m.kept_static) / static_cast<double>(m.static_points) : 100.0;
+  m.da = m.dynamic_points ? 100.0 * static_cast<double>(m.removed_dynamic) / static_cast<double>(m.dynamic_points) : 100.0;
+  m.aa = std::sqrt(m.sa * m.da);
+  m.ha = m.sa + m.da > 0 ? 2.0 * m.sa * m.da / (m.sa + m.da) : 0.0;
   return m;
 }
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "landscape/cloud_io.h"
 #include "landscape/error.h"
 #include "landscape/evaluation.h"
 #include "landscape/labels.h"
@@ -265,4 +266,81 @@ TEST(EvalCli, SimulatedGroundTruthAgainstItself) {
   EXPECT_NE(bad.err.find("sample.labels.csv:3: row scan 0 beam 1 is missing"), std::string::npos) << bad.err;
   const auto table = runCli("eval traj " + dir.file("sample.tum") + " " + dir.file("sample.tum"));
   EXPECT_NE(table.out.find("ATE RMSE"), std::string::npos);
+}
+
+namespace {
+/// A 1 m x 1 m wall of points 2 cm apart at x = `x`.
+std::vector<Eigen::Vector3f> wall(float x) {
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < 50; ++i)
+    for (int j = 0; j < 50; ++j) pts.emplace_back(x, 0.02f * i, 0.02f * j);
+  return pts;
+}
+}  // namespace
+
+TEST(DynamicMapMetrics, KnownKeptAndRemovedCounts) {
+  // truth: a static wall at x = 0 (2500 points) and a "person" wall at x = 2 (2500 dynamic)
+  std::vector<Eigen::Vector3f> truth = wall(0.0f), person = wall(2.0f);
+  std::vector<bool> dynamic(truth.size(), false);
+  truth.insert(truth.end(), person.begin(), person.end());
+  dynamic.resize(truth.size(), true);
+  // output: the static wall shifted by 3.5 cm (still within 5 cm: kept) but only its lower half,
+  // and a fifth of the person (not removed)
+  std::vector<Eigen::Vector3f> output;
+  for (const auto& p : wall(0.035f))
+    if (p.z() < 0.49f) output.push_back(p);
+  for (std::size_t i = 0; i < person.size(); i += 5) output.push_back(person[i]);
+  const DynamicMapMetrics m = evaluateDynamicMap(output, truth, dynamic);
+  EXPECT_EQ(m.static_points, 2500u);
+  EXPECT_EQ(m.dynamic_points, 2500u);
+  // the upper half's first row (z = 0.50) is 4.0 cm from the output's last row: kept too; the
+  // next (z = 0.52) 5.3 cm: removed
+  EXPECT_EQ(m.kept_static, 50u * 26u);
+  // the kept fifth are the columns j = 0, 5, ..., 45 of each row (2 cm apart): a person point is
+  // at most 4 cm from one, except the columns 48 and 49 (6 and 8 cm from 45): 2 x 50 removed
+  EXPECT_EQ(m.removed_dynamic, 100u);
+  EXPECT_NEAR(m.sa, 52.0, 1e-9);
+  EXPECT_NEAR(m.da, 4.0, 1e-9);
+  EXPECT_NEAR(m.aa, std::sqrt(52.0 * 4.0), 1e-9);
+  EXPECT_NEAR(m.ha, 2.0 * 52.0 * 4.0 / 56.0, 1e-9);
+  // the perfect answer and the empty answer
+  const DynamicMapMetrics perfect = evaluateDynamicMap(wall(0.0f), truth, dynamic);
+  EXPECT_NEAR(perfect.sa, 100.0, 1e-9);
+  EXPECT_NEAR(perfect.da, 100.0, 1e-9);
+  EXPECT_NEAR(perfect.aa, 100.0, 1e-9);
+  EXPECT_NEAR(perfect.ha, 100.0, 1e-9);
+  const DynamicMapMetrics empty = evaluateDynamicMap({}, truth, dynamic);
+  EXPECT_NEAR(empty.sa, 0.0, 1e-9);
+  EXPECT_NEAR(empty.da, 100.0, 1e-9);
+  // a 6 cm shift is beyond the distance: nothing kept
+  EXPECT_EQ(evaluateDynamicMap(wall(0.06f), truth, dynamic).kept_static, 0u);
+}
+
+TEST(DynamicMapMetrics, TheCliReadsPcdsAndNeedsTheGroundTruthsIntensity) {
+  TempDir dir;
+  Cloud truth, output, plain;
+  for (const auto& p : wall(0.0f)) {
+    BeamPoint b;
+    b.x = p.x(), b.y = p.y(), b.z = p.z(), b.intensity = 0.0f, b.beam = 0;
+    truth.push_back(b);
+    output.push_back(b);
+  }
+  for (const auto& p : wall(2.0f)) {
+    BeamPoint b;
+    b.x = p.x(), b.y = p.y(), b.z = p.z(), b.intensity = 1.0f, b.beam = 0;
+    truth.push_back(b);
+  }
+  savePcdAtomic(dir.file("gt_cloud.pcd"), truth);
+  savePcdAtomic(dir.file("out.pcd"), output);
+  const auto r = runCli("eval dynamic-map " + dir.file("out.pcd") + " " + dir.file("gt_cloud.pcd") + " --json -");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_DOUBLE_EQ(j["sa"].get<double>(), 100.0);
+  EXPECT_DOUBLE_EQ(j["da"].get<double>(), 100.0);
+  EXPECT_EQ(j["dynamic_points"], 2500);
+  // a ground truth without intensity cannot say what is dynamic
+  const std::string csv = dir.write("gt.csv", "x,y,z\n0,0,0\n1,1,1\n");
+  const auto bad = runCli("eval dynamic-map " + dir.file("out.pcd") + " " + csv);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("gt.csv: the ground-truth map has no intensity field"), std::string::npos) << bad.err;
 }

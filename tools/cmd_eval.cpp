@@ -1,4 +1,4 @@
-// `landscape eval labels|traj|map PRED GT`: metrics against ground truth, as a table or JSON.
+// `landscape eval labels|traj|map|dynamic-map PRED GT`: metrics against ground truth, as a table or JSON.
 #include <cstdio>
 #include <iostream>
 
@@ -6,6 +6,8 @@
 
 #include "commands.h"
 #include "landscape/atomic_output.h"
+#include "landscape/cloud_io.h"
+#include "landscape/error.h"
 #include "landscape/evaluation.h"
 
 namespace landscape::cli {
@@ -17,6 +19,7 @@ struct EvalOptions {
   bool no_align = false, align = false;
   double tolerance = kMapTolerance;
   double max_dt = 0.02;
+  double distance = kDynamicMapDistance;
 };
 
 void emit(const EvalOptions& opt, const nlohmann::json& j, const std::vector<std::pair<std::string, std::string>>& rows) {
@@ -94,6 +97,35 @@ void runMap(const EvalOptions& opt) {
         {"tolerance (m)", num(opt.tolerance, 3)}});
 }
 
+void runDynamicMap(const EvalOptions& opt) {
+  const Cloud output = loadCloud(opt.predicted);
+  bool has_intensity = false;
+  const Cloud truth = loadCloud(opt.truth, Format::Auto, &has_intensity);
+  if (!has_intensity)
+    throw InputError(opt.truth, 0, "the ground-truth map has no intensity field (1 marks a dynamic point)");
+  std::vector<Eigen::Vector3f> out, gt;
+  std::vector<bool> dynamic;
+  out.reserve(output.size());
+  for (const auto& p : output) out.emplace_back(p.x, p.y, p.z);
+  gt.reserve(truth.size());
+  for (const auto& p : truth) {
+    gt.emplace_back(p.x, p.y, p.z);
+    dynamic.push_back(p.intensity > 0.5f);
+  }
+  const DynamicMapMetrics m = evaluateDynamicMap(out, gt, dynamic, opt.distance);
+  const nlohmann::json j = {{"output", opt.predicted}, {"truth", opt.truth}, {"distance_m", opt.distance},
+                            {"output_points", m.output_points}, {"static_points", m.static_points},
+                            {"dynamic_points", m.dynamic_points}, {"kept_static", m.kept_static},
+                            {"removed_dynamic", m.removed_dynamic}, {"sa", m.sa}, {"da", m.da}, {"aa", m.aa}, {"ha", m.ha}};
+  emit(opt, j,
+       {{"SA (static kept, %)", num(m.sa, 2) + " (" + std::to_string(m.kept_static) + " / " + std::to_string(m.static_points) + ")"},
+        {"DA (dynamic removed, %)", num(m.da, 2) + " (" + std::to_string(m.removed_dynamic) + " / " + std::to_string(m.dynamic_points) + ")"},
+        {"AA = sqrt(SA DA)", num(m.aa, 2)},
+        {"HA = 2 SA DA / (SA + DA)", num(m.ha, 2)},
+        {"output points", std::to_string(m.output_points)},
+        {"distance (m)", num(opt.distance, 3)}});
+}
+
 CLI::App* addPair(CLI::App* parent, const std::string& name, const std::string& help, EvalOptions& opt,
                   const std::string& what) {
   CLI::App* cmd = parent->add_subcommand(name, help);
@@ -121,6 +153,12 @@ void addEvalCommand(CLI::App& app) {
   map->add_flag("--align", opt->align, "search the best rigid alignment (always done for wean.dat)");
   map->add_flag("--no-align", opt->no_align, "never search an alignment");
   map->callback([opt] { runMap(*opt); });
+  CLI::App* dynamic = addPair(eval, "dynamic-map", "DynamicMap benchmark scores (SA, DA, AA, HA) of a cleaned 3D map", *opt,
+                              "cloud (the cleaned map; ground truth: intensity 1 marks dynamic points)");
+  dynamic->add_option("--distance", opt->distance, "m: a ground-truth point is kept when an output point is this close")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  dynamic->callback([opt] { runDynamicMap(*opt); });
 }
 
 }  // namespace landscape::cli

@@ -6,7 +6,9 @@
 #include <memory>
 
 #include "commands.h"
+#include "landscape/cloud_io.h"
 #include "landscape/error.h"
+#include "landscape/frame_reader.h"
 #include "landscape/labels.h"
 #include "landscape/log_reader.h"
 #include "map_outputs.h"
@@ -21,7 +23,89 @@ struct MapCommandOptions {
   MapOutputOptions map;
 };
 
+/// A 3D point sequence (DynamicMap layout: pcd/NNNNNN.pcd, the sensor pose in VIEWPOINT) into a
+/// 3D OctoMap, then the benchmark's OctoMap baseline of dynamic-point removal: every point of
+/// every frame is kept when its cell of the final map is occupied, removed otherwise.
+void runSequenceMap(MapCommandOptions& opt, Format format) {
+  const auto started = std::chrono::steady_clock::now();
+  if (!opt.trajectory.empty() || !opt.labels.empty())
+    throw CLI::ValidationError("--trajectory and --labels are for laser logs; a point sequence carries its poses (VIEWPOINT)");
+  FrameReader first_pass(opt.input, format);
+  StagedFolder out(opt.out);
+  OccupancyMapBuilder builder(opt.map.map);
+  Progress progress("map: frame", first_pass.knownFrameCount());
+  Frame frame;
+  std::size_t frames = 0, points = 0;
+  auto worldPoints = [](const Cloud& cloud) {
+    const Eigen::Isometry3f T = Eigen::Translation3f(cloud.sensor_origin_.head<3>()) * cloud.sensor_orientation_;
+    std::vector<Eigen::Vector3f> world;
+    world.reserve(cloud.size());
+    for (const auto& p : cloud) world.push_back(T * Eigen::Vector3f(p.x, p.y, p.z));
+    return world;
+  };
+  while (first_pass.next(frame)) {
+    builder.insert(worldPoints(frame.cloud), {}, frame.cloud.sensor_origin_.head<3>());
+    points += frame.cloud.size();
+    progress.update(++frames);
+  }
+  progress.finish();
+  const double insert_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+  octomap::OcTree& tree = builder.tree();
+  writeOctree(tree, out.stagedPath("map.bt"));
+  if (opt.map.ot) writeOctree(tree, out.stagedPath("map.ot"));
+  // second pass: keep the points whose cell ended occupied (thinned to 1 cm: memory follows the
+  // mapped area, and the benchmark's 5 cm rule cannot tell the difference)
+  const double thin = std::min(0.01, opt.map.map.resolution / 5.0);
+  VoxelPoints kept(thin), removed(thin);
+  std::size_t kept_points = 0;
+  FrameReader second_pass(opt.input, format);
+  Progress keep_progress("map: keep, frame", frames);
+  std::size_t done = 0;
+  while (second_pass.next(frame)) {
+    for (const auto& p : worldPoints(frame.cloud)) {
+      const octomap::OcTreeNode* node = tree.search(p.x(), p.y(), p.z());
+      const bool occupied = node && tree.isNodeOccupied(node);
+      kept_points += occupied ? 1 : 0;
+      (occupied ? kept : removed).add(p);
+    }
+    keep_progress.update(++done);
+  }
+  keep_progress.finish();
+  auto save = [&](const VoxelPoints& v, const std::string& name) {
+    Cloud cloud;
+    cloud.reserve(v.size());
+    for (const auto& p : v.points()) {
+      BeamPoint b;
+      b.x = p.x(), b.y = p.y(), b.z = p.z(), b.intensity = 0.0f, b.beam = static_cast<std::uint32_t>(cloud.size());
+      cloud.push_back(b);
+    }
+    savePcdAtomic(out.stagedPath(name), cloud);
+  };
+  save(kept, "static_points.pcd");
+  save(removed, "removed_points.pcd");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const nlohmann::json summary = {{"input", opt.input},
+                                  {"frames", frames},
+                                  {"points", points},
+                                  {"kept_points", kept_points},
+                                  {"removed_points", points - kept_points},
+                                  {"static_points", kept.size()},
+                                  {"removed_points_thinned", removed.size()},
+                                  {"resolution_m", tree.getResolution()},
+                                  {"leaves", tree.getNumLeafNodes()},
+                                  {"insert_ms", insert_ms},
+                                  {"total_ms", seconds * 1000.0}};
+  writeTextAtomic(out.stagedPath("map.json"), summary.dump(2) + "\n");
+  out.commit();
+  std::printf("map: %zu frames, %zu points: %zu kept (occupied cells), %zu removed; %zu leaves at %.2f m in %.2f s\n", frames, points,
+              kept_points, points - kept_points, static_cast<std::size_t>(tree.getNumLeafNodes()), tree.getResolution(), seconds);
+  std::printf("wrote %s/{map.bt,%sstatic_points.pcd,removed_points.pcd,map.json}\n", opt.out.c_str(), opt.map.ot ? "map.ot," : "");
+}
+
 void runMap(MapCommandOptions& opt) {
+  const Format format = opt.format == Format::Auto ? detectFormat(opt.input) : opt.format;
+  if (format == Format::DynamicMap) return runSequenceMap(opt, format);
+  if (opt.trajectory.empty()) throw CLI::ValidationError("--trajectory is required for a laser log (one pose per scan)");
   const auto started = std::chrono::steady_clock::now();
   const Trajectory trajectory = readTum(opt.trajectory);
   auto log = openLog(opt.input, opt.format);
@@ -53,9 +137,9 @@ void runMap(MapCommandOptions& opt) {
 
 void addMapCommand(CLI::App& app) {
   auto opt = std::make_shared<MapCommandOptions>();
-  CLI::App* cmd = app.add_subcommand("map", "OctoMap occupancy map of a log from a given trajectory (and labels)");
-  cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM)")->required();
-  cmd->add_option("--trajectory", opt->trajectory, "TUM trajectory, one pose per scan (robot base)")->required();
+  CLI::App* cmd = app.add_subcommand("map", "OctoMap occupancy map of a log from a given trajectory (and labels), or of a 3D point sequence");
+  cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM), or a DynamicMap folder (pcd/NNNNNN.pcd, pose in VIEWPOINT)")->required();
+  cmd->add_option("--trajectory", opt->trajectory, "TUM trajectory, one pose per scan (robot base); laser logs only");
   cmd->add_option("--labels", opt->labels, "labels CSV (scan,beam,label): dynamic beams are left out");
   cmd->add_option("--out", opt->out, "output folder")->required();
   addFormatOption(*cmd, opt->format);

@@ -16,12 +16,13 @@ using Cloud = pcl::PointCloud<BeamPoint>;
 
 /// \brief Loads one cloud. `beam` is the point's index in the file; `sensor_origin_` /
 /// `sensor_orientation_` come from the PCD VIEWPOINT (identity for other formats).
+/// `has_intensity`, when given, is set to whether the file has an intensity field.
 /// \throws InputError on a missing, malformed or non-finite input.
-Cloud loadCloud(const std::string& path, Format format = Format::Auto);
+Cloud loadCloud(const std::string& path, Format format = Format::Auto, bool* has_intensity = nullptr);
 
 /// \brief CSV: `x,y,z[,...]` rows, with or without a header naming the columns (x, y, z are
 /// then found by name), comma or whitespace separated.
-Cloud loadCsvCloud(const std::string& path);
+Cloud loadCsvCloud(const std::string& path, bool* has_intensity = nullptr);
 
 /// \brief KITTI velodyne `.bin`: little-endian float32 records (x, y, z, reflectance).
 Cloud loadKittiCloud(const std::string& path);

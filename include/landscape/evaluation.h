@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "landscape/labels.h"
 #include "landscape/occupancy_grid.h"
 #include "landscape/trajectory.h"
@@ -75,5 +77,29 @@ struct MapMetrics {
 /// predicted walls onto the reference walls (coarse grid over yaw and shift, then local refinement).
 MapMetrics evaluateMap(const OccupancyGrid& predicted, const OccupancyGrid& reference, double tolerance,
                        bool search_alignment);
+
+// ---- dynamic-point removal in 3D maps (the DynamicMap benchmark) -----------------------------
+/// A ground-truth point counts as kept when an output point lies within this distance of it
+/// (the DynamicMap benchmark's rule for its 0.1 m voxel maps).
+constexpr double kDynamicMapDistance = 0.05;  // m
+
+/// \brief Scores of the DynamicMap benchmark (Zhang, Duberg, Jensfelt 2023, "A Dynamic Points
+/// Removal Benchmark in Point Cloud Maps"), in percent.
+struct DynamicMapMetrics {
+  std::size_t output_points = 0;
+  std::size_t static_points = 0, dynamic_points = 0;  ///< in the ground truth
+  std::size_t kept_static = 0, removed_dynamic = 0;
+  double sa = 0;  ///< static accuracy: kept static / static
+  double da = 0;  ///< dynamic accuracy: removed dynamic / dynamic
+  double aa = 0;  ///< associated accuracy: sqrt(SA * DA)
+  double ha = 0;  ///< harmonic mean of SA and DA: 2 SA DA / (SA + DA)
+};
+
+/// \brief SA, DA, AA and HA of a cleaned map `output` against the ground-truth map `truth`
+/// whose points `truth_dynamic` marks: a ground-truth point is kept when its nearest output point
+/// is within `distance`, removed otherwise. A ground truth without dynamic (static) points
+/// scores DA (SA) 100.
+DynamicMapMetrics evaluateDynamicMap(const std::vector<Eigen::Vector3f>& output, const std::vector<Eigen::Vector3f>& truth,
+                                     const std::vector<bool>& truth_dynamic, double distance = kDynamicMapDistance);
 
 }  // namespace landscape
