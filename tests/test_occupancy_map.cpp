@@ -1,10 +1,14 @@
 // OctoMap insertion (three modes, one map), projection, file round trips, `landscape map`.
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "landscape/cloud_io.h"
 #include "landscape/error.h"
 #include "landscape/evaluation.h"
 #include "landscape/labels.h"
@@ -208,4 +212,85 @@ TEST(VoxelPoints, KeepsTheFirstPointOfEachVoxel) {
   for (int pass = 0; pass < 10; ++pass)
     for (int i = 0; i < 100; ++i) many.add({0.05f * static_cast<float>(i) + 0.01f, 0.0f, 0.0f});
   EXPECT_EQ(many.size(), 100u);
+}
+
+namespace {
+
+/// Ray from the origin along `d` (unit) against the axis-aligned box [lo, hi]: the entry
+/// distance, or infinity when it misses (slab method).
+double rayBox(const Eigen::Vector3d& d, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(d[a]) < 1e-12) {
+      if (0.0 < lo[a] || 0.0 > hi[a]) return std::numeric_limits<double>::infinity();
+      continue;
+    }
+    double near = lo[a] / d[a], far = hi[a] / d[a];
+    if (near > far) std::swap(near, far);
+    t0 = std::max(t0, near);
+    t1 = std::min(t1, far);
+  }
+  return t0 <= t1 ? t0 : std::numeric_limits<double>::infinity();
+}
+
+/// A DynamicMap-layout sequence: a sensor at (0, 0, 1) looking along +x with 40 x 30 beams into
+/// a wall at x = 6 (2 m x 3 m box around it) while a 0.5 m box ("a person") crosses at x = 3;
+/// writes pcd/NNNNNN.pcd (sensor frame, pose in VIEWPOINT) and gt_cloud.pcd (world frame,
+/// intensity 1 on the person's points).
+void writeCrossingSequence(const std::string& folder, int frames) {
+  std::filesystem::create_directories(folder + "/pcd");
+  Cloud truth;
+  for (int f = 0; f < frames; ++f) {
+    const double y = -1.5 + 3.0 * f / (frames - 1);  // the person's centre
+    const Eigen::Vector3d person_lo(2.75, y - 0.25, -1.0), person_hi(3.25, y + 0.25, 0.8);  // sensor frame (z 0 = 1 m)
+    Cloud cloud;
+    for (int i = 0; i < 40; ++i)
+      for (int j = 0; j < 30; ++j) {
+        const double yaw = -0.6 + 1.2 * i / 39.0, pitch = -0.35 + 0.6 * j / 29.0;
+        const Eigen::Vector3d d(std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw), std::sin(pitch));
+        const double wall = rayBox(d, {6.0, -10.0, -1.0}, {6.5, 10.0, 5.0});
+        const double floor = d.z() < 0 ? -1.0 / d.z() : std::numeric_limits<double>::infinity();
+        const double person = rayBox(d, person_lo, person_hi);
+        const double r = std::min({wall, floor, person});
+        if (!std::isfinite(r) || r > 20.0) continue;
+        const Eigen::Vector3d p = r * d;
+        BeamPoint b;
+        b.x = static_cast<float>(p.x()), b.y = static_cast<float>(p.y()), b.z = static_cast<float>(p.z());
+        b.intensity = 0.0f;
+        b.beam = static_cast<std::uint32_t>(i * 30 + j);
+        cloud.push_back(b);
+        BeamPoint w = b;
+        w.z += 1.0f;
+        w.intensity = person == r ? 1.0f : 0.0f;
+        truth.push_back(w);
+      }
+    cloud.sensor_origin_ = Eigen::Vector4f(0.0f, 0.0f, 1.0f, 0.0f);
+    cloud.sensor_orientation_ = Eigen::Quaternionf::Identity();
+    char name[32];
+    std::snprintf(name, sizeof name, "/pcd/%06d.pcd", f);
+    savePcdAtomic(folder + name, cloud);
+  }
+  savePcdAtomic(folder + "/gt_cloud.pcd", truth);
+}
+
+}  // namespace
+
+// The DynamicMap benchmark's OctoMap baseline on a sequence with a known answer: the person's
+// cells are crossed by later beams to the wall and end free, the wall and floor stay occupied.
+TEST(SequenceMap, TheOctoMapBaselineRemovesTheCrossingPersonAndKeepsTheWalls) {
+  landscape::test::TempDir dir;
+  writeCrossingSequence(dir.file("seq"), 12);
+  const auto r = landscape::test::runCli("map " + dir.file("seq") + " --resolution 0.1 --out " + dir.file("out"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"map.bt", "static_points.pcd", "removed_points.pcd", "map.json"})
+    EXPECT_TRUE(std::filesystem::exists(dir.file(std::string("out/") + f))) << f;
+  const auto eval = landscape::test::runCli("eval dynamic-map " + dir.file("out/static_points.pcd") + " " + dir.file("seq/gt_cloud.pcd") + " --json -");
+  ASSERT_EQ(eval.exit_code, 0) << eval.err;
+  const auto j = nlohmann::json::parse(eval.out);
+  EXPECT_GT(j["dynamic_points"].get<int>(), 300);
+  EXPECT_GT(j["da"].get<double>(), 90.0) << eval.out;
+  EXPECT_GT(j["sa"].get<double>(), 90.0) << eval.out;
+  // a point sequence carries its poses: a trajectory is a usage error
+  const auto bad = landscape::test::runCli("map " + dir.file("seq") + " --trajectory x.tum --out " + dir.file("out2"));
+  EXPECT_EQ(bad.exit_code, 2);
 }
