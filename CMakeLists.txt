@@ -55,6 +55,7 @@ add_library(landscape_slam
   src/trajectory.cpp
   src/image.cpp
   src/simulation.cpp
+  src/simulation3d.cpp
   src/evaluation.cpp
   src/point_index.cpp
   src/landscape_classifier.cpp

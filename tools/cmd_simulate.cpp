@@ -13,6 +13,7 @@
 #include "landscape/image.h"
 #include "landscape/labels.h"
 #include "landscape/simulation.h"
+#include "landscape/simulation3d.h"
 #include "landscape/trajectory.h"
 
 namespace landscape::cli {
@@ -183,12 +184,56 @@ void addNoiseCommand(CLI::App* simulate) {
   });
 }
 
+/// `landscape simulate lidar --scene street|hall --out DIR`: a 3D LiDAR sequence in the
+/// DynamicMap layout (+ KITTI with --kitti) with per-point ground truth.
+void addLidarCommand(CLI::App* parent) {
+  struct LidarOptions {
+    std::string scene = "street", out;
+    bool kitti = false;
+    std::optional<int> rings, columns, frames, people, cars;
+    std::optional<std::uint64_t> seed;
+  };
+  auto opt = std::make_shared<LidarOptions>();
+  const sim3d::SceneSettings defaults;
+  CLI::App* cmd = parent->add_subcommand("lidar", "a spinning 3D LiDAR among moving people and cars: DynamicMap layout + ground truth");
+  cmd->add_option("--scene", opt->scene, "street or hall")->check(CLI::IsMember(sim3d::sceneNames()))->capture_default_str();
+  cmd->add_option("--out", opt->out, "output folder: pcd/NNNNNN.pcd, gt_cloud.pcd, poses.txt, scene.json")->required();
+  cmd->add_flag("--kitti", opt->kitti, "also velodyne/NNNNNN.bin + labels/NNNNNN.label (SemanticKITTI classes)");
+  cmd->add_option("--rings", opt->rings, "beams in elevation (default " + std::to_string(defaults.lidar.rings) + ")")->check(CLI::Range(1, 256));
+  cmd->add_option("--columns", opt->columns, "azimuth steps per revolution (default " + std::to_string(defaults.lidar.columns) + ")")->check(CLI::Range(8, 8192));
+  cmd->add_option("--frames", opt->frames, "revolutions (default " + std::to_string(defaults.frames) + ")")->check(CLI::Range(1, 100000));
+  cmd->add_option("--people", opt->people, "walkers (scene's own by default)")->check(CLI::Range(0, 1000));
+  cmd->add_option("--cars", opt->cars, "moving cars (scene's own by default)")->check(CLI::Range(0, 1000));
+  cmd->add_option("--seed", opt->seed, "random seed (default " + std::to_string(defaults.seed) + ")");
+  cmd->callback([opt] {
+    const auto started = std::chrono::steady_clock::now();
+    sim3d::SceneSettings s = sim3d::namedScene(opt->scene);
+    if (opt->rings) s.lidar.rings = *opt->rings;
+    if (opt->columns) s.lidar.columns = *opt->columns;
+    if (opt->frames) s.frames = *opt->frames;
+    if (opt->people) s.people = *opt->people;
+    if (opt->cars) s.cars = *opt->cars;
+    if (opt->seed) s.seed = *opt->seed;
+    const sim3d::SequenceCounts k = sim3d::writeSequence(s, opt->out, opt->kitti);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    const nlohmann::json j = {{"scene", s.scene}, {"frames", k.frames}, {"rings", s.lidar.rings}, {"columns", s.lidar.columns},
+                              {"people", s.people}, {"cars", s.cars}, {"seed", s.seed}, {"points", k.points},
+                              {"dynamic_points", k.dynamic_points}, {"gt_points", k.gt_points}, {"gt_dynamic_points", k.gt_dynamic_points},
+                              {"seconds", seconds}};
+    writeTextAtomic(opt->out + "/scene.json", j.dump(2) + "\n");
+    std::printf("lidar scene %s: %zu frames, %zu points (%.2f %% dynamic); gt_cloud.pcd %zu points (%zu dynamic) in %.1f s\n",
+                s.scene.c_str(), k.frames, k.points, k.points ? 100.0 * k.dynamic_points / k.points : 0.0, k.gt_points,
+                k.gt_dynamic_points, seconds);
+  });
+}
+
 void addSimulateCommand(CLI::App& app) {
   auto opt = std::make_shared<SimulateOptions>();
   const sim::SceneConfig defaults;
   CLI::App* cmd = app.add_subcommand("simulate", "simulate a scene: CMU log + ground-truth labels, trajectory and map");
   cmd->require_subcommand(0, 1);
   addNoiseCommand(cmd);
+  addLidarCommand(cmd);
   cmd->add_option("--scene", opt->scene, "named scene")->check(CLI::IsMember(sim::sceneNames()))->capture_default_str();
   cmd->add_option("--out", opt->out, "output folder (created if missing); required for a scene");
   cmd->add_flag("--png", opt->png, "also draw the scene (map, robot path, people's tracks)");
@@ -208,7 +253,7 @@ void addSimulateCommand(CLI::App& app) {
       ->check(CLI::IsMember({"office", "hall", "loop", "wean"}));
   cmd->add_option("--wean-map", opt->wean_map, "wean.dat(.gz) for the wean world");
   cmd->callback([opt, cmd] {
-    if (!cmd->get_subcommands().empty()) return;  // `simulate noise` ran instead
+    if (!cmd->get_subcommands().empty()) return;  // `simulate noise` or `simulate lidar` ran instead
     if (opt->out.empty()) throw CLI::RequiredError("--out");
     runSimulate(*opt);
   });

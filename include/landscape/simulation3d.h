@@ -1,0 +1,88 @@
+#pragma once
+/// \file simulation3d.h  A spinning 3D LiDAR in a street or a hall with moving people and cars:
+/// ground-truth labels per point, written in the DynamicMap layout (pcd/NNNNNN.pcd with the
+/// sensor pose in VIEWPOINT, gt_cloud.pcd) and as KITTI velodyne .bin + SemanticKITTI .label.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "landscape/cloud_io.h"
+
+namespace landscape::sim3d {
+
+/// \brief The scanner: `rings` beams spread evenly over [elevation_min, elevation_max], each
+/// sampled at `columns` azimuths over 360 degrees per revolution (one revolution = one frame).
+struct LidarSettings {
+  int rings = 32;
+  int columns = 1024;
+  double elevation_min = -25.0 * M_PI / 180.0;  ///< rad
+  double elevation_max = 15.0 * M_PI / 180.0;   ///< rad
+  double max_range = 80.0;                      ///< m, farther: no return
+  double min_range = 0.5;                       ///< m, nearer: no return (the vehicle itself)
+  double range_noise = 0.01;                    ///< m, one sigma
+  double mount_height = 1.8;                    ///< m above the ground
+};
+
+/// \brief A named scene and its overrides.
+struct SceneSettings {
+  std::string scene = "street";  ///< street or hall
+  int frames = 100;
+  double rate = 10.0;            ///< frames per second
+  double vehicle_speed = 2.0;    ///< m/s of the sensor platform
+  int people = 12;
+  int cars = 4;                  ///< moving cars (the street also has parked ones)
+  double stop_and_go = 0.25;     ///< share of movers that stand still for a while, then move
+  std::uint64_t seed = 7;
+  LidarSettings lidar;
+};
+
+/// Scenes `simulate lidar --scene` knows.
+const std::vector<std::string>& sceneNames();
+/// The named scene's settings. \throws std::invalid_argument for an unknown name.
+SceneSettings namedScene(const std::string& name);
+
+/// SemanticKITTI classes the simulator writes (moving ones are 252-259).
+enum class Semantic : std::uint32_t {
+  Road = 40, Building = 50, Pole = 80, Car = 10, Person = 30, MovingCar = 252, MovingPerson = 254
+};
+
+/// \brief One frame: the points in the sensor frame (the pose in sensor_origin_ /
+/// sensor_orientation_, map frame) and per point its class and whether it is dynamic.
+struct SimFrame {
+  Cloud cloud;
+  std::vector<Semantic> semantic;
+  std::vector<std::uint8_t> dynamic;  ///< 1 on a mover that is moving at this frame
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+};
+
+/// \brief Simulates a scene frame by frame (the movers advance between frames).
+class LidarSimulator {
+public:
+  explicit LidarSimulator(const SceneSettings& settings);
+  ~LidarSimulator();
+  /// The next frame; false after settings.frames.
+  bool next(SimFrame& frame);
+
+private:
+  struct World;
+  SceneSettings settings_;
+  std::unique_ptr<World> world_;
+  int frame_ = 0;
+};
+
+/// \brief Totals of a written sequence.
+struct SequenceCounts {
+  std::size_t frames = 0, points = 0, dynamic_points = 0;
+  std::size_t gt_points = 0, gt_dynamic_points = 0;  ///< gt_cloud.pcd (thinned to gt_voxel)
+};
+
+/// \brief Writes a whole scene into `folder`: pcd/NNNNNN.pcd, gt_cloud.pcd (every frame's points in
+/// the map frame, one per gt_voxel cell, intensity 1 = dynamic), poses.txt (KITTI: 3x4 row-major
+/// per frame) and, with `kitti`, velodyne/NNNNNN.bin + labels/NNNNNN.label.
+/// \throws OutputError when a file cannot be written.
+SequenceCounts writeSequence(const SceneSettings& settings, const std::string& folder, bool kitti, double gt_voxel = 0.1);
+
+}  // namespace landscape::sim3d

@@ -1,0 +1,119 @@
+// The 3D LiDAR simulator: files in the DynamicMap and KITTI layouts, geometry, labels,
+// determinism; and the OctoMap removal baseline scored on it with the benchmark's metrics.
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "landscape/cloud_io.h"
+#include "landscape/frame_reader.h"
+#include "landscape/simulation3d.h"
+#include "test_support.h"
+
+using namespace landscape;
+using landscape::test::runCli;
+using landscape::test::TempDir;
+namespace fs = std::filesystem;
+
+namespace {
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+sim3d::SceneSettings smallStreet() {
+  sim3d::SceneSettings s = sim3d::namedScene("street");
+  s.frames = 12;
+  s.lidar.rings = 16;
+  s.lidar.columns = 512;
+  return s;
+}
+}  // namespace
+
+TEST(Lidar3D, GroundPointsLieOnTheGroundAndMoversAreLabelledDynamic) {
+  sim3d::LidarSimulator simulator(smallStreet());
+  sim3d::SimFrame frame;
+  std::size_t frames = 0, ground = 0, dynamic = 0, points = 0;
+  while (simulator.next(frame)) {
+    ++frames;
+    ASSERT_EQ(frame.semantic.size(), frame.cloud.size());
+    const Eigen::Isometry3f T = frame.pose.cast<float>();
+    for (std::size_t i = 0; i < frame.cloud.size(); ++i) {
+      const auto& p = frame.cloud[i];
+      const Eigen::Vector3f w = T * Eigen::Vector3f(p.x, p.y, p.z);
+      const double range = Eigen::Vector3f(p.x, p.y, p.z).norm();
+      EXPECT_GE(range, 0.45);
+      EXPECT_LE(range, 80.1);
+      if (frame.semantic[i] == sim3d::Semantic::Road) {
+        ++ground;
+        EXPECT_NEAR(w.z(), 0.0, 0.06) << "a ground point off the ground";
+      }
+      const bool moving = frame.semantic[i] == sim3d::Semantic::MovingCar || frame.semantic[i] == sim3d::Semantic::MovingPerson;
+      EXPECT_EQ(frame.dynamic[i] != 0, moving);
+      if (moving) {
+        EXPECT_LE(w.z(), 1.8f);  // people 1.75 m, cars 1.5 m tall
+      }
+      dynamic += frame.dynamic[i];
+    }
+    points += frame.cloud.size();
+  }
+  EXPECT_EQ(frames, 12u);
+  EXPECT_GT(ground, points / 5);
+  EXPECT_GT(dynamic, 100u);
+  EXPECT_LT(dynamic, points / 2);
+}
+
+TEST(Lidar3D, WritesTheDynamicMapAndKittiLayoutsTheSameWayTwice) {
+  TempDir dir;
+  const auto r = runCli("simulate lidar --scene street --frames 12 --rings 16 --columns 512 --kitti --out " + dir.file("a"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream js(dir.file("a/scene.json"));
+  const auto j = nlohmann::json::parse(js);
+  EXPECT_EQ(j["frames"], 12);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.file("a/pcd")), fs::directory_iterator()), 12);
+  // the reader takes the folder as a DynamicMap sequence, poses from VIEWPOINT
+  FrameReader reader(dir.file("a"));
+  EXPECT_EQ(reader.format(), Format::DynamicMap);
+  Frame frame;
+  std::size_t points = 0;
+  while (reader.next(frame)) points += frame.cloud.size();
+  EXPECT_EQ(points, j["points"].get<std::size_t>());
+  // KITTI: 16 bytes a point, one label a point, the moving classes on exactly the dynamic points
+  const Cloud bin = loadKittiCloud(dir.file("a/velodyne/000003.bin"));
+  const auto labels = loadKittiLabels(dir.file("a/labels/000003.label"), bin.size());
+  std::size_t moving = 0;
+  for (auto l : labels) moving += isMovingKittiClass(l) ? 1 : 0;
+  const Cloud pcd = loadCloud(dir.file("a/pcd/000003.pcd"));
+  EXPECT_EQ(pcd.size(), bin.size());
+  EXPECT_GT(moving, 0u);
+  // the ground truth map: intensity 1 on dynamic points only
+  bool has_intensity = false;
+  const Cloud gt = loadCloud(dir.file("a/gt_cloud.pcd"), Format::Auto, &has_intensity);
+  EXPECT_TRUE(has_intensity);
+  std::size_t gt_dynamic = 0;
+  for (const auto& p : gt) gt_dynamic += p.intensity > 0.5f ? 1 : 0;
+  EXPECT_EQ(gt_dynamic, j["gt_dynamic_points"].get<std::size_t>());
+  // the same seed: the same bytes
+  ASSERT_EQ(runCli("simulate lidar --scene street --frames 12 --rings 16 --columns 512 --out " + dir.file("b")).exit_code, 0);
+  EXPECT_EQ(slurp(dir.file("a/pcd/000007.pcd")), slurp(dir.file("b/pcd/000007.pcd")));
+  EXPECT_EQ(slurp(dir.file("a/gt_cloud.pcd")), slurp(dir.file("b/gt_cloud.pcd")));
+}
+
+// The benchmark's OctoMap baseline on the simulated street, scored as the benchmark does: it
+// must remove the majority of the movers' points and keep most of the static map; a map that
+// keeps everything scores DA ~0, one that removes everything SA 0. (Measured at these sizes:
+// SA 87.5, DA 63.0; with 32 rings and 60 frames SA 87.6, DA 83.4 - it scores AA 82.4 on KITTI 00.)
+TEST(Lidar3D, TheOctoMapBaselineRemovesMostMoversOnTheStreet) {
+  TempDir dir;
+  ASSERT_EQ(runCli("simulate lidar --scene street --frames 30 --rings 16 --columns 1024 --out " + dir.file("seq")).exit_code, 0);
+  const auto m = runCli("map " + dir.file("seq") + " --resolution 0.1 --out " + dir.file("map"));
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  const auto e = runCli("eval dynamic-map " + dir.file("map/static_points.pcd") + " " + dir.file("seq/gt_cloud.pcd") + " --json -");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const auto j = nlohmann::json::parse(e.out);
+  EXPECT_GT(j["dynamic_points"].get<int>(), 1000);
+  EXPECT_GT(j["sa"].get<double>(), 80.0) << e.out;
+  EXPECT_GT(j["da"].get<double>(), 50.0) << e.out;
+}
