@@ -293,4 +293,9 @@ TEST(SequenceMap, TheOctoMapBaselineRemovesTheCrossingPersonAndKeepsTheWalls) {
   // a point sequence carries its poses: a trajectory is a usage error
   const auto bad = landscape::test::runCli("map " + dir.file("seq") + " --trajectory x.tum --out " + dir.file("out2"));
   EXPECT_EQ(bad.exit_code, 2);
+  // and a laser log carries none: it needs one
+  const auto no_poses = landscape::test::runCli("map " + landscape::test::sourcePath("data/sample/sample.log") + " --out " + dir.file("out3"));
+  EXPECT_EQ(no_poses.exit_code, 2);
+  EXPECT_NE(no_poses.err.find("--trajectory is required"), std::string::npos) << no_poses.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("out3")));
 }
