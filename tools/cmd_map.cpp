@@ -71,18 +71,8 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
     keep_progress.update(++done);
   }
   keep_progress.finish();
-  auto save = [&](const VoxelPoints& v, const std::string& name) {
-    Cloud cloud;
-    cloud.reserve(v.size());
-    for (const auto& p : v.points()) {
-      BeamPoint b;
-      b.x = p.x(), b.y = p.y(), b.z = p.z(), b.intensity = 0.0f, b.beam = static_cast<std::uint32_t>(cloud.size());
-      cloud.push_back(b);
-    }
-    savePcdAtomic(out.stagedPath(name), cloud);
-  };
-  save(kept, "static_points.pcd");
-  save(removed, "removed_points.pcd");
+  writeMapPoints(out.stagedPath("static_points.pcd"), out.finalPath("static_points.pcd"), kept);
+  writeMapPoints(out.stagedPath("removed_points.pcd"), out.finalPath("removed_points.pcd"), removed);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   const nlohmann::json summary = {{"input", opt.input},
                                   {"frames", frames},

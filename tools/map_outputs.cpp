@@ -57,6 +57,20 @@ void drawMap(const std::string& path, const OccupancyGrid& grid, const Trajector
 
 }  // namespace
 
+void writeMapPoints(const std::string& path, const std::string& shown_as, const VoxelPoints& points) {
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  cloud.reserve(points.size());
+  for (const auto& p : points.points()) cloud.push_back({p.x(), p.y(), p.z()});
+  cloud.width = static_cast<std::uint32_t>(cloud.size());
+  cloud.height = 1;
+  if (cloud.empty()) {  // PCL refuses to write an empty cloud
+    writeTextAtomic(path, "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+                          "COUNT 1 1 1\nWIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA ascii\n");
+    return;
+  }
+  if (pcl::io::savePCDFileBinary(path, cloud) != 0) throw OutputError(shown_as, "write failed");
+}
+
 nlohmann::json writeMapOutputs(StagedFolder& out, OccupancyMapBuilder& builder, const Trajectory& trajectory,
                                const MapProducts& products, const MapOutputOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -70,17 +84,7 @@ nlohmann::json writeMapOutputs(StagedFolder& out, OccupancyMapBuilder& builder, 
   out.stagedPath("map.yaml");
   writeMapServer(grid, pgm.substr(0, pgm.size() - 4));
   if (options.png) drawMap(out.stagedPath("map.png"), grid, trajectory, options.png_dynamic ? &products.dynamic_points.points() : nullptr);
-  pcl::PointCloud<pcl::PointXYZ> cloud;
-  cloud.reserve(products.static_points.size());
-  for (const auto& p : products.static_points.points()) cloud.push_back({p.x(), p.y(), p.z()});
-  cloud.width = static_cast<std::uint32_t>(cloud.size());
-  cloud.height = 1;
-  const std::string pcd = out.stagedPath("static_points.pcd");
-  if (cloud.empty() || pcl::io::savePCDFileBinary(pcd, cloud) != 0) {
-    if (!cloud.empty()) throw OutputError(out.finalPath("static_points.pcd"), "write failed");
-    writeTextAtomic(pcd, "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
-                         "COUNT 1 1 1\nWIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA ascii\n");
-  }
+  writeMapPoints(out.stagedPath("static_points.pcd"), out.finalPath("static_points.pcd"), products.static_points);
   std::size_t occupied = 0, free = 0;
   for (float v : grid.cells) {
     if (v == 1.0f) ++occupied;

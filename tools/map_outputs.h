@@ -51,6 +51,10 @@ struct MapProducts {
 double insertLog(LogReader& log, const Trajectory& trajectory, const std::string& trajectory_path, LabelsReader* labels,
                  OccupancyMapBuilder& builder, MapProducts& products, const char* progress_label);
 
+/// Writes `points` as a binary PCD (fields x y z; an empty cloud as a valid empty PCD) to the
+/// staged path `path`; `shown_as` names it in errors. \throws OutputError.
+void writeMapPoints(const std::string& path, const std::string& shown_as, const VoxelPoints& points);
+
 /// Writes map.bt (+ map.ot), map.pgm + map.yaml (the 2D projection, map_server trinary),
 /// map.png and static_points.pcd into `out`; returns their summary for summary.json.
 nlohmann::json writeMapOutputs(StagedFolder& out, OccupancyMapBuilder& builder, const Trajectory& trajectory,
