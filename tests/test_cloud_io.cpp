@@ -120,6 +120,23 @@ TEST(CloudIo, DetectsFormatFromContentNotExtension) {
 }
 
 // Regression tests for the fuzzers' findings (tests/fuzz, `make fuzz`).
+namespace {
+/// What loadCloud said of a PCD: the line and message of its InputError, if it threw one.
+struct PcdError {
+  bool thrown = false;
+  std::size_t line = 0;
+  std::string message;
+};
+PcdError pcdError(const std::string& path) {
+  try {
+    loadCloud(path, Format::Pcd);
+  } catch (const InputError& e) {
+    return {true, e.line(), e.what()};
+  }
+  return {};
+}
+}  // namespace
+
 TEST(CloudIoFuzzFindings, AnEmptyPcdIsAnInputErrorNotACrashInPcl) {
   landscape::test::TempDir dir;
   const std::string path = dir.write("empty.pcd", "");
@@ -137,12 +154,9 @@ TEST(CloudIoFuzzFindings, APlyWithZeroVerticesIsAnEmptyCloud) {
 TEST(CloudIoFuzzFindings, APcdHeaderWithoutFieldsOrDataIsAnInputErrorNamingTheLine) {
   landscape::test::TempDir dir;
   const std::string no_data = dir.write("nodata.pcd", "# .PCD v.5\nVERSION .cii\n0.05 0.11 0.07\n0.05 0.12 0.06\n");
-  try {
-    loadCloud(no_data, Format::Pcd);
-    FAIL() << "accepted a PCD without a header";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.line(), 3u) << e.what();
-  }
+  const PcdError no_data_error = pcdError(no_data);
+  ASSERT_TRUE(no_data_error.thrown) << "accepted a PCD without a header";
+  EXPECT_EQ(no_data_error.line, 3u) << no_data_error.message;
   const std::string truncated = dir.write("short.pcd",
                                           "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 10\nHEIGHT 1\nPOINTS 10\nDATA binary\n123");
   EXPECT_THROW(loadCloud(truncated, Format::Pcd), InputError);
@@ -157,29 +171,20 @@ TEST(CloudIoFuzzFindings, AZeroCountOrARepeatedPcdEntryIsAnInputErrorNotAnEscape
   const std::string zero_count = dir.write("zero_count.pcd",
                                            "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 0 1 1\nWIDTH 1\nHEIGHT 1\n"
                                            "POINTS 1\nDATA ascii\n1 2\n");
-  try {
-    loadCloud(zero_count, Format::Pcd);
-    FAIL() << "accepted COUNT 0";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.line(), 8u) << e.what();
-    EXPECT_NE(std::string(e.what()).find("COUNT"), std::string::npos) << e.what();
-  }
+  const PcdError zero_count_error = pcdError(zero_count);
+  ASSERT_TRUE(zero_count_error.thrown) << "accepted COUNT 0";
+  EXPECT_EQ(zero_count_error.line, 8u) << zero_count_error.message;
+  EXPECT_NE(zero_count_error.message.find("COUNT"), std::string::npos) << zero_count_error.message;
   const std::string repeated = dir.write("repeated.pcd",
                                          "FIELDS x y z\nHEIGHT 1\nPOINTS 3\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\n"
                                          "HEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
-  try {
-    loadCloud(repeated, Format::Pcd);
-    FAIL() << "accepted SIZE after POINTS";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.line(), 4u) << e.what();  // out of the specification's order
-  }
+  const PcdError repeated_error = pcdError(repeated);
+  ASSERT_TRUE(repeated_error.thrown) << "accepted SIZE after POINTS";
+  EXPECT_EQ(repeated_error.line, 4u) << repeated_error.message;  // out of the specification's order
   const std::string twice = dir.write("twice.pcd", "FIELDS x y z\nSIZE 4 4 4\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
-  try {
-    loadCloud(twice, Format::Pcd);
-    FAIL() << "accepted a repeated SIZE";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.line(), 3u) << e.what();
-  }
+  const PcdError twice_error = pcdError(twice);
+  ASSERT_TRUE(twice_error.thrown) << "accepted a repeated SIZE";
+  EXPECT_EQ(twice_error.line, 3u) << twice_error.message;
   // the fuzzer's own input, byte for byte
   const unsigned char found[] = {
       0x23, 0x20, 0x2e, 0x50, 0x43, 0x44, 0x20, 0x76, 0x2e, 0x35, 0x20, 0x08, 0x20, 0xae, 0x00, 0x2e, 0x35, 0x0a, 0x46,
@@ -199,12 +204,9 @@ TEST(CloudIoFuzzFindings, AHeaderWordInAnAsciiBodyIsAnInputErrorNamingTheLine) {
   const std::string path = dir.write("columns.pcd",
                                      "VERSION .5\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n"
                                      "POINTS 3\nDATA ascii\n1 2 3\nCOLUMNS0.005#/\n\n4 5 6\n");
-  try {
-    loadCloud(path, Format::Pcd);
-    FAIL() << "accepted a header word in the data";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.line(), 11u) << e.what();
-  }
+  const PcdError path_error = pcdError(path);
+  ASSERT_TRUE(path_error.thrown) << "accepted a header word in the data";
+  EXPECT_EQ(path_error.line, 11u) << path_error.message;
   // nan and inf are numbers here, as PCL writes them
   const std::string nan = dir.write("nan.pcd",
                                     "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
@@ -218,10 +220,7 @@ TEST(CloudIoFuzzFindings, ABlankNonEmptyHeaderLineIsAnInputErrorNamingTheLine) {
   landscape::test::TempDir dir;
   const std::string path = dir.write("cr.pcd", "\n\n\r\n# .PCD v.5\nVERSION .5\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
                                                "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
-  try {
-    loadCloud(path, Format::Pcd);
-    FAIL() << "accepted a blank header line";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.line(), 3u) << e.what();
-  }
+  const PcdError path_error = pcdError(path);
+  ASSERT_TRUE(path_error.thrown) << "accepted a blank header line";
+  EXPECT_EQ(path_error.line, 3u) << path_error.message;
 }
