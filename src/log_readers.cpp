@@ -115,7 +115,7 @@ private:
       if (last_timestamp_ - scan.timestamp > kMaxTimestampRegression) {
         os << "timestamp " << scan.timestamp << " goes back " << last_timestamp_ - scan.timestamp
            << " s from the previous scan's (more than " << kMaxTimestampRegression << " s: concatenated logs?)";
-        throw InputError(source_.path(), source_.lineNumber(), os.str());
+        fail(os.str());
       }
       os << source_.path() << ":" << source_.lineNumber() << ": timestamp " << scan.timestamp
          << " is earlier than the previous scan's " << last_timestamp_ << "; kept in file order";
