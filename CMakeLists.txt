@@ -22,7 +22,7 @@ set(LANDSCAPE_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search filters registration io)
+find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search filters registration io sample_consensus segmentation)
 find_package(octomap REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
@@ -65,6 +65,9 @@ add_library(landscape_slam
   src/log_noise.cpp
   src/correlative_matcher.cpp
   src/occupancy_map.cpp
+  src/voxel_nodes.cpp
+  src/ground.cpp
+  src/sequence_classifier.cpp
   src/pose_graph.cpp
   src/slam2d.cpp
   filters/src/landscape_filter.cpp
@@ -123,6 +126,8 @@ if(LANDSCAPE_BUILD_TESTS)
 endif()
 
 # The results tables of docs/results.md (scripts/results runs them).
+add_executable(results_3d tools/results_3d.cpp)
+target_link_libraries(results_3d PRIVATE landscape_slam landscape_warnings)
 add_executable(results_classifier tools/results_classifier.cpp)
 target_link_libraries(results_classifier PRIVATE landscape_slam landscape_warnings)
 add_executable(results_registration tools/results_registration.cpp)

@@ -19,6 +19,20 @@ std::string energyName(Energy e) { return e == Energy::AxelrodBennett ? "axelrod
 std::string solverName(Solver s) {
   return s == Solver::Descent ? "descent" : s == Solver::Spectral ? "spectral" : "exact";
 }
+std::string evidenceName(Evidence e) {
+  switch (e) {
+    case Evidence::Graph: return "graph";
+    case Evidence::PartialTrack: return "partial-track";
+    case Evidence::SeeThrough: return "see-through";
+    case Evidence::Displacement: return "displacement";
+    case Evidence::Object: return "object";
+    case Evidence::Neighbours: return "neighbours";
+    case Evidence::Ground: return "ground";
+    case Evidence::None: return "none";
+  }
+  return "?";
+}
+
 Propensity parsePropensity(const std::string& n) {
   if (n == "rigidity") return Propensity::Rigidity;
   if (n == "hua2016") return Propensity::Hua2016;
@@ -210,27 +224,59 @@ Eigen::Isometry3f alignToWindowScan(const std::vector<Eigen::Vector3f>& referenc
 
 enum class Sight { Visible, Hidden, SeeThrough };
 
+/// The visibility tolerance of a point at range r seen from `offset` scans away: the range noise,
+/// the sampling of the beams at grazing incidence, and the odometry error.
+float sightTolerance(float r, int offset, const ClassifierParams& p) {
+  return static_cast<float>(p.consistency_floor + 2.0 * r * p.angular_resolution +
+                            std::abs(offset) * (p.odometry_translation + r * p.odometry_rotation));
+}
+
 /// Where a point of the odometry frame falls in another scan: outside its field of view or behind
 /// something (Hidden: no evidence either way), on its beam's return (Visible), or short of the
 /// returns of its beam and both neighbours (SeeThrough: the place is free now). Scans without
 /// beam geometry see everything.
-Sight sightOf(const IndexedScan& scan, const Eigen::Vector3f& point, int offset, const ClassifierParams& p) {
-  if (!scan.hasBeams()) return Sight::Visible;
-  const IndexedScan::Beams& beams = scan.beams();
-  const Eigen::Vector3f q = scan.pose().inverse().cast<float>() * point;
+Sight sightOfPlanar(const IndexedScan::Beams& beams, const Eigen::Vector3f& q, int offset, const ClassifierParams& p) {
   const float r = std::hypot(q.x(), q.y());
   const float angle = std::atan2(q.y(), q.x());
   const long b = std::lround((angle - beams.angle_min) / beams.angle_increment);
   const long n = static_cast<long>(beams.ranges.size());
   if (b < 0 || b >= n) return Sight::Hidden;
-  const auto tolerance = static_cast<float>(p.consistency_floor + 2.0 * r * p.angular_resolution +
-                                            std::abs(offset) * (p.odometry_translation + r * p.odometry_rotation));
-  // `point` is already corrected into the window scan's odometry frame (alignToWindowScan).
+  const float tolerance = sightTolerance(r, offset, p);
   const float rho = beams.ranges[static_cast<std::size_t>(b)];
   if (rho < r - tolerance) return Sight::Hidden;  // occluded
   for (long c = std::max(0L, b - 1); c <= std::min(n - 1, b + 1); ++c)
     if (beams.ranges[static_cast<std::size_t>(c)] <= r + tolerance) return Sight::Visible;
   return Sight::SeeThrough;
+}
+
+/// The same test in a 3D range image: the point's pixel and its 8 neighbours (azimuth wraps round
+/// when the image spans 360 degrees) must all return beyond it for SeeThrough.
+Sight sightOfImage(const IndexedScan::Beams& beams, const Eigen::Vector3f& q, int offset, const ClassifierParams& p) {
+  const float r = q.norm();
+  const long columns = static_cast<long>(beams.columns()), rows = static_cast<long>(beams.rows);
+  const bool wraps = static_cast<float>(columns) * std::abs(beams.angle_increment) >= 2.0f * static_cast<float>(M_PI) - 1e-3f;
+  long col = std::lround((std::atan2(q.y(), q.x()) - beams.angle_min) / beams.angle_increment);
+  if (wraps) col = ((col % columns) + columns) % columns;
+  const long row = std::lround((std::atan2(q.z(), std::hypot(q.x(), q.y())) - beams.elevation_min) / beams.elevation_increment);
+  if (col < 0 || col >= columns || row < 0 || row >= rows) return Sight::Hidden;
+  const float tolerance = sightTolerance(r, offset, p);
+  auto range = [&](long rr, long cc) { return beams.ranges[static_cast<std::size_t>(rr * columns + cc)]; };
+  if (range(row, col) < r - tolerance) return Sight::Hidden;  // occluded
+  for (long rr = std::max(0L, row - 1); rr <= std::min(rows - 1, row + 1); ++rr)
+    for (long dc = -1; dc <= 1; ++dc) {
+      long cc = col + dc;
+      if (wraps) cc = (cc + columns) % columns;
+      else if (cc < 0 || cc >= columns) continue;
+      if (range(rr, cc) <= r + tolerance) return Sight::Visible;
+    }
+  return Sight::SeeThrough;
+}
+
+Sight sightOf(const IndexedScan& scan, const Eigen::Vector3f& point, int offset, const ClassifierParams& p) {
+  if (!scan.hasBeams()) return Sight::Visible;
+  // `point` is already corrected into the window scan's odometry frame (alignToWindowScan).
+  const Eigen::Vector3f q = scan.pose().inverse().cast<float>() * point;
+  return scan.beams().rows > 1 ? sightOfImage(scan.beams(), q, offset, p) : sightOfPlanar(scan.beams(), q, offset, p);
 }
 
 Tracks findTracks(const IndexedScan& reference, const std::vector<const IndexedScan*>& window,

@@ -1,5 +1,6 @@
 // OctoMap insertion, projection and file IO (see occupancy_map.h).
 #include "landscape/occupancy_map.h"
+#include "landscape/voxel_nodes.h"
 
 #include <algorithm>
 #include <cmath>
@@ -191,14 +192,8 @@ VoxelPoints::VoxelPoints(double resolution) : resolution_(resolution) {
 }
 
 bool VoxelPoints::add(const Eigen::Vector3f& p) {
-  // 21 bits per axis: +-1e6 voxels, +-52 km at 5 cm; farther points share the border voxels
-  auto axis = [this](float v) {
-    const double i = std::floor(static_cast<double>(v) / resolution_) + (1 << 20);
-    return static_cast<std::uint64_t>(std::clamp(i, 0.0, static_cast<double>((1 << 21) - 1)));
-  };
   if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) return false;
-  const std::uint64_t key = axis(p.x()) | axis(p.y()) << 21 | axis(p.z()) << 42;
-  if (!voxels_.insert(key).second) return false;
+  if (!voxels_.insert(voxelKey(p, resolution_)).second) return false;
   points_.push_back(p);
   return true;
 }

@@ -3,6 +3,7 @@
 // filters on identical poses).
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <memory>
 
 #include "commands.h"
@@ -11,84 +12,165 @@
 #include "landscape/frame_reader.h"
 #include "landscape/labels.h"
 #include "landscape/log_reader.h"
+#include "landscape/sequence_classifier.h"
 #include "map_outputs.h"
 
 namespace landscape::cli {
 namespace {
 
+/// How a 3D sequence's dynamic points are removed.
+enum class Removal { OctoMap, Landscape, Combined };
+const std::map<std::string, Removal> kRemovals = {
+    {"octomap", Removal::OctoMap}, {"landscape", Removal::Landscape}, {"combined", Removal::Combined}};
+std::string removalName(Removal r) {
+  for (const auto& [name, value] : kRemovals)
+    if (value == r) return name;
+  return "?";
+}
+
 struct MapCommandOptions {
   std::string input, trajectory, labels, out;
   Format format = Format::Auto;
   bool no_filter = false;
+  Removal removal = Removal::OctoMap;
+  SequenceClassifierParams sequence;
   MapOutputOptions map;
 };
 
+/// The points of a frame in the map frame.
+std::vector<Eigen::Vector3f> worldPoints(const Cloud& cloud) {
+  const Eigen::Isometry3f T = Eigen::Translation3f(cloud.sensor_origin_.head<3>()) * cloud.sensor_orientation_;
+  std::vector<Eigen::Vector3f> world;
+  world.reserve(cloud.size());
+  for (const auto& p : cloud) world.push_back(T * Eigen::Vector3f(p.x, p.y, p.z));
+  return world;
+}
+
 /// A 3D point sequence (DynamicMap layout: pcd/NNNNNN.pcd, the sensor pose in VIEWPOINT) into a
-/// 3D OctoMap, then the benchmark's OctoMap baseline of dynamic-point removal: every point of
-/// every frame is kept when its cell of the final map is occupied, removed otherwise.
+/// 3D OctoMap, with dynamic-point removal by
+///  - octomap: the benchmark's OctoMap baseline: every point of every frame is inserted, and kept
+///    when its cell of the final map is occupied;
+///  - landscape: the LandscapeFilter on voxel nodes, each frame against its window; the static
+///    points are kept (and inserted into the map);
+///  - combined: the filter's static points inserted, and kept when their cell ends occupied or
+///    when they are ground.
 void runSequenceMap(MapCommandOptions& opt, Format format) {
   const auto started = std::chrono::steady_clock::now();
   if (!opt.trajectory.empty() || !opt.labels.empty())
     throw CLI::ValidationError("--trajectory and --labels are for laser logs; a point sequence carries its poses (VIEWPOINT)");
+  const bool classify = opt.removal != Removal::OctoMap;
+  const bool ray_cast_removal = opt.removal != Removal::Landscape;
   FrameReader first_pass(opt.input, format);
   StagedFolder out(opt.out);
   OccupancyMapBuilder builder(opt.map.map);
   Progress progress("map: frame", first_pass.knownFrameCount());
-  Frame frame;
-  std::size_t frames = 0, points = 0;
-  auto worldPoints = [](const Cloud& cloud) {
-    const Eigen::Isometry3f T = Eigen::Translation3f(cloud.sensor_origin_.head<3>()) * cloud.sensor_orientation_;
-    std::vector<Eigen::Vector3f> world;
-    world.reserve(cloud.size());
-    for (const auto& p : cloud) world.push_back(T * Eigen::Vector3f(p.x, p.y, p.z));
-    return world;
-  };
-  while (first_pass.next(frame)) {
-    builder.insert(worldPoints(frame.cloud), {}, frame.cloud.sensor_origin_.head<3>());
-    points += frame.cloud.size();
-    progress.update(++frames);
-  }
-  progress.finish();
-  const double insert_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
-  octomap::OcTree& tree = builder.tree();
-  writeOctree(tree, out.stagedPath("map.bt"));
-  if (opt.map.ot) writeOctree(tree, out.stagedPath("map.ot"));
-  // second pass: keep the points whose cell ended occupied (thinned to 1 cm: memory follows the
-  // mapped area, and the benchmark's 5 cm rule cannot tell the difference)
+  std::size_t frames = 0, points = 0, filter_dynamic = 0;
+  double classify_ms = 0.0, insert_ms = 0.0;
+  // the filter's decision on every point of every frame, 1 byte a point, for the second pass
+  enum Decision : std::uint8_t { kStatic, kDynamic, kGround };
+  std::vector<std::vector<std::uint8_t>> decisions;
+  // thinned to 1 cm: memory follows the mapped area, and the benchmark's 5 cm rule cannot tell
   const double thin = std::min(0.01, opt.map.map.resolution / 5.0);
   VoxelPoints kept(thin), removed(thin);
   std::size_t kept_points = 0;
-  FrameReader second_pass(opt.input, format);
-  Progress keep_progress("map: keep, frame", frames);
-  std::size_t done = 0;
-  while (second_pass.next(frame)) {
-    for (const auto& p : worldPoints(frame.cloud)) {
-      const octomap::OcTreeNode* node = tree.search(p.x(), p.y(), p.z());
-      const bool occupied = node && tree.isNodeOccupied(node);
-      kept_points += occupied ? 1 : 0;
-      (occupied ? kept : removed).add(p);
+  auto insert = [&](const Frame& frame, const std::vector<Label>* frame_labels) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<Eigen::Vector3f> world = worldPoints(frame.cloud);
+    if (frame_labels) {
+      std::size_t n = 0;
+      for (std::size_t i = 0; i < world.size(); ++i) {
+        if ((*frame_labels)[i] == Label::Static) world[n++] = world[i];
+        else if (!ray_cast_removal) removed.add(world[i]);
+      }
+      filter_dynamic += world.size() - n;
+      world.resize(n);
+      if (!ray_cast_removal) {
+        for (const auto& p : world) kept.add(p);
+        kept_points += n;
+      }
     }
-    keep_progress.update(++done);
+    builder.insert(world, {}, frame.cloud.sensor_origin_.head<3>());
+    insert_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    points += frame.cloud.size();
+    progress.update(++frames);
+  };
+  Frame frame;
+  if (classify) {
+    FrameStreamClassifier classifier(opt.sequence);
+    std::vector<ClassifiedFrame> ready;
+    auto hand_over = [&] {
+      for (auto& c : ready) {
+        classify_ms += c.milliseconds;
+        insert(c.frame, &c.labels);
+        if (!ray_cast_removal) continue;
+        std::vector<std::uint8_t> d(c.labels.size());
+        for (std::size_t i = 0; i < d.size(); ++i)
+          d[i] = c.labels[i] == Label::Dynamic ? kDynamic : c.evidence[i] == Evidence::Ground ? kGround : kStatic;
+        decisions.push_back(std::move(d));
+      }
+      ready.clear();
+    };
+    while (first_pass.next(frame)) {
+      classifier.push(std::move(frame), ready);
+      hand_over();
+    }
+    classifier.finish(ready);
+    hand_over();
+  } else {
+    while (first_pass.next(frame)) insert(frame, nullptr);
   }
-  keep_progress.finish();
+  progress.finish();
+  octomap::OcTree& tree = builder.tree();
+  writeOctree(tree, out.stagedPath("map.bt"));
+  if (opt.map.ot) writeOctree(tree, out.stagedPath("map.ot"));
+  if (ray_cast_removal) {
+    // second pass: keep the points whose cell ended occupied; combined: the filter's static points
+    // whose cell ended occupied, and its ground (ray casting erodes the ground at grazing
+    // incidence: the filter's ground plane is the better judge there)
+    FrameReader second_pass(opt.input, format);
+    Progress keep_progress("map: keep, frame", frames);
+    std::size_t done = 0;
+    while (second_pass.next(frame)) {
+      const std::vector<Eigen::Vector3f> world = worldPoints(frame.cloud);
+      for (std::size_t i = 0; i < world.size(); ++i) {
+        const Eigen::Vector3f& p = world[i];
+        const std::uint8_t decision = classify ? decisions[done][i] : kStatic;
+        bool keep = decision != kDynamic;
+        if (keep && decision != kGround) {
+          const octomap::OcTreeNode* node = tree.search(p.x(), p.y(), p.z());
+          keep = node && tree.isNodeOccupied(node);
+        }
+        kept_points += keep ? 1 : 0;
+        (keep ? kept : removed).add(p);
+      }
+      keep_progress.update(++done);
+    }
+    keep_progress.finish();
+  }
   writeMapPoints(out.stagedPath("static_points.pcd"), out.finalPath("static_points.pcd"), kept);
   writeMapPoints(out.stagedPath("removed_points.pcd"), out.finalPath("removed_points.pcd"), removed);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   const nlohmann::json summary = {{"input", opt.input},
+                                  {"removal", removalName(opt.removal)},
                                   {"frames", frames},
                                   {"points", points},
                                   {"kept_points", kept_points},
                                   {"removed_points", points - kept_points},
+                                  {"filter_dynamic_points", filter_dynamic},
                                   {"static_points", kept.size()},
                                   {"removed_points_thinned", removed.size()},
                                   {"resolution_m", tree.getResolution()},
                                   {"leaves", tree.getNumLeafNodes()},
+                                  {"classify_ms", classify_ms},
                                   {"insert_ms", insert_ms},
                                   {"total_ms", seconds * 1000.0}};
   writeTextAtomic(out.stagedPath("map.json"), summary.dump(2) + "\n");
   out.commit();
-  std::printf("map: %zu frames, %zu points: %zu kept (occupied cells), %zu removed; %zu leaves at %.2f m in %.2f s\n", frames, points,
-              kept_points, points - kept_points, static_cast<std::size_t>(tree.getNumLeafNodes()), tree.getResolution(), seconds);
+  std::printf("map (%s): %zu frames, %zu points: %zu kept, %zu removed; %zu leaves at %.2f m in %.2f s\n",
+              removalName(opt.removal).c_str(), frames, points, kept_points, points - kept_points,
+              static_cast<std::size_t>(tree.getNumLeafNodes()), tree.getResolution(), seconds);
+  std::printf("  per frame: classify %.1f ms, insert %.1f ms\n", frames ? classify_ms / frames : 0.0,
+              frames ? insert_ms / frames : 0.0);
   std::printf("wrote %s/{map.bt,%sstatic_points.pcd,removed_points.pcd,map.json}\n", opt.out.c_str(), opt.map.ot ? "map.ot," : "");
 }
 
@@ -134,6 +216,13 @@ void addMapCommand(CLI::App& app) {
   cmd->add_option("--out", opt->out, "output folder")->required();
   addFormatOption(*cmd, opt->format);
   cmd->add_flag("--no-filter", opt->no_filter, "insert every return (ignore --labels)");
+  cmd->add_option("--removal", opt->removal, "3D sequences: dynamic-point removal by octomap (ray casting), landscape (the filter) or combined")
+      ->transform(CLI::CheckedTransformer(kRemovals, CLI::ignore_case))
+      ->default_str("octomap");
+  cmd->add_option("--window", opt->sequence.window, "3D sequences: other frames in each filter window")->capture_default_str();
+  cmd->add_option("--node-voxel", opt->sequence.node_voxel, "3D sequences: the filter's node voxel, m")->capture_default_str();
+  cmd->add_option("--gate", opt->sequence.classifier.gate_radius, "3D sequences: correspondence gate radius, m")->capture_default_str();
+  cmd->add_option("--consistency-floor", opt->sequence.classifier.consistency_floor, "3D sequences: rigidity bound floor, m")->capture_default_str();
   addMapOptions(*cmd, opt->map);
   cmd->callback([opt] { runMap(*opt); });
 }

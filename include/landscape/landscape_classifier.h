@@ -83,8 +83,12 @@ enum class Evidence : std::uint8_t {
   Displacement,  ///< its correspondences are off the static core's rigid motion: it moved
   Object,        ///< part of a person-sized cluster that is mostly dynamic
   Neighbours,    ///< untracked: the majority of its decided neighbours
+  Ground,        ///< on the ground plane under a 3D LiDAR: static, not a node
   None,          ///< untracked and alone: static (no evidence of motion)
 };
+
+/// The evidence's name (graph, partial-track, see-through, displacement, object, neighbours, ground, none).
+std::string evidenceName(Evidence e);
 
 /// \brief What one window's classification found.
 struct WindowResult {

@@ -30,11 +30,17 @@ public:
 
   /// Index of the nearest point (odometry frame) within `radius`, or -1.
   int nearest(const Eigen::Vector3f& query, float radius) const;
-  /// \brief The scan's beam geometry, for visibility tests: beam i points at angle_min + i * step
-  /// in the sensor's x-y plane and measured `ranges[i]` (infinity for no return).
+  /// \brief The scan's beam geometry, for visibility tests. A planar scan (rows = 1): beam i points
+  /// at angle_min + i * angle_increment in the sensor's x-y plane and measured `ranges[i]`
+  /// (infinity for no return). A spinning 3D LiDAR (rows > 1): a range image, pixel (row, column)
+  /// at elevation elevation_min + row * elevation_increment and azimuth angle_min + column *
+  /// angle_increment, `ranges[row * columns + column]` the nearest return in it (3D range).
   struct Beams {
     float angle_min = 0.0f, angle_increment = 0.0f;
+    std::size_t rows = 1;
+    float elevation_min = 0.0f, elevation_increment = 0.0f;
     std::vector<float> ranges;
+    std::size_t columns() const { return ranges.size() / rows; }
   };
   void setBeams(Beams beams) { beams_ = std::move(beams); }
   /// Empty when the scan has no beam geometry (a plain cloud).

@@ -126,6 +126,39 @@ public:
     params_.angular_resolution = std::abs(angle_increment) > 0.0f ? std::abs(angle_increment) : params_.angular_resolution;
   }
 
+  /** \brief Set the node voxel (m): with a positive size the classifier's nodes are voxels of a
+    * grid fixed in the common frame, each at the centroid of its points, and every point takes
+    * its voxel's label (METHOD.md 5: how a 3D scan of 1e5 points is classified). 0 (default):
+    * every point is a node, as a planar scan wants. */
+  void setNodeVoxelSize(double size) {
+    node_voxel_ = size;
+    cache_.clear();  // the window clouds were indexed at the old size
+  }
+  /** \brief Get the node voxel (m; 0: every point is a node). */
+  double getNodeVoxelSize() const { return node_voxel_; }
+
+  /** \brief Set the beam geometry of a spinning 3D LiDAR: `rings` beams spread evenly over
+    * [elevation_min, elevation_max] (rad, in the sensor frame), each sampled at `columns`
+    * azimuths over 360 degrees. Every cloud becomes a range image for the free-space evidence (a
+    * later or earlier scan that sees through a point's place says it moved); 0 rings disables it. */
+  void setRangeImage(std::size_t rings, float elevation_min, float elevation_max, std::size_t columns) {
+    image_rows_ = rings > 1 && columns > 0 ? rings : 0;
+    image_columns_ = columns;
+    image_elevation_min_ = elevation_min;
+    image_elevation_increment_ = rings > 1 ? (elevation_max - elevation_min) / static_cast<float>(rings - 1) : 0.0f;
+    cache_.clear();
+  }
+
+  /** \brief Set the ground threshold (m): with a positive value, the points within it of the
+    * ground plane under the sensor (landscape::groundMask) are static and are not nodes (the
+    * ground cannot move, and its sparse rings make poor correspondences). 0 (default): off. */
+  void setGroundThreshold(double threshold) {
+    ground_threshold_ = threshold;
+    cache_.clear();
+  }
+  /** \brief Get the ground threshold (m; 0: off). */
+  double getGroundThreshold() const { return ground_threshold_; }
+
   /** \brief Set every classifier parameter at once. */
   void setParams(const ClassifierParams& params) { params_ = params; }
   /** \brief Get every classifier parameter. */
@@ -133,6 +166,9 @@ public:
 
   /** \brief What the last filter() call found (reliability, node counts, energy). */
   const WindowResult& getWindowResult() const { return result_; }
+  /** \brief What decided the label of each point of the last input cloud (indexed like the cloud;
+    * Evidence::None for the points not classified). */
+  const std::vector<Evidence>& getEvidence() const { return evidence_; }
   /** \brief False when the last window had no clearly rigid group (e.g. a crowd filled the view). */
   bool isReliable() const { return result_.reliable; }
 
@@ -142,15 +178,28 @@ protected:
   void applyFilter(pcl::Indices& indices) override;
 
 private:
-  /// The cloud as the classifier sees it: finite points only, with the map back to the cloud.
-  std::shared_ptr<IndexedScan> index(const PointCloud& cloud, std::vector<int>& cloud_index) const;
+  /// The cloud as the classifier sees it: its finite points (`cloud_index` maps them back to the
+  /// cloud), or with a node voxel their voxel nodes (`node_of_point`: each finite point's node,
+  /// -1 for a ground point, which is no node).
+  std::shared_ptr<IndexedScan> index(const PointCloud& cloud, std::vector<int>& cloud_index,
+                                     std::vector<int>& node_of_point) const;
+
+  /// The beams of a planar scanner's points (sensor frame), as setBeamGeometry describes them.
+  IndexedScan::Beams planarBeams(const std::vector<Eigen::Vector3f>& points) const;
+  /// The range image of a cloud's points (sensor frame), as setRangeImage describes it.
+  IndexedScan::Beams rangeImage(const std::vector<Eigen::Vector3f>& points) const;
 
   std::vector<PointCloudConstPtr> window_;
   std::vector<int> offsets_;
   ClassifierParams params_;
   WindowResult result_;
+  std::vector<Evidence> evidence_;
   float beam_angle_min_ = 0.0f, beam_angle_increment_ = 0.0f;
   std::size_t beam_count_ = 0;
+  double node_voxel_ = 0.0;
+  double ground_threshold_ = 0.0;
+  std::size_t image_rows_ = 0, image_columns_ = 0;
+  float image_elevation_min_ = 0.0f, image_elevation_increment_ = 0.0f;
   /// Window clouds already indexed, kept while they stay in the window (a stream reuses them).
   mutable std::map<const PointCloud*, std::shared_ptr<IndexedScan>> cache_;
 };

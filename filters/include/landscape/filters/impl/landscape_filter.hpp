@@ -6,6 +6,8 @@
 #include <limits>
 
 #include "landscape/filters/landscape_filter.h"
+#include "landscape/ground.h"
+#include "landscape/voxel_nodes.h"
 
 namespace landscape {
 
@@ -18,9 +20,11 @@ std::vector<int> LandscapeFilter<PointT>::getWindowOffsets() const {
 }
 
 template <typename PointT>
-std::shared_ptr<IndexedScan> LandscapeFilter<PointT>::index(const PointCloud& cloud, std::vector<int>& cloud_index) const {
+std::shared_ptr<IndexedScan> LandscapeFilter<PointT>::index(const PointCloud& cloud, std::vector<int>& cloud_index,
+                                                            std::vector<int>& node_of_point) const {
   std::vector<Eigen::Vector3f> points;
   cloud_index.clear();
+  node_of_point.clear();
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const PointT& p = cloud[i];
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
@@ -30,20 +34,76 @@ std::shared_ptr<IndexedScan> LandscapeFilter<PointT>::index(const PointCloud& cl
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.translation() = cloud.sensor_origin_.template head<3>().template cast<double>();
   pose.linear() = cloud.sensor_orientation_.template cast<double>().normalized().toRotationMatrix();
-  auto scan = std::make_shared<IndexedScan>(points, pose);
-  if (beam_count_ > 0) {
-    IndexedScan::Beams beams;
-    beams.angle_min = beam_angle_min_;
-    beams.angle_increment = beam_angle_increment_;
-    beams.ranges.assign(beam_count_, std::numeric_limits<float>::infinity());
-    for (const auto& p : points) {
-      const long b = std::lround((std::atan2(p.y(), p.x()) - beam_angle_min_) / beam_angle_increment_);
-      if (b >= 0 && b < static_cast<long>(beam_count_))
-        beams.ranges[static_cast<std::size_t>(b)] = std::min(beams.ranges[static_cast<std::size_t>(b)], std::hypot(p.x(), p.y()));
-    }
-    scan->setBeams(std::move(beams));
+  // the beam geometry from every return (before any reduction to voxel nodes)
+  IndexedScan::Beams beams = beam_count_ > 0 ? planarBeams(points) : image_rows_ > 0 ? rangeImage(points) : IndexedScan::Beams();
+  // ground points are no nodes
+  if (ground_threshold_ > 0.0) {
+    const std::vector<std::uint8_t> ground = groundMask(points, ground_threshold_);
+    std::vector<Eigen::Vector3f> above;
+    std::vector<int> position(points.size(), -1);
+    for (std::size_t i = 0; i < points.size(); ++i)
+      if (!ground[i]) {
+        position[i] = static_cast<int>(above.size());
+        above.push_back(points[i]);
+      }
+    points = std::move(above);
+    node_of_point = std::move(position);
+  } else {
+    node_of_point.resize(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) node_of_point[i] = static_cast<int>(i);
   }
+  if (node_voxel_ > 0.0) {
+    const VoxelNodes nodes = voxelNodes(points, pose, node_voxel_);
+    for (int& n : node_of_point)
+      if (n >= 0) n = nodes.node_of_point[static_cast<std::size_t>(n)];
+    points = nodes.sensor_points;
+  }
+  auto scan = std::make_shared<IndexedScan>(std::move(points), pose);
+  if (node_voxel_ > 0.0) {
+    // a node's centroid moves within its voxel as the scans sample it differently
+    // (up to a face diagonal, sqrt(2) voxel, on a surface cut by sparse rings): that is its
+    // sampling distance at least, which the slide bounds take half of
+    std::vector<float> spacing = scan->spacing();
+    for (float& d : spacing) d = std::max(d, static_cast<float>(node_voxel_ * M_SQRT2));
+    scan->setSpacing(std::move(spacing));
+  }
+  if (!beams.ranges.empty()) scan->setBeams(std::move(beams));
   return scan;
+}
+
+template <typename PointT>
+IndexedScan::Beams LandscapeFilter<PointT>::planarBeams(const std::vector<Eigen::Vector3f>& points) const {
+  IndexedScan::Beams beams;
+  beams.angle_min = beam_angle_min_;
+  beams.angle_increment = beam_angle_increment_;
+  beams.ranges.assign(beam_count_, std::numeric_limits<float>::infinity());
+  for (const auto& p : points) {
+    const long b = std::lround((std::atan2(p.y(), p.x()) - beam_angle_min_) / beam_angle_increment_);
+    if (b >= 0 && b < static_cast<long>(beam_count_))
+      beams.ranges[static_cast<std::size_t>(b)] = std::min(beams.ranges[static_cast<std::size_t>(b)], std::hypot(p.x(), p.y()));
+  }
+  return beams;
+}
+
+template <typename PointT>
+IndexedScan::Beams LandscapeFilter<PointT>::rangeImage(const std::vector<Eigen::Vector3f>& points) const {
+  IndexedScan::Beams image;
+  image.rows = image_rows_;
+  image.angle_min = 0.0f;
+  image.angle_increment = 2.0f * static_cast<float>(M_PI) / static_cast<float>(image_columns_);
+  image.elevation_min = image_elevation_min_;
+  image.elevation_increment = image_elevation_increment_;
+  image.ranges.assign(image_rows_ * image_columns_, std::numeric_limits<float>::infinity());
+  const long columns = static_cast<long>(image_columns_);
+  for (const auto& p : points) {
+    long col = std::lround(std::atan2(p.y(), p.x()) / image.angle_increment);
+    col = ((col % columns) + columns) % columns;
+    const long row = std::lround((std::atan2(p.z(), std::hypot(p.x(), p.y())) - image.elevation_min) / image.elevation_increment);
+    if (row < 0 || row >= static_cast<long>(image_rows_)) continue;
+    float& range = image.ranges[static_cast<std::size_t>(row * columns + col)];
+    range = std::min(range, p.norm());
+  }
+  return image;
 }
 
 template <typename PointT>
@@ -51,9 +111,14 @@ void LandscapeFilter<PointT>::applyFilter(pcl::Indices& indices) {
   indices.clear();
   removed_indices_->clear();
   result_ = WindowResult();
+  evidence_.assign(input_->size(), Evidence::None);
   if (!(params_.gate_radius > 0.0) || !(params_.consistency_floor >= 0.0) || !(params_.margin > 0.0)) {
     PCL_ERROR("[%s::applyFilter] The gate radius and margin must be positive and the consistency floor non-negative.\n",
               getClassName().c_str());
+    return;
+  }
+  if (!(node_voxel_ >= 0.0)) {
+    PCL_ERROR("[%s::applyFilter] The node voxel must be non-negative.\n", getClassName().c_str());
     return;
   }
   if (!offsets_.empty() && offsets_.size() != window_.size()) {
@@ -61,41 +126,51 @@ void LandscapeFilter<PointT>::applyFilter(pcl::Indices& indices) {
               window_.size());
     return;
   }
-  std::vector<int> reference_index;
-  const std::shared_ptr<IndexedScan> reference = index(*input_, reference_index);
-  // cloud index -> position among the finite points
-  std::vector<int> position(input_->size(), -1);
-  for (std::size_t k = 0; k < reference_index.size(); ++k) position[static_cast<std::size_t>(reference_index[k])] = static_cast<int>(k);
-  std::vector<int> query, query_cloud_index;
+  std::vector<int> reference_index, reference_node;
+  const std::shared_ptr<IndexedScan> reference = index(*input_, reference_index, reference_node);
+  // cloud index -> its node (kNotFinite, kGround)
+  constexpr int kGround = -1, kNotFinite = -2;
+  std::vector<int> node_of(input_->size(), kNotFinite);
+  for (std::size_t k = 0; k < reference_index.size(); ++k) node_of[static_cast<std::size_t>(reference_index[k])] = reference_node[k];
+  // the nodes holding the requested points are classified (query), each once
+  std::vector<int> query, query_of_node(reference->size(), -1);
   for (const auto i : *indices_) {
-    const int k = position[static_cast<std::size_t>(i)];
-    if (k < 0) {
-      if (extract_removed_indices_) removed_indices_->push_back(i);  // NaN policy: never returned
-      continue;
+    const int n = node_of[static_cast<std::size_t>(i)];
+    if (n < 0) continue;
+    if (query_of_node[static_cast<std::size_t>(n)] < 0) {
+      query_of_node[static_cast<std::size_t>(n)] = static_cast<int>(query.size());
+      query.push_back(n);
     }
-    query.push_back(k);
-    query_cloud_index.push_back(static_cast<int>(i));
   }
   // The window, reusing the clouds indexed by an earlier call.
   std::map<const PointCloud*, std::shared_ptr<IndexedScan>> kept;
   std::vector<const IndexedScan*> window;
-  std::vector<int> unused;
+  std::vector<int> unused, unused_nodes;
   for (const auto& cloud : window_) {
     if (!cloud) continue;
     auto found = cache_.find(cloud.get());
-    std::shared_ptr<IndexedScan> scan = found != cache_.end() ? found->second : index(*cloud, unused);
+    std::shared_ptr<IndexedScan> scan = found != cache_.end() ? found->second : index(*cloud, unused, unused_nodes);
     kept[cloud.get()] = scan;
     window.push_back(scan.get());
   }
   cache_ = std::move(kept);
   std::vector<int> offsets = getWindowOffsets();
   offsets.resize(window.size());
-  if (query.empty()) return;
-  result_ = classifyWindow(*reference, window, offsets, params_, query);
-  for (std::size_t q = 0; q < query.size(); ++q) {
-    const bool dynamic = result_.labels[q] == Label::Dynamic;
-    if (dynamic == negative_) indices.push_back(query_cloud_index[q]);
-    else if (extract_removed_indices_) removed_indices_->push_back(query_cloud_index[q]);
+  if (!query.empty()) result_ = classifyWindow(*reference, window, offsets, params_, query);
+  // every requested point in cloud order: NaN never returned, ground static, the rest its node's label
+  for (const auto i : *indices_) {
+    const int n = node_of[static_cast<std::size_t>(i)];
+    bool dynamic = true;
+    if (n == kGround) {
+      dynamic = false;
+      evidence_[static_cast<std::size_t>(i)] = Evidence::Ground;
+    } else if (n >= 0) {
+      const auto q = static_cast<std::size_t>(query_of_node[static_cast<std::size_t>(n)]);
+      dynamic = result_.labels[q] == Label::Dynamic;
+      evidence_[static_cast<std::size_t>(i)] = result_.evidence[q];
+    }
+    if (n != kNotFinite && dynamic == negative_) indices.push_back(i);
+    else if (extract_removed_indices_) removed_indices_->push_back(i);
   }
 }
 

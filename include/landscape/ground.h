@@ -1,0 +1,20 @@
+#pragma once
+/// \file ground.h  The ground under a 3D LiDAR: the dominant plane below the sensor.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace landscape {
+
+/// Default distance (m) from the ground plane within which a point is ground.
+constexpr double kDefaultGroundThreshold = 0.15;
+
+/// \brief Marks the ground points of a scan (sensor frame, z up, the sensor roughly level): the
+/// plane within 15 degrees of horizontal that holds the most points below the sensor (PCL's
+/// RANSAC, fixed seed: the same input gives the same plane), fitted on at most 5e3 of them;
+/// every point within `threshold` of it is ground. No plane (too few points below): none is.
+std::vector<std::uint8_t> groundMask(const std::vector<Eigen::Vector3f>& points, double threshold = kDefaultGroundThreshold);
+
+}  // namespace landscape

@@ -1,0 +1,66 @@
+#pragma once
+/// \file sequence_classifier.h  Classifies a stream of 3D frames (a DynamicMap or KITTI sequence)
+/// with the LandscapeFilter, each frame against a window of its neighbours, on voxel nodes.
+
+#include <deque>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "landscape/filters/landscape_filter.h"
+#include "landscape/frame_reader.h"
+#include "landscape/ground.h"
+#include "landscape/labels.h"
+
+namespace landscape {
+
+/// Default window of a 3D sequence: 16 other frames (0.8 s either side at 10 Hz): a walker at
+/// 1 m/s must leave its place for the free-space evidence to see through it.
+constexpr std::size_t kDefaultFrameWindow = 16;
+/// Default node voxel of a 3D sequence (m): a 32 x 1024 street frame becomes about 5e3 nodes.
+constexpr double kDefaultNodeVoxel = 0.3;
+
+/// The classifier's defaults for a spinning 3D LiDAR (the 2D defaults assume a planar scan).
+ClassifierParams sequenceClassifierDefaults();
+
+/// \brief The settings of a 3D sequence's classification.
+struct SequenceClassifierParams {
+  ClassifierParams classifier = sequenceClassifierDefaults();
+  std::size_t window = kDefaultFrameWindow;  ///< other frames in each window
+  bool online = false;                       ///< earlier frames only
+  double node_voxel = kDefaultNodeVoxel;     ///< m
+  double ground_threshold = kDefaultGroundThreshold;  ///< m (0: no ground segmentation)
+  /// The LiDAR's beams for the free-space evidence (0 rings: none); the simulator's by default.
+  std::size_t rings = 32, columns = 1024;
+  double elevation_min = -25.0 * M_PI / 180.0, elevation_max = 15.0 * M_PI / 180.0;  ///< rad
+};
+
+/// \brief A frame with the label of every point (Static or Dynamic).
+struct ClassifiedFrame {
+  Frame frame;
+  std::vector<Label> labels;
+  std::vector<Evidence> evidence;  ///< what decided each point's label
+  WindowResult window;      ///< what the window's classification found (node counts, reliability)
+  double milliseconds = 0;  ///< classification time of this frame (nodes, tracks, graph, solve)
+};
+
+/// \brief Feeds frames in order; hands each one back once its window is complete (online: at
+/// once). Near the ends of the sequence the window takes what exists.
+class FrameStreamClassifier {
+public:
+  explicit FrameStreamClassifier(const SequenceClassifierParams& params);
+  void push(Frame frame, std::vector<ClassifiedFrame>& ready);
+  void finish(std::vector<ClassifiedFrame>& ready);
+
+private:
+  void classify(std::size_t position, std::vector<ClassifiedFrame>& ready);
+  void trim();
+
+  SequenceClassifierParams params_;
+  std::size_t before_, after_;
+  std::deque<std::shared_ptr<Frame>> frames_;
+  std::size_t next_ = 0;
+  LandscapeFilter<BeamPoint> filter_{true};
+};
+
+}  // namespace landscape

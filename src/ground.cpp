@@ -1,0 +1,45 @@
+#include "landscape/ground.h"
+
+#include <cmath>
+
+#include <pcl/ModelCoefficients.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+namespace landscape {
+
+std::vector<std::uint8_t> groundMask(const std::vector<Eigen::Vector3f>& points, double threshold) {
+  std::vector<std::uint8_t> ground(points.size(), 0);
+  // candidates: below the sensor by 0.3 m at least, thinned to at most 5e3
+  std::size_t below = 0;
+  for (const auto& p : points) below += p.z() < -0.3f;
+  if (below < 50) return ground;
+  const std::size_t step = std::max<std::size_t>(1, below / 5000);
+  auto candidates = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  std::size_t seen = 0;
+  for (const auto& p : points)
+    if (p.z() < -0.3f && seen++ % step == 0) candidates->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  pcl::SACSegmentation<pcl::PointXYZ> segmentation;
+  segmentation.setOptimizeCoefficients(true);
+  segmentation.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+  segmentation.setAxis(Eigen::Vector3f::UnitZ());
+  segmentation.setEpsAngle(15.0 * M_PI / 180.0);
+  segmentation.setMethodType(pcl::SAC_RANSAC);
+  segmentation.setMaxIterations(100);
+  segmentation.setDistanceThreshold(threshold);
+  segmentation.setInputCloud(candidates);
+  pcl::PointIndices inliers;
+  pcl::ModelCoefficients plane;
+  segmentation.segment(inliers, plane);
+  if (inliers.indices.size() < 30 || plane.values.size() != 4) return ground;
+  const Eigen::Vector3f n(plane.values[0], plane.values[1], plane.values[2]);
+  const float norm = n.norm();
+  if (!(norm > 0.0f)) return ground;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    ground[i] = std::abs(n.dot(points[i]) + plane.values[3]) / norm <= static_cast<float>(threshold) ? 1 : 0;
+  return ground;
+}
+
+}  // namespace landscape

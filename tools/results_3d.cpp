@@ -1,0 +1,125 @@
+// The landscape filter on the simulated 3D LiDAR scenes, per point against the simulator's own
+// labels: precision, recall and IoU of the dynamic class, static accuracy, and where the errors
+// are (by class and by range), with the time per frame. Prints Markdown.
+//   build/bin/results_3d [--scene street|hall] [--frames N] [--node-voxel M] [--window N]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <string>
+
+#include "landscape/sequence_classifier.h"
+#include "landscape/simulation3d.h"
+
+using namespace landscape;
+
+namespace {
+
+struct Counts {
+  std::size_t tp = 0, fp = 0, fn = 0, tn = 0;
+  void add(bool truth, bool said) {
+    if (truth && said) ++tp;
+    else if (!truth && said) ++fp;
+    else if (truth) ++fn;
+    else ++tn;
+  }
+};
+
+const char* semanticName(sim3d::Semantic s) {
+  switch (s) {
+    case sim3d::Semantic::Road: return "road";
+    case sim3d::Semantic::Building: return "building";
+    case sim3d::Semantic::Pole: return "pole";
+    case sim3d::Semantic::Car: return "parked car";
+    case sim3d::Semantic::Person: return "standing person";
+    case sim3d::Semantic::MovingCar: return "moving car";
+    case sim3d::Semantic::MovingPerson: return "moving person";
+  }
+  return "?";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string scene = "street";
+  int frames = 60;
+  SequenceClassifierParams params;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--scene")) scene = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--frames")) frames = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--node-voxel")) params.node_voxel = std::atof(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--window")) params.window = static_cast<std::size_t>(std::atoi(argv[i + 1]));
+    else if (!std::strcmp(argv[i], "--floor")) params.classifier.consistency_floor = std::atof(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--gate")) params.classifier.gate_radius = std::atof(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--object-gap")) params.classifier.object_gap = std::atof(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--object-extent")) params.classifier.object_extent = std::atof(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--ground")) params.ground_threshold = std::atof(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--rings")) params.rings = static_cast<std::size_t>(std::atoi(argv[i + 1]));
+    else {
+      std::fprintf(stderr, "unknown option %s\n", argv[i]);
+      return 2;
+    }
+  }
+  sim3d::SceneSettings settings = sim3d::namedScene(scene);
+  settings.frames = frames;
+  sim3d::LidarSimulator simulator(settings);
+  FrameStreamClassifier classifier(params);
+  // the simulator's labels of the frames waiting for their window
+  std::map<std::size_t, sim3d::SimFrame> truth;
+  Counts all;
+  std::map<std::string, Counts> by_class;
+  std::map<int, Counts> by_range;  // 10 m bins
+  std::map<std::string, Counts> by_evidence;
+  double ms = 0.0;
+  std::size_t done = 0, nodes = 0, unreliable = 0;
+  std::vector<ClassifiedFrame> ready;
+  auto score = [&] {
+    for (const auto& c : ready) {
+      const sim3d::SimFrame& t = truth.at(c.frame.index);
+      for (std::size_t i = 0; i < c.labels.size(); ++i) {
+        const bool said = c.labels[i] == Label::Dynamic;
+        const bool dynamic = t.dynamic[i] != 0;
+        all.add(dynamic, said);
+        by_class[semanticName(t.semantic[i])].add(dynamic, said);
+        by_evidence[std::string("evidence: ") + evidenceName(c.evidence[i])].add(dynamic, said);
+        const auto& p = t.cloud[i];
+        by_range[static_cast<int>(std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z) / 10.0)].add(dynamic, said);
+      }
+      ms += c.milliseconds;
+      nodes += c.window.nodes + c.window.partial + c.window.untracked;
+      unreliable += c.window.reliable ? 0 : 1;
+      truth.erase(c.frame.index);
+      ++done;
+    }
+    ready.clear();
+  };
+  sim3d::SimFrame f;
+  std::size_t index = 0;
+  while (simulator.next(f)) {
+    Frame frame;
+    frame.index = index;
+    frame.cloud = f.cloud;
+    truth[index++] = f;
+    classifier.push(std::move(frame), ready);
+    score();
+  }
+  classifier.finish(ready);
+  score();
+  auto row = [](const char* name, const Counts& c) {
+    const double precision = c.tp + c.fp ? 100.0 * c.tp / (c.tp + c.fp) : 0.0;
+    const double recall = c.tp + c.fn ? 100.0 * c.tp / (c.tp + c.fn) : 0.0;
+    const double iou = c.tp + c.fp + c.fn ? 100.0 * c.tp / (c.tp + c.fp + c.fn) : 0.0;
+    const double static_accuracy = c.tn + c.fp ? 100.0 * c.tn / (c.tn + c.fp) : 0.0;
+    std::printf("| %s | %zu | %zu | %.2f | %.2f | %.2f | %.2f |\n", name, c.tp + c.fn + c.fp + c.tn, c.tp + c.fn, precision,
+                recall, iou, static_accuracy);
+  };
+  std::printf("%s, %zu frames, node voxel %.2f m, window %zu: %.1f ms a frame, %.0f nodes a frame, %zu unreliable\n\n",
+              scene.c_str(), done, params.node_voxel, params.window, ms / done, static_cast<double>(nodes) / done, unreliable);
+  std::printf("| points | count | dynamic | precision | recall | IoU | static accuracy |\n|---|---|---|---|---|---|---|\n");
+  row("all", all);
+  for (const auto& [name, c] : by_class) row(name.c_str(), c);
+  for (const auto& [name, c] : by_evidence) row(name.c_str(), c);
+  for (const auto& [bin, c] : by_range) row((std::to_string(bin * 10) + "-" + std::to_string(bin * 10 + 10) + " m").c_str(), c);
+  return 0;
+}
