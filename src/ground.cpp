@@ -1,5 +1,6 @@
 #include "landscape/ground.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <pcl/ModelCoefficients.h>
@@ -12,15 +13,23 @@ namespace landscape {
 
 std::vector<std::uint8_t> groundMask(const std::vector<Eigen::Vector3f>& points, double threshold) {
   std::vector<std::uint8_t> ground(points.size(), 0);
-  // candidates: below the sensor by 0.3 m at least, thinned to at most 5e3
+  // candidates: the lowest band of the points below the sensor (within 0.5 m of their 2nd
+  // percentile height), so that a car roof or a table under the sensor cannot pass for the
+  // ground; thinned to at most 5e3
+  std::vector<float> heights;
+  for (const auto& p : points)
+    if (p.z() < -0.3f) heights.push_back(p.z());
+  if (heights.size() < 50) return ground;
+  const auto low = heights.begin() + static_cast<std::ptrdiff_t>(heights.size() / 50);
+  std::nth_element(heights.begin(), low, heights.end());
+  const float band = *low + 0.5f;
   std::size_t below = 0;
-  for (const auto& p : points) below += p.z() < -0.3f;
-  if (below < 50) return ground;
+  for (const auto& p : points) below += p.z() < band;
   const std::size_t step = std::max<std::size_t>(1, below / 5000);
   auto candidates = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   std::size_t seen = 0;
   for (const auto& p : points)
-    if (p.z() < -0.3f && seen++ % step == 0) candidates->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+    if (p.z() < band && seen++ % step == 0) candidates->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
   pcl::SACSegmentation<pcl::PointXYZ> segmentation;
   segmentation.setOptimizeCoefficients(true);
   segmentation.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);

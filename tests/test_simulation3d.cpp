@@ -101,19 +101,33 @@ TEST(Lidar3D, WritesTheDynamicMapAndKittiLayoutsTheSameWayTwice) {
   EXPECT_EQ(slurp(dir.file("a/gt_cloud.pcd")), slurp(dir.file("b/gt_cloud.pcd")));
 }
 
-// The benchmark's OctoMap baseline on the simulated street, scored as the benchmark does: it
-// must remove the majority of the movers' points and keep most of the static map; a map that
-// keeps everything scores DA ~0, one that removes everything SA 0. (Measured at these sizes:
-// SA 87.5, DA 63.0; with 32 rings and 60 frames SA 87.6, DA 83.4 - it scores AA 82.4 on KITTI 00.)
-TEST(Lidar3D, TheOctoMapBaselineRemovesMostMoversOnTheStreet) {
+// The three removals of `landscape map SEQUENCE` on the simulated street, scored as the DynamicMap
+// benchmark does (a map that keeps everything scores DA ~0, one that removes everything SA 0):
+// the benchmark's OctoMap baseline removes about half the movers' points and erodes the static
+// map; the landscape filter keeps the static map; the two combined beat the baseline on AA.
+// (With 32 rings and 60 frames: docs/results-3d.md.)
+TEST(Lidar3D, TheFilterKeepsTheStaticPointsAndTheCombinationRemovesMoreThanTheOctoMapBaseline) {
   TempDir dir;
-  ASSERT_EQ(runCli("simulate lidar --scene street --frames 30 --rings 16 --columns 1024 --out " + dir.file("seq")).exit_code, 0);
-  const auto m = runCli("map " + dir.file("seq") + " --resolution 0.1 --out " + dir.file("map"));
-  ASSERT_EQ(m.exit_code, 0) << m.err;
-  const auto e = runCli("eval dynamic-map " + dir.file("map/static_points.pcd") + " " + dir.file("seq/gt_cloud.pcd") + " --json -");
-  ASSERT_EQ(e.exit_code, 0) << e.err;
-  const auto j = nlohmann::json::parse(e.out);
-  EXPECT_GT(j["dynamic_points"].get<int>(), 1000);
-  EXPECT_GT(j["sa"].get<double>(), 80.0) << e.out;
-  EXPECT_GT(j["da"].get<double>(), 50.0) << e.out;
+  ASSERT_EQ(runCli("simulate lidar --scene street --frames 20 --rings 16 --columns 512 --out " + dir.file("seq")).exit_code, 0);
+  auto score = [&](const std::string& removal) {
+    const std::string out = dir.file("map-" + removal);
+    const auto m =
+        runCli("map " + dir.file("seq") + " --removal " + removal + " --rings 16 --columns 512 --resolution 0.1 --out " + out);
+    EXPECT_EQ(m.exit_code, 0) << m.err;
+    const auto summary = nlohmann::json::parse(slurp(out + "/map.json"));
+    EXPECT_EQ(summary["removal"], removal);
+    const auto e = runCli("eval dynamic-map " + out + "/static_points.pcd " + dir.file("seq/gt_cloud.pcd") + " --json -");
+    EXPECT_EQ(e.exit_code, 0) << e.err;
+    return nlohmann::json::parse(e.out);
+  };
+  // measured: octomap SA 84.90 DA 52.85 AA 66.98; landscape SA 99.83 DA 44.15;
+  // combined SA 98.39 DA 60.78 AA 77.33
+  const auto octomap = score("octomap"), landscape = score("landscape"), combined = score("combined");
+  EXPECT_GT(octomap["dynamic_points"].get<int>(), 1000);
+  EXPECT_GT(octomap["sa"].get<double>(), 80.0) << octomap;
+  EXPECT_GT(octomap["da"].get<double>(), 45.0) << octomap;
+  EXPECT_GT(landscape["sa"].get<double>(), 99.5) << landscape;
+  EXPECT_GT(landscape["da"].get<double>(), 35.0) << landscape;
+  EXPECT_GT(combined["sa"].get<double>(), 97.0) << combined;
+  EXPECT_GT(combined["aa"].get<double>(), octomap["aa"].get<double>() + 5.0) << combined;
 }

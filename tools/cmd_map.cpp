@@ -34,6 +34,7 @@ struct MapCommandOptions {
   bool no_filter = false;
   Removal removal = Removal::OctoMap;
   SequenceClassifierParams sequence;
+  double elevation_min_deg = sequence.elevation_min * 180.0 / M_PI, elevation_max_deg = sequence.elevation_max * 180.0 / M_PI;
   MapOutputOptions map;
 };
 
@@ -52,13 +53,19 @@ std::vector<Eigen::Vector3f> worldPoints(const Cloud& cloud) {
 ///    when its cell of the final map is occupied;
 ///  - landscape: the LandscapeFilter on voxel nodes, each frame against its window; the static
 ///    points are kept (and inserted into the map);
-///  - combined: the filter's static points inserted, and kept when their cell ends occupied or
-///    when they are ground.
+///  - combined: the filter's static points inserted; those it decided on weak evidence are kept
+///    only when their cell ends occupied (graph nodes and the ground are kept).
 void runSequenceMap(MapCommandOptions& opt, Format format) {
   const auto started = std::chrono::steady_clock::now();
   if (!opt.trajectory.empty() || !opt.labels.empty())
     throw CLI::ValidationError("--trajectory and --labels are for laser logs; a point sequence carries its poses (VIEWPOINT)");
   const bool classify = opt.removal != Removal::OctoMap;
+  opt.sequence.elevation_min = opt.elevation_min_deg * M_PI / 180.0;
+  opt.sequence.elevation_max = opt.elevation_max_deg * M_PI / 180.0;
+  if (classify && (opt.sequence.window == 0 || !(opt.sequence.node_voxel > 0.0) || !(opt.sequence.ground_threshold >= 0.0) ||
+                   (opt.sequence.rings > 0 && (opt.sequence.columns == 0 || !(opt.elevation_max_deg > opt.elevation_min_deg)))))
+    throw CLI::ValidationError("--window and --node-voxel must be positive, --ground non-negative, and a range image needs "
+                               "--columns > 0 and --elevation-max above --elevation-min");
   const bool ray_cast_removal = opt.removal != Removal::Landscape;
   FrameReader first_pass(opt.input, format);
   StagedFolder out(opt.out);
@@ -67,7 +74,7 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
   std::size_t frames = 0, points = 0, filter_dynamic = 0;
   double classify_ms = 0.0, insert_ms = 0.0;
   // the filter's decision on every point of every frame, 1 byte a point, for the second pass
-  enum Decision : std::uint8_t { kStatic, kDynamic, kGround };
+  enum Decision : std::uint8_t { kWeakStatic, kDynamic, kGround, kGraph };  // kWeakStatic: the map decides
   std::vector<std::vector<std::uint8_t>> decisions;
   // thinned to 1 cm: memory follows the mapped area, and the benchmark's 5 cm rule cannot tell
   const double thin = std::min(0.01, opt.map.map.resolution / 5.0);
@@ -105,7 +112,10 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
         if (!ray_cast_removal) continue;
         std::vector<std::uint8_t> d(c.labels.size());
         for (std::size_t i = 0; i < d.size(); ++i)
-          d[i] = c.labels[i] == Label::Dynamic ? kDynamic : c.evidence[i] == Evidence::Ground ? kGround : kStatic;
+          d[i] = c.labels[i] == Label::Dynamic          ? kDynamic
+                 : c.evidence[i] == Evidence::Ground ? kGround
+                 : c.evidence[i] == Evidence::Graph  ? kGraph
+                                                     : kWeakStatic;
         decisions.push_back(std::move(d));
       }
       ready.clear();
@@ -124,9 +134,10 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
   writeOctree(tree, out.stagedPath("map.bt"));
   if (opt.map.ot) writeOctree(tree, out.stagedPath("map.ot"));
   if (ray_cast_removal) {
-    // second pass: keep the points whose cell ended occupied; combined: the filter's static points
-    // whose cell ended occupied, and its ground (ray casting erodes the ground at grazing
-    // incidence: the filter's ground plane is the better judge there)
+    // second pass: keep the points whose cell ended occupied. Combined: the map's free space
+    // overrides only the filter's weak static decisions (partial tracks, neighbours, no evidence);
+    // its graph nodes (tracked and rigid across the window) and its ground stay, since ray casting
+    // erodes static surfaces at grazing incidence (the baseline's SA loss)
     FrameReader second_pass(opt.input, format);
     Progress keep_progress("map: keep, frame", frames);
     std::size_t done = 0;
@@ -134,9 +145,9 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
       const std::vector<Eigen::Vector3f> world = worldPoints(frame.cloud);
       for (std::size_t i = 0; i < world.size(); ++i) {
         const Eigen::Vector3f& p = world[i];
-        const std::uint8_t decision = classify ? decisions[done][i] : kStatic;
+        const std::uint8_t decision = classify ? decisions[done][i] : kWeakStatic;
         bool keep = decision != kDynamic;
-        if (keep && decision != kGround) {
+        if (keep && decision == kWeakStatic) {
           const octomap::OcTreeNode* node = tree.search(p.x(), p.y(), p.z());
           keep = node && tree.isNodeOccupied(node);
         }
@@ -216,11 +227,18 @@ void addMapCommand(CLI::App& app) {
   cmd->add_option("--out", opt->out, "output folder")->required();
   addFormatOption(*cmd, opt->format);
   cmd->add_flag("--no-filter", opt->no_filter, "insert every return (ignore --labels)");
-  cmd->add_option("--removal", opt->removal, "3D sequences: dynamic-point removal by octomap (ray casting), landscape (the filter) or combined")
-      ->transform(CLI::CheckedTransformer(kRemovals, CLI::ignore_case))
-      ->default_str("octomap");
+  cmd->add_option_function<std::string>(
+         "--removal", [opt](const std::string& name) { opt->removal = kRemovals.at(name); },
+         "3D sequences: dynamic-point removal by octomap (ray casting), landscape (the filter) or combined (both)")
+      ->check(CLI::IsMember({"octomap", "landscape", "combined"}))
+      ->default_str(removalName(opt->removal));
   cmd->add_option("--window", opt->sequence.window, "3D sequences: other frames in each filter window")->capture_default_str();
   cmd->add_option("--node-voxel", opt->sequence.node_voxel, "3D sequences: the filter's node voxel, m")->capture_default_str();
+  cmd->add_option("--ground", opt->sequence.ground_threshold, "3D sequences: ground plane distance, m (0: no ground)")->capture_default_str();
+  cmd->add_option("--rings", opt->sequence.rings, "3D sequences: the LiDAR's rings, for the filter's range image (0: none)")->capture_default_str();
+  cmd->add_option("--columns", opt->sequence.columns, "3D sequences: the LiDAR's columns per revolution")->capture_default_str();
+  cmd->add_option("--elevation-min", opt->elevation_min_deg, "3D sequences: the lowest ring's elevation, deg")->capture_default_str();
+  cmd->add_option("--elevation-max", opt->elevation_max_deg, "3D sequences: the highest ring's elevation, deg")->capture_default_str();
   cmd->add_option("--gate", opt->sequence.classifier.gate_radius, "3D sequences: correspondence gate radius, m")->capture_default_str();
   cmd->add_option("--consistency-floor", opt->sequence.classifier.consistency_floor, "3D sequences: rigidity bound floor, m")->capture_default_str();
   addMapOptions(*cmd, opt->map);

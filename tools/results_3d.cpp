@@ -1,11 +1,11 @@
 // The landscape filter on the simulated 3D LiDAR scenes, per point against the simulator's own
 // labels: precision, recall and IoU of the dynamic class, static accuracy, and where the errors
 // are (by class and by range), with the time per frame. Prints Markdown.
-//   build/bin/results_3d [--scene street|hall] [--frames N] [--node-voxel M] [--window N]
+//   build/bin/results_3d [--scene street|hall] [--frames N] [--rings N --columns N] [--node-voxel M]
+//                        [--window N] [--ground M] [--no-image] ...
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <map>
 #include <string>
 
@@ -45,24 +45,40 @@ int main(int argc, char** argv) {
   std::string scene = "street";
   int frames = 60;
   SequenceClassifierParams params;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--scene")) scene = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--frames")) frames = std::atoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--node-voxel")) params.node_voxel = std::atof(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--window")) params.window = static_cast<std::size_t>(std::atoi(argv[i + 1]));
-    else if (!std::strcmp(argv[i], "--floor")) params.classifier.consistency_floor = std::atof(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--gate")) params.classifier.gate_radius = std::atof(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--object-gap")) params.classifier.object_gap = std::atof(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--object-extent")) params.classifier.object_extent = std::atof(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--ground")) params.ground_threshold = std::atof(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--rings")) params.rings = static_cast<std::size_t>(std::atoi(argv[i + 1]));
+  sim3d::LidarSettings lidar;
+  for (int i = 1; i < argc; ++i) {
+    const std::string option = argv[i];
+    auto value = [&] {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "%s needs a value\n", option.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (option == "--scene") scene = value();
+    else if (option == "--frames") frames = std::atoi(value());
+    else if (option == "--node-voxel") params.node_voxel = std::atof(value());
+    else if (option == "--window") params.window = static_cast<std::size_t>(std::atoi(value()));
+    else if (option == "--floor") params.classifier.consistency_floor = std::atof(value());
+    else if (option == "--gate") params.classifier.gate_radius = std::atof(value());
+    else if (option == "--object-gap") params.classifier.object_gap = std::atof(value());
+    else if (option == "--object-extent") params.classifier.object_extent = std::atof(value());
+    else if (option == "--ground") params.ground_threshold = std::atof(value());
+    else if (option == "--rings") lidar.rings = std::atoi(value());
+    else if (option == "--columns") lidar.columns = std::atoi(value());
+    else if (option == "--no-image") params.rings = 0;
     else {
-      std::fprintf(stderr, "unknown option %s\n", argv[i]);
+      std::fprintf(stderr, "unknown option %s\n", option.c_str());
       return 2;
     }
   }
   sim3d::SceneSettings settings = sim3d::namedScene(scene);
   settings.frames = frames;
+  settings.lidar = lidar;
+  if (params.rings > 0) {
+    params.rings = static_cast<std::size_t>(lidar.rings);
+    params.columns = static_cast<std::size_t>(lidar.columns);
+  }
   sim3d::LidarSimulator simulator(settings);
   FrameStreamClassifier classifier(params);
   // the simulator's labels of the frames waiting for their window

@@ -12,8 +12,9 @@ namespace landscape {
 constexpr double kDefaultGroundThreshold = 0.15;
 
 /// \brief Marks the ground points of a scan (sensor frame, z up, the sensor roughly level): the
-/// plane within 15 degrees of horizontal that holds the most points below the sensor (PCL's
-/// RANSAC, fixed seed: the same input gives the same plane), fitted on at most 5e3 of them;
+/// plane within 15 degrees of horizontal that holds the most of the lowest points (within 0.5 m
+/// of the 2nd percentile height of those 0.3 m or more below the sensor; PCL's RANSAC with its
+/// fixed seed: the same input gives the same plane), fitted on at most 5e3 of them;
 /// every point within `threshold` of it is ground. No plane (too few points below): none is.
 std::vector<std::uint8_t> groundMask(const std::vector<Eigen::Vector3f>& points, double threshold = kDefaultGroundThreshold);
 

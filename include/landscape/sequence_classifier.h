@@ -11,6 +11,7 @@
 #include "landscape/frame_reader.h"
 #include "landscape/ground.h"
 #include "landscape/labels.h"
+#include "landscape/simulation3d.h"
 
 namespace landscape {
 
@@ -31,8 +32,10 @@ struct SequenceClassifierParams {
   double node_voxel = kDefaultNodeVoxel;     ///< m
   double ground_threshold = kDefaultGroundThreshold;  ///< m (0: no ground segmentation)
   /// The LiDAR's beams for the free-space evidence (0 rings: none); the simulator's by default.
-  std::size_t rings = 32, columns = 1024;
-  double elevation_min = -25.0 * M_PI / 180.0, elevation_max = 15.0 * M_PI / 180.0;  ///< rad
+  std::size_t rings = static_cast<std::size_t>(sim3d::LidarSettings{}.rings);
+  std::size_t columns = static_cast<std::size_t>(sim3d::LidarSettings{}.columns);
+  double elevation_min = sim3d::LidarSettings{}.elevation_min;  ///< rad
+  double elevation_max = sim3d::LidarSettings{}.elevation_max;  ///< rad
 };
 
 /// \brief A frame with the label of every point (Static or Dynamic).

@@ -1,0 +1,122 @@
+// The landscape classifier on 3D LiDAR frames: voxel nodes, the ground plane, the range-image
+// free-space evidence, and the whole FrameStreamClassifier scored per point on the simulated
+// street against the simulator's own labels.
+#include <gtest/gtest.h>
+
+#include "landscape/ground.h"
+#include "landscape/sequence_classifier.h"
+#include "landscape/simulation3d.h"
+#include "landscape/voxel_nodes.h"
+
+using namespace landscape;
+
+TEST(VoxelNodes, OneNodePerVoxelAtTheCentroidOfItsPoints) {
+  // two voxels of 1 m (the pose shifts the grid by half a voxel in x)
+  const std::vector<Eigen::Vector3f> points = {{0.1f, 0.2f, 0.2f}, {0.3f, 0.4f, 0.4f}, {0.7f, 0.2f, 0.2f}, {0.2f, 1.5f, 0.5f}};
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = Eigen::Vector3d(0.5, 0.0, 0.0);  // x 0.1 -> 0.6, 0.3 -> 0.8, 0.7 -> 1.2
+  const VoxelNodes nodes = voxelNodes(points, pose, 1.0);
+  ASSERT_EQ(nodes.sensor_points.size(), 3u);
+  EXPECT_EQ(nodes.node_of_point, (std::vector<int>{0, 0, 1, 2}));
+  EXPECT_TRUE(nodes.sensor_points[0].isApprox(Eigen::Vector3f(0.2f, 0.3f, 0.3f)));  // sensor frame
+  EXPECT_TRUE(nodes.sensor_points[1].isApprox(points[2]));
+  EXPECT_THROW(voxelNodes(points, pose, 0.0), std::invalid_argument);
+}
+
+TEST(Ground, TheLowestPlaneIsGroundNotACarRoofUnderTheSensor) {
+  std::vector<Eigen::Vector3f> points;
+  for (int x = -20; x <= 20; ++x)
+    for (int y = -20; y <= 20; ++y) points.emplace_back(0.5f * x, 0.5f * y, -1.8f);  // the ground, 1.8 m down
+  const std::size_t ground_points = points.size();
+  for (int x = 0; x < 60; ++x)
+    for (int y = 0; y < 60; ++y) points.emplace_back(1.0f + 0.05f * x, 0.05f * y, -0.4f);  // a dense roof, 1.4 m up
+  points.emplace_back(3.0f, 3.0f, 1.0f);                                                  // a wall point
+  const std::vector<std::uint8_t> ground = groundMask(points);
+  std::size_t marked = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    EXPECT_EQ(ground[i] != 0, i < ground_points) << "point " << i << " at z " << points[i].z();
+    marked += ground[i];
+  }
+  EXPECT_EQ(marked, ground_points);
+  EXPECT_EQ(groundMask({{1.0f, 0.0f, 0.5f}}), std::vector<std::uint8_t>{0}) << "no plane: no ground";
+}
+
+namespace {
+struct Score {
+  std::size_t tp = 0, fp = 0, fn = 0, tn = 0;
+  double precision() const { return static_cast<double>(tp) / static_cast<double>(tp + fp); }
+  double recall() const { return static_cast<double>(tp) / static_cast<double>(tp + fn); }
+  double staticAccuracy() const { return static_cast<double>(tn) / static_cast<double>(tn + fp); }
+};
+
+/// The FrameStreamClassifier on a simulated street of 16 x 512 beams, scored per point.
+Score classifyStreet(const SequenceClassifierParams& base, std::size_t* frames_out = nullptr) {
+  sim3d::SceneSettings settings = sim3d::namedScene("street");
+  settings.frames = 24;
+  settings.lidar.rings = 16;
+  settings.lidar.columns = 512;
+  SequenceClassifierParams params = base;
+  if (params.rings > 0) {  // the range image of these beams
+    params.rings = 16;
+    params.columns = 512;
+  }
+  sim3d::LidarSimulator simulator(settings);
+  FrameStreamClassifier classifier(params);
+  std::map<std::size_t, std::vector<std::uint8_t>> truth;
+  Score score;
+  std::size_t frames = 0;
+  std::vector<ClassifiedFrame> ready;
+  auto tally = [&] {
+    for (const auto& c : ready) {
+      const auto& dynamic = truth.at(c.frame.index);
+      EXPECT_EQ(c.labels.size(), dynamic.size());
+      EXPECT_EQ(c.evidence.size(), dynamic.size());
+      for (std::size_t i = 0; i < c.labels.size(); ++i) {
+        const bool said = c.labels[i] == Label::Dynamic;
+        if (said && dynamic[i]) ++score.tp;
+        else if (said) ++score.fp;
+        else if (dynamic[i]) ++score.fn;
+        else ++score.tn;
+        EXPECT_NE(c.labels[i], Label::Invalid);
+      }
+      truth.erase(c.frame.index);
+      ++frames;
+    }
+    ready.clear();
+  };
+  sim3d::SimFrame f;
+  for (std::size_t index = 0; simulator.next(f); ++index) {
+    Frame frame;
+    frame.index = index;
+    frame.cloud = f.cloud;
+    truth[index] = f.dynamic;
+    classifier.push(std::move(frame), ready);
+    tally();
+  }
+  classifier.finish(ready);
+  tally();
+  if (frames_out) *frames_out = frames;
+  return score;
+}
+}  // namespace
+
+TEST(FrameStreamClassifier, FindsTheMoversOfASimulatedStreetAndKeepsTheStaticPoints) {
+  std::size_t frames = 0;
+  const Score s = classifyStreet(SequenceClassifierParams(), &frames);
+  EXPECT_EQ(frames, 24u) << "every frame handed back once";
+  ASSERT_GT(s.tp + s.fn, 1000u) << "the scene has movers";
+  // measured (results_3d --frames 24 --rings 16 --columns 512): precision 0.913, recall 0.555,
+  // static accuracy 0.9986; 16 rings see a walker on 4 or 5 of them only
+  EXPECT_GT(s.precision(), 0.85);
+  EXPECT_GT(s.recall(), 0.45);
+  EXPECT_GT(s.staticAccuracy(), 0.995);
+}
+
+TEST(FrameStreamClassifier, TheFreeSpaceEvidenceIsWhatFindsMostMovers) {
+  SequenceClassifierParams without_image;
+  without_image.rings = 0;  // no range image: correspondences and pairs only
+  const Score with = classifyStreet(SequenceClassifierParams());
+  const Score without = classifyStreet(without_image);
+  // measured: recall 0.555 with the range image, 0.115 without
+  EXPECT_GT(with.recall(), without.recall() + 0.3);
+}
