@@ -28,6 +28,8 @@ MapInsertion parseMapInsertion(const std::string& name) {
 }
 
 OccupancyMapBuilder::OccupancyMapBuilder(const MapSettings& settings) : settings_(settings), tree_(settings.resolution) {
+  if (settings_.ray_voxel > 0.0 && settings_.insertion != MapInsertion::Batched)
+    throw std::invalid_argument("a ray voxel needs the batched insertion");
   tree_.setProbHit(settings_.prob_hit);
   tree_.setProbMiss(settings_.prob_miss);
   tree_.setClampingThresMin(settings_.clamping_min);
@@ -87,11 +89,17 @@ void OccupancyMapBuilder::reserve(std::size_t more) {
   old.swap(cells_);
   for (const Cell& c : old)
     if (c.key != kEmpty) cells_[slot(c.key)] = c;
+  // this scan's touched cells moved with the rehash
+  for (std::size_t& i : touched_) i = slot(old[i].key);
 }
 
 void OccupancyMapBuilder::touch(const octomap::OcTreeKey& key, bool occupied) {
   const std::uint64_t packed = pack(key);
-  const std::size_t i = slot(packed);
+  std::size_t i = slot(packed);
+  if (cells_[i].key == kEmpty && 2 * (used_ + 1) > cells_.size()) {
+    reserve(used_ + 1);  // doubles at least: amortised O(1) a new cell
+    i = slot(packed);
+  }
   Cell& c = cells_[i];
   if (c.key == kEmpty) {
     c.key = packed;
@@ -104,18 +112,6 @@ void OccupancyMapBuilder::touch(const octomap::OcTreeKey& key, bool occupied) {
   } else if (occupied) {
     c.occupied = true;
   }
-}
-
-std::size_t OccupancyMapBuilder::rayCellBound(const std::vector<Eigen::Vector3f>& ends, const Eigen::Vector3f& origin,
-                                              double cap) const {
-  // a 3D DDA ray of length L visits at most 3 (L / res + 1) cells, plus its end cell
-  std::size_t n = 0;
-  for (const auto& e : ends) {
-    double length = static_cast<double>((e - origin).norm());
-    if (cap >= 0) length = std::min(length, cap);
-    n += static_cast<std::size_t>(3.0 * (length / settings_.resolution + 1.0)) + 2;
-  }
-  return n;
 }
 
 void OccupancyMapBuilder::apply(Cell& c, float update) const {
@@ -136,16 +132,23 @@ void OccupancyMapBuilder::castScan(const std::vector<Eigen::Vector3f>& hits, con
     touched_.clear();
   };
   // the returns: the key sets of OcTree::computeUpdate (free along the ray, occupied at its end)
-  reserve(rayCellBound(hits, origin, settings_.max_range) + rayCellBound(clear_ends, origin, settings_.clearing_range));
+  // the table grows as cells come (an upper bound of the rays' cells would reserve gigabytes for
+  // a dense 3D scan: 1e5 rays of up to 80 m)
+  if (cells_.empty()) reserve(hits.size() + clear_ends.size());
   ++stamp_;
+  // with a ray voxel, the rays of the first return of each cube only (every return is a hit)
+  ray_cubes_.clear();
+  auto castsRay = [this](const Eigen::Vector3f& h) {
+    return !(settings_.ray_voxel > 0.0) || ray_cubes_.insert(voxelKey(h, settings_.ray_voxel)).second;
+  };
   for (const auto& h : hits) {
     const octomap::point3d p = toOcto(h);
     if (settings_.max_range < 0.0 || (p - o).norm() <= settings_.max_range) {
-      if (tree_.computeRayKeys(o, p, ray_))
+      if (castsRay(h) && tree_.computeRayKeys(o, p, ray_))
         for (const auto& k : ray_) touch(k, false);
       octomap::OcTreeKey key;
       if (tree_.coordToKeyChecked(p, key)) touch(key, true);
-    } else {
+    } else if (castsRay(h)) {
       const octomap::point3d end = o + (p - o).normalized() * static_cast<float>(settings_.max_range);
       if (tree_.computeRayKeys(o, end, ray_))
         for (const auto& k : ray_) touch(k, false);

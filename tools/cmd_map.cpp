@@ -171,6 +171,7 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
                                   {"static_points", kept.size()},
                                   {"removed_points_thinned", removed.size()},
                                   {"resolution_m", tree.getResolution()},
+                                  {"ray_voxel_m", opt.map.map.ray_voxel},
                                   {"leaves", tree.getNumLeafNodes()},
                                   {"classify_ms", classify_ms},
                                   {"insert_ms", insert_ms},

@@ -26,6 +26,9 @@ void addMapOptions(CLI::App& cmd, MapOutputOptions& o) {
          "--insertion", [&o](const std::string& name) { o.map.insertion = parseMapInsertion(name); },
          "map: plain (insertPointCloud per scan), lazy, batched (same map, faster)")
       ->default_str(mapInsertionName(o.map.insertion));
+  cmd.add_option("--ray-voxel", o.map.ray_voxel, "map: one free-space ray per cube of this edge, m (0: every return; batched)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd.add_flag("--ot", o.ot, "also write map.ot (full probabilities)");
   cmd.add_flag("--no-png{false}", o.png, "do not draw map.png");
   cmd.add_flag("--no-png-dynamic{false}", o.png_dynamic, "leave the removed dynamic points out of map.png");
@@ -93,6 +96,7 @@ nlohmann::json writeMapOutputs(StagedFolder& out, OccupancyMapBuilder& builder, 
   const double write_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return {{"resolution_m", res},
           {"insertion", mapInsertionName(builder.settings().insertion)},
+          {"ray_voxel_m", builder.settings().ray_voxel},
           {"scans", builder.scans()},
           {"leaves", tree.getNumLeafNodes()},
           {"grid", {{"width", grid.width}, {"height", grid.height}, {"occupied_cells", occupied}, {"free_cells", free}}},

@@ -42,6 +42,11 @@ struct MapSettings {
   double max_range = -1.0;        ///< m, returns farther away only clear space up to here (< 0: no limit)
   double clearing_range = 4.0;    ///< m, no-return beams clear space up to here (0: they clear nothing)
   MapInsertion insertion = MapInsertion::Batched;
+  /// m: > 0 casts the free-space ray of one return per cube of this edge (the first of the
+  /// scan to reach it), every return still marking its own cell occupied (batched insertion
+  /// only); 0: every return casts its ray, as OctoMap does. A coarse ray voxel trades free space
+  /// right next to the surfaces for far fewer rays on dense 3D scans.
+  double ray_voxel = 0.0;
 };
 
 /// \brief Builds an octomap::OcTree scan by scan. Points and origins are in the map frame.
@@ -74,7 +79,7 @@ private:
   static std::uint64_t pack(const octomap::OcTreeKey& k) {
     return std::uint64_t{k[0]} | (std::uint64_t{k[1]} << 16) | (std::uint64_t{k[2]} << 32);
   }
-  /// Grows the table (between scans only: touched_ holds indices) to fit `more` new cells.
+  /// Grows the table to fit `more` new cells (remapping this scan's touched_ indices).
   void reserve(std::size_t more);
   std::size_t slot(std::uint64_t key);
   /// Marks one cell for this scan's update (occupied wins over free).
@@ -83,8 +88,6 @@ private:
   void apply(Cell& cell, float update) const;
   void castScan(const std::vector<Eigen::Vector3f>& hits, const std::vector<Eigen::Vector3f>& clear_ends,
                 const Eigen::Vector3f& origin);
-  /// Upper bound of the cells the rays of one call of castScan can touch.
-  std::size_t rayCellBound(const std::vector<Eigen::Vector3f>& ends, const Eigen::Vector3f& origin, double cap) const;
   void flush();
 
   MapSettings settings_;
@@ -93,6 +96,7 @@ private:
   std::size_t used_ = 0;
   std::vector<std::size_t> touched_;
   octomap::KeyRay ray_;
+  std::unordered_set<std::uint64_t> ray_cubes_;  ///< the ray voxels of this scan that cast a ray
   std::uint32_t stamp_ = 0;
   std::size_t scans_ = 0, points_ = 0;
   bool dirty_ = false;
