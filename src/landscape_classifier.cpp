@@ -530,8 +530,8 @@ double rigidResidual(const Tracks& t, const std::vector<std::size_t>& members) {
 }
 
 /// Objects as small as a person (Euclidean clusters within `object_extent`, separate from the
-/// walls) move as one: when a good share of such a cluster is dynamic, all of it is (a planted
-/// foot is still while its walker moves on).
+/// walls) move as one: when at least `object_share` of such a cluster is dynamic, all of it is (a
+/// planted foot is still while its walker moves on).
 void smoothObjects(const std::vector<Eigen::Vector3f>& points, const ClassifierParams& params,
                    std::vector<std::int8_t>& decided, std::vector<Evidence>& evidence) {
   const IndexedScan spatial(points, Eigen::Isometry3d::Identity());
@@ -555,7 +555,7 @@ void smoothObjects(const std::vector<Eigen::Vector3f>& points, const ClassifierP
     if ((hi - lo).norm() > params.object_extent) continue;
     std::size_t dynamic = 0;
     for (int m : members) dynamic += decided[static_cast<std::size_t>(m)] == 1;
-    if (dynamic == 0 || 2 * dynamic < members.size()) continue;
+    if (dynamic == 0 || static_cast<double>(dynamic) < params.object_share * static_cast<double>(members.size())) continue;
     for (int m : members)
       if (decided[static_cast<std::size_t>(m)] != 1) {
         decided[static_cast<std::size_t>(m)] = 1;

@@ -12,6 +12,9 @@ ClassifierParams sequenceClassifierDefaults() {
   // and a car (4.5 x 1.8 x 1.5 m) is the largest object that moves
   p.object_gap = 0.45;
   p.object_extent = 5.5;
+  // a sequence's poses are the map's (DynamicMap, KITTI): no window alignment (hall: the same
+  // recall, half the time); --align-window for poses from odometry
+  p.align_window = false;
   return p;
 }
 

@@ -105,8 +105,8 @@ TEST(FrameStreamClassifier, FindsTheMoversOfASimulatedStreetAndKeepsTheStaticPoi
   const Score s = classifyStreet(SequenceClassifierParams(), &frames);
   EXPECT_EQ(frames, 24u) << "every frame handed back once";
   ASSERT_GT(s.tp + s.fn, 1000u) << "the scene has movers";
-  // measured (results_3d --frames 24 --rings 16 --columns 512): precision 0.913, recall 0.555,
-  // static accuracy 0.9986; 16 rings see a walker on 4 or 5 of them only
+  // measured (results_3d --frames 24 --rings 16 --columns 512): precision 0.945, recall 0.542,
+  // static accuracy 0.9992; 16 rings see a walker on 4 or 5 of them only
   EXPECT_GT(s.precision(), 0.85);
   EXPECT_GT(s.recall(), 0.45);
   EXPECT_GT(s.staticAccuracy(), 0.995);
@@ -117,6 +117,6 @@ TEST(FrameStreamClassifier, TheFreeSpaceEvidenceIsWhatFindsMostMovers) {
   without_image.rings = 0;  // no range image: correspondences and pairs only
   const Score with = classifyStreet(SequenceClassifierParams());
   const Score without = classifyStreet(without_image);
-  // measured: recall 0.555 with the range image, 0.115 without
+  // measured: recall 0.542 with the range image, 0.048 without
   EXPECT_GT(with.recall(), without.recall() + 0.3);
 }

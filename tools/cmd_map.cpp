@@ -240,6 +240,8 @@ void addMapCommand(CLI::App& app) {
   cmd->add_option("--columns", opt->sequence.columns, "3D sequences: the LiDAR's columns per revolution")->capture_default_str();
   cmd->add_option("--elevation-min", opt->elevation_min_deg, "3D sequences: the lowest ring's elevation, deg")->capture_default_str();
   cmd->add_option("--elevation-max", opt->elevation_max_deg, "3D sequences: the highest ring's elevation, deg")->capture_default_str();
+  cmd->add_flag("--align-window", opt->sequence.classifier.align_window,
+                "3D sequences: correct each window frame's pose by trimmed ICP (poses from odometry)");
   cmd->add_option("--gate", opt->sequence.classifier.gate_radius, "3D sequences: correspondence gate radius, m")->capture_default_str();
   cmd->add_option("--consistency-floor", opt->sequence.classifier.consistency_floor, "3D sequences: rigidity bound floor, m")->capture_default_str();
   addMapOptions(*cmd, opt->map);

@@ -67,6 +67,10 @@ int main(int argc, char** argv) {
     else if (option == "--rings") lidar.rings = std::atoi(value());
     else if (option == "--columns") lidar.columns = std::atoi(value());
     else if (option == "--no-image") params.rings = 0;
+    else if (option == "--object-share") params.classifier.object_share = std::atof(value());
+    else if (option == "--no-align") params.classifier.align_window = false;
+    else if (option == "--odometry-translation") params.classifier.odometry_translation = std::atof(value());
+    else if (option == "--odometry-rotation") params.classifier.odometry_rotation = std::atof(value());
     else {
       std::fprintf(stderr, "unknown option %s\n", option.c_str());
       return 2;
@@ -87,6 +91,7 @@ int main(int argc, char** argv) {
   std::map<std::string, Counts> by_class;
   std::map<int, Counts> by_range;  // 10 m bins
   std::map<std::string, Counts> by_evidence;
+  std::map<std::string, std::size_t> missed;  // moving points labelled static, by class and evidence
   double ms = 0.0;
   std::size_t done = 0, nodes = 0, unreliable = 0;
   std::vector<ClassifiedFrame> ready;
@@ -99,6 +104,7 @@ int main(int argc, char** argv) {
         all.add(dynamic, said);
         by_class[semanticName(t.semantic[i])].add(dynamic, said);
         by_evidence[std::string("evidence: ") + evidenceName(c.evidence[i])].add(dynamic, said);
+        if (dynamic && !said) ++missed[std::string(semanticName(t.semantic[i])) + ", " + evidenceName(c.evidence[i])];
         const auto& p = t.cloud[i];
         by_range[static_cast<int>(std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z) / 10.0)].add(dynamic, said);
       }
@@ -136,6 +142,9 @@ int main(int argc, char** argv) {
   row("all", all);
   for (const auto& [name, c] : by_class) row(name.c_str(), c);
   for (const auto& [name, c] : by_evidence) row(name.c_str(), c);
-  for (const auto& [bin, c] : by_range) row((std::to_string(bin * 10) + "-" + std::to_string(bin * 10 + 10) + " m").c_str(), c);
+  for (const auto& [bin, c] : by_range)
+    row((std::to_string(bin * 10) + "-" + std::to_string(bin * 10 + 10) + " m").c_str(), c);
+  std::printf("\nMoving points labelled static, by class and evidence:\n\n| class, evidence | points |\n|---|---|\n");
+  for (const auto& [name, n] : missed) std::printf("| %s | %zu |\n", name.c_str(), n);
   return 0;
 }

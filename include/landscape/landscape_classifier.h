@@ -73,6 +73,7 @@ struct ClassifierParams {
   double displacement_excess = 0.025;  ///< m beyond its slide bound a correspondence must be to count as moved    ///< unreliable when fewer of the points than this are static
   double object_gap = 0.25;         ///< m: points closer than this belong to one cluster
   double object_extent = 1.0;       ///< m: clusters at most this large move as one (0: off)
+  double object_share = 0.5;        ///< share of a cluster that must be dynamic for all of it to be
 };
 
 /// What decided a point's label.

@@ -15,9 +15,10 @@
 
 namespace landscape {
 
-/// Default window of a 3D sequence: 16 other frames (0.8 s either side at 10 Hz): a walker at
-/// 1 m/s must leave its place for the free-space evidence to see through it.
-constexpr std::size_t kDefaultFrameWindow = 16;
+/// Default window of a 3D sequence: 24 other frames (1.2 s either side at 10 Hz): a walker at
+/// 1 m/s must leave its place for the free-space evidence to see through it (hall, per point:
+/// recall 81 % with 16 frames, 91 % with 24, 93 % with 32 at 1.2x the time).
+constexpr std::size_t kDefaultFrameWindow = 24;
 /// Default node voxel of a 3D sequence (m): a 32 x 1024 street frame becomes about 5e3 nodes.
 constexpr double kDefaultNodeVoxel = 0.3;
 
