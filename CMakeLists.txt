@@ -70,6 +70,7 @@ add_library(landscape_slam
   src/sequence_classifier.cpp
   src/pose_graph.cpp
   src/slam2d.cpp
+  src/slam3d.cpp
   filters/src/landscape_filter.cpp
 )
 add_library(landscape_slam::landscape_slam ALIAS landscape_slam)

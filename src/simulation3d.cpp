@@ -1,5 +1,6 @@
 // A spinning 3D LiDAR among moving people and cars (see simulation3d.h).
 #include "landscape/simulation3d.h"
+#include "landscape/trajectory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -269,8 +270,21 @@ bool LidarSimulator::next(SimFrame& frame) {
   frame.cloud.width = static_cast<std::uint32_t>(frame.cloud.size());
   frame.cloud.height = 1;
   frame.cloud.is_dense = true;
-  frame.cloud.sensor_origin_ = Eigen::Vector4f(static_cast<float>(origin.x()), static_cast<float>(origin.y()), static_cast<float>(origin.z()), 0.0f);
-  frame.cloud.sensor_orientation_ = Eigen::Quaternionf(frame.pose.linear().cast<float>());
+  // odometry: the true step, overstated by drift_scale and turned by drift_yaw per metre
+  if (frame_ == 0) {
+    odometry_ = frame.pose;
+  } else {
+    Eigen::Isometry3d step = previous_pose_.inverse() * frame.pose;
+    const double length = step.translation().norm();
+    step.translation() *= 1.0 + settings_.drift_scale;
+    step.linear() = Eigen::AngleAxisd(settings_.drift_yaw * length, Eigen::Vector3d::UnitZ()).toRotationMatrix() * step.linear();
+    odometry_ = odometry_ * step;
+  }
+  previous_pose_ = frame.pose;
+  frame.odometry = odometry_;
+  const Eigen::Vector3d seen_at = odometry_.translation();
+  frame.cloud.sensor_origin_ = Eigen::Vector4f(static_cast<float>(seen_at.x()), static_cast<float>(seen_at.y()), static_cast<float>(seen_at.z()), 0.0f);
+  frame.cloud.sensor_orientation_ = Eigen::Quaternionf(odometry_.linear().cast<float>());
   ++frame_;
   return true;
 }
@@ -309,8 +323,10 @@ SequenceCounts writeSequence(const SceneSettings& settings, const std::string& f
   VoxelPoints gt(gt_voxel);
   std::vector<std::uint8_t> gt_dynamic;
   std::string poses;
+  Trajectory3 truth;  // trajectory.tum: stamped with the frame index, as FrameReader stamps the frames
   while (simulator.next(frame)) {
     const int index = static_cast<int>(counts.frames++);
+    truth.push_back({static_cast<double>(index), frame.pose});
     savePcdAtomic(numbered(folder, "pcd", index, ".pcd"), frame.cloud);
     const Eigen::Isometry3f T = frame.pose.cast<float>();
     for (std::size_t i = 0; i < frame.cloud.size(); ++i) {
@@ -350,6 +366,11 @@ SequenceCounts writeSequence(const SceneSettings& settings, const std::string& f
   counts.gt_points = cloud.size();
   savePcdAtomic((fs::path(folder) / "gt_cloud.pcd").string(), cloud);
   writeTextAtomic((fs::path(folder) / "poses.txt").string(), poses);
+  if (!truth.empty()) {
+    const Eigen::Isometry3d first_inverse = truth.front().pose.inverse();
+    for (auto& s : truth) s.pose = first_inverse * s.pose;
+  }
+  writeTum((fs::path(folder) / "trajectory.tum").string(), truth);
   return counts;
 }
 

@@ -1,6 +1,7 @@
 #include "landscape/trajectory.h"
 
 #include <cmath>
+#include <stdexcept>
 #include <cstdio>
 
 #include "landscape/atomic_output.h"
@@ -18,6 +19,34 @@ void writeTum(const std::string& path, const Trajectory& trajectory) {
     text += line;
   }
   writeTextAtomic(path, text);
+}
+
+void writeTum(const std::string& path, const Trajectory3& trajectory) {
+  std::string text;
+  char line[256];
+  for (const auto& s : trajectory) {
+    const Eigen::Vector3d& p = s.pose.translation();
+    const Eigen::Quaterniond q(s.pose.linear());
+    std::snprintf(line, sizeof line, "%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", s.t, p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w());
+    text += line;
+  }
+  writeTextAtomic(path, text);
+}
+
+double ate3d(const std::vector<Eigen::Vector3d>& predicted, const std::vector<Eigen::Vector3d>& truth) {
+  if (predicted.size() != truth.size() || predicted.empty())
+    throw std::invalid_argument("ate3d: " + std::to_string(predicted.size()) + " predicted and " + std::to_string(truth.size()) +
+                                " true positions");
+  Eigen::Matrix3Xd a(3, predicted.size()), b(3, truth.size());
+  for (std::size_t i = 0; i < predicted.size(); ++i) {
+    a.col(static_cast<Eigen::Index>(i)) = predicted[i];
+    b.col(static_cast<Eigen::Index>(i)) = truth[i];
+  }
+  const Eigen::Matrix4d T = predicted.size() >= 3 ? Eigen::umeyama(a, b, false) : Eigen::Matrix4d::Identity();
+  double sum = 0.0;
+  for (std::size_t i = 0; i < predicted.size(); ++i)
+    sum += ((T.topLeftCorner<3, 3>() * predicted[i] + T.topRightCorner<3, 1>()) - truth[i]).squaredNorm();
+  return std::sqrt(sum / static_cast<double>(predicted.size()));
 }
 
 Trajectory readTum(const std::string& path) {

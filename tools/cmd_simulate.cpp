@@ -192,6 +192,7 @@ void addLidarCommand(CLI::App* parent) {
     bool kitti = false;
     std::optional<int> rings, columns, frames, people, cars;
     std::optional<std::uint64_t> seed;
+    double drift_yaw = sim3d::SceneSettings{}.drift_yaw, drift_scale = sim3d::SceneSettings{}.drift_scale;
   };
   auto opt = std::make_shared<LidarOptions>();
   const sim3d::SceneSettings defaults;
@@ -205,9 +206,16 @@ void addLidarCommand(CLI::App* parent) {
   cmd->add_option("--people", opt->people, "walkers (scene's own by default)")->check(CLI::Range(0, 1000));
   cmd->add_option("--cars", opt->cars, "moving cars (scene's own by default)")->check(CLI::Range(0, 1000));
   cmd->add_option("--seed", opt->seed, "random seed (default " + std::to_string(defaults.seed) + ")");
+  cmd->add_option("--drift-yaw", opt->drift_yaw, "odometry in the frames turns this much more, rad per metre (poses.txt stays true)")
+      ->capture_default_str();
+  cmd->add_option("--drift-scale", opt->drift_scale, "odometry in the frames overstates each step by this fraction")
+      ->capture_default_str()
+      ->check(CLI::Range(-0.5, 0.5));
   cmd->callback([opt] {
     const auto started = std::chrono::steady_clock::now();
     sim3d::SceneSettings s = sim3d::namedScene(opt->scene);
+    s.drift_yaw = opt->drift_yaw;
+    s.drift_scale = opt->drift_scale;
     if (opt->rings) s.lidar.rings = *opt->rings;
     if (opt->columns) s.lidar.columns = *opt->columns;
     if (opt->frames) s.frames = *opt->frames;
@@ -217,7 +225,8 @@ void addLidarCommand(CLI::App* parent) {
     const sim3d::SequenceCounts k = sim3d::writeSequence(s, opt->out, opt->kitti);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     const nlohmann::json j = {{"scene", s.scene}, {"frames", k.frames}, {"rings", s.lidar.rings}, {"columns", s.lidar.columns},
-                              {"people", s.people}, {"cars", s.cars}, {"seed", s.seed}, {"points", k.points},
+                              {"people", s.people}, {"cars", s.cars}, {"seed", s.seed}, {"drift_yaw", s.drift_yaw},
+                              {"drift_scale", s.drift_scale}, {"points", k.points},
                               {"dynamic_points", k.dynamic_points}, {"gt_points", k.gt_points}, {"gt_dynamic_points", k.gt_dynamic_points},
                               {"seconds", seconds}};
     writeTextAtomic(opt->out + "/scene.json", j.dump(2) + "\n");

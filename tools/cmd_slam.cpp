@@ -8,7 +8,11 @@
 #include "commands.h"
 #include "landscape/atomic_output.h"
 #include "landscape/error.h"
+#include "landscape/frame_reader.h"
 #include "landscape/log_reader.h"
+#include "landscape/sequence_classifier.h"
+#include "landscape/slam3d.h"
+#include "landscape/trajectory.h"
 #include "landscape/slam2d.h"
 #include "map_outputs.h"
 
@@ -19,13 +23,117 @@ struct SlamOptions {
   std::string input, out;
   Format format = Format::Auto;
   std::size_t window = kDefaultWindow;
+  CLI::Option* window_option = nullptr;  // given: it overrides a 3D sequence's own default too
   bool no_filter = false, odometry_only = false;
   SlamParams slam;
   ClassifierParams classifier;
+  Slam3DParams slam3d;
   MapOutputOptions map;
 };
 
+/// A 3D sequence (DynamicMap layout; VIEWPOINT = the odometry): each frame classified against
+/// the frames around it (the window aligned by ICP: odometry poses drift), its static points
+/// registered onto the submap of the last keyframes (Slam3D), and inserted at that pose into the
+/// OctoMap. trajectory.tum is relative to the first frame (TUM convention); the map products
+/// stay in the sequence's own frame (the first frame's VIEWPOINT), like gt_cloud.pcd.
+void runSequenceSlam(SlamOptions& opt, Format format) {
+  const auto started = std::chrono::steady_clock::now();
+  FrameReader reader(opt.input, format);
+  StagedFolder out(opt.out);
+  SequenceClassifierParams sequence;
+  sequence.classifier.align_window = true;
+  if (opt.window_option && opt.window_option->count() > 0) sequence.window = opt.window;
+  FrameStreamClassifier classifier(sequence);
+  Slam3D slam(opt.slam3d);
+  OccupancyMapBuilder builder(opt.map.map);
+  const double thin = std::min(0.01, opt.map.map.resolution / 5.0);
+  VoxelPoints kept(thin), removed(thin);
+  Trajectory3 trajectory;
+  double classify_ms = 0.0, insert_ms = 0.0;
+  std::size_t frames = 0, points = 0, dynamic = 0;
+  Progress progress("slam: frame", reader.knownFrameCount());
+  auto process = [&](const Frame& frame, const std::vector<Label>* labels) {
+    const Cloud& cloud = frame.cloud;
+    Eigen::Isometry3d odometry = Eigen::Isometry3d::Identity();
+    odometry.translation() = cloud.sensor_origin_.head<3>().cast<double>();
+    odometry.linear() = cloud.sensor_orientation_.cast<double>().normalized().toRotationMatrix();
+    std::vector<Eigen::Vector3f> statics, movers;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const Eigen::Vector3f p(cloud[i].x, cloud[i].y, cloud[i].z);
+      if (!p.allFinite()) continue;
+      ((labels && (*labels)[i] == Label::Dynamic) ? movers : statics).push_back(p);
+    }
+    const Eigen::Isometry3d pose = opt.odometry_only ? odometry : slam.add(statics, odometry);
+    trajectory.push_back({frame.timestamp, pose});
+    const auto t0 = std::chrono::steady_clock::now();
+    const Eigen::Isometry3f T = pose.cast<float>();
+    for (auto& p : statics) kept.add(p = T * p);
+    for (const auto& p : movers) removed.add(T * p);
+    builder.insert(statics, {}, pose.translation().cast<float>());
+    insert_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    points += cloud.size();
+    dynamic += movers.size();
+    progress.update(++frames);
+  };
+  Frame frame;
+  if (opt.no_filter) {
+    while (reader.next(frame)) process(frame, nullptr);
+  } else {
+    std::vector<ClassifiedFrame> ready;
+    auto hand_over = [&] {
+      for (const auto& c : ready) {
+        classify_ms += c.milliseconds;
+        process(c.frame, &c.labels);
+      }
+      ready.clear();
+    };
+    while (reader.next(frame)) {
+      classifier.push(std::move(frame), ready);
+      hand_over();
+    }
+    classifier.finish(ready);
+    hand_over();
+  }
+  progress.finish();
+  checkInterrupted();
+  Trajectory3 relative = trajectory;
+  if (!trajectory.empty()) {
+    const Eigen::Isometry3d first_inverse = trajectory.front().pose.inverse();
+    for (auto& s : relative) s.pose = first_inverse * s.pose;
+  }
+  writeTum(out.stagedPath("trajectory.tum"), relative);
+  octomap::OcTree& tree = builder.tree();
+  writeOctree(tree, out.stagedPath("map.bt"));
+  if (opt.map.ot) writeOctree(tree, out.stagedPath("map.ot"));
+  writeMapPoints(out.stagedPath("static_points.pcd"), out.finalPath("static_points.pcd"), kept);
+  writeMapPoints(out.stagedPath("removed_points.pcd"), out.finalPath("removed_points.pcd"), removed);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const nlohmann::json summary = {
+      {"input", opt.input},
+      {"frames", frames},
+      {"points", points},
+      {"dynamic_points", dynamic},
+      {"filter", !opt.no_filter},
+      {"odometry_only", opt.odometry_only},
+      {"keyframes", slam.keyframes()},
+      {"registrations_rejected", slam.rejected()},
+      {"time_ms",
+       {{"classify", classify_ms}, {"register", slam.registrationMilliseconds()}, {"insert", insert_ms}, {"total", seconds * 1000.0}}},
+      {"map", {{"resolution_m", tree.getResolution()}, {"leaves", tree.getNumLeafNodes()}, {"static_points", kept.size()}}}};
+  writeTextAtomic(out.stagedPath("summary.json"), summary.dump(2) + "\n");
+  out.commit();
+  const double per = frames ? 1.0 / static_cast<double>(frames) : 0.0;
+  std::printf("slam (3D): %zu frames, %zu keyframes, %zu registrations rejected; %.2f %% of the points dynamic\n", frames,
+              slam.keyframes(), slam.rejected(), points ? 100.0 * static_cast<double>(dynamic) / static_cast<double>(points) : 0.0);
+  std::printf("  per frame: classify %.1f ms, register %.1f ms, insert %.1f ms; %.2f s in all\n", classify_ms * per,
+              slam.registrationMilliseconds() * per, insert_ms * per, seconds);
+  std::printf("wrote %s/{trajectory.tum,summary.json,map.bt,%sstatic_points.pcd,removed_points.pcd}\n", opt.out.c_str(),
+              opt.map.ot ? "map.ot," : "");
+}
+
 void runSlam(SlamOptions& opt) {
+  const Format format = opt.format == Format::Auto ? detectFormat(opt.input) : opt.format;
+  if (format == Format::DynamicMap) return runSequenceSlam(opt, format);
   const auto started = std::chrono::steady_clock::now();
   opt.slam.filter = !opt.no_filter;
   // the map is built in a second pass over the log once the trajectory is final, so that no
@@ -106,10 +214,12 @@ void runSlam(SlamOptions& opt) {
 void addSlamCommand(CLI::App& app) {
   auto opt = std::make_shared<SlamOptions>();
   CLI::App* cmd = app.add_subcommand("slam", "SLAM on the static points: trajectory, labels, summary");
-  cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM)")->required();
+  cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM), or a DynamicMap folder (pcd/NNNNNN.pcd, odometry in VIEWPOINT)")->required();
   cmd->add_option("--out", opt->out, "output folder")->required();
   addFormatOption(*cmd, opt->format);
-  cmd->add_option("--window", opt->window, "classification window, scans")->capture_default_str();
+  opt->window_option = cmd->add_option("--window", opt->window, "classification window, scans (3D sequences: " +
+                                                                       std::to_string(kDefaultFrameWindow) + " frames unless given)")
+                           ->capture_default_str();
   cmd->add_flag("--no-filter", opt->no_filter,
                 "every point static: the same pipeline without the classifier's help");
   cmd->add_flag("--odometry-only", opt->odometry_only, "write the raw odometry trajectory");

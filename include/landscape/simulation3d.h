@@ -36,6 +36,11 @@ struct SceneSettings {
   int cars = 4;                  ///< moving cars (the street also has parked ones)
   double stop_and_go = 0.25;     ///< share of movers that stand still for a while, then move
   std::uint64_t seed = 7;
+  /// Odometry drift: the frames carry (VIEWPOINT) odometry that turns this many rad per metre
+  /// travelled more than the platform did and overstates every step by `drift_scale`;
+  /// poses.txt and gt_cloud.pcd keep the true poses. 0, 0: the frames carry the true poses.
+  double drift_yaw = 0.0;    ///< rad / m
+  double drift_scale = 0.0;  ///< fraction of each step
   LidarSettings lidar;
 };
 
@@ -55,7 +60,8 @@ struct SimFrame {
   Cloud cloud;
   std::vector<Semantic> semantic;
   std::vector<std::uint8_t> dynamic;  ///< 1 on a mover that is moving at this frame
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();      ///< the true sensor pose (map frame)
+  Eigen::Isometry3d odometry = Eigen::Isometry3d::Identity();  ///< what the cloud carries (drifting)
 };
 
 /// \brief Simulates a scene frame by frame (the movers advance between frames).
@@ -71,6 +77,7 @@ private:
   SceneSettings settings_;
   std::unique_ptr<World> world_;
   int frame_ = 0;
+  Eigen::Isometry3d previous_pose_ = Eigen::Isometry3d::Identity(), odometry_ = Eigen::Isometry3d::Identity();
 };
 
 /// \brief Totals of a written sequence.
@@ -79,9 +86,11 @@ struct SequenceCounts {
   std::size_t gt_points = 0, gt_dynamic_points = 0;  ///< gt_cloud.pcd (thinned to gt_voxel)
 };
 
-/// \brief Writes a whole scene into `folder`: pcd/NNNNNN.pcd, gt_cloud.pcd (every frame's points in
-/// the map frame, one per gt_voxel cell, intensity 1 = dynamic), poses.txt (KITTI: 3x4 row-major
-/// per frame) and, with `kitti`, velodyne/NNNNNN.bin + labels/NNNNNN.label.
+/// \brief Writes a whole scene into `folder`: pcd/NNNNNN.pcd (VIEWPOINT: the odometry), gt_cloud.pcd
+/// (every frame's points in the map frame at the true poses, one per gt_voxel cell, intensity 1 =
+/// dynamic), poses.txt (the true poses, KITTI: 3x4 row-major per frame), trajectory.tum (the same
+/// relative to the first, stamped with the frame index) and, with `kitti`, velodyne/NNNNNN.bin +
+/// labels/NNNNNN.label.
 /// \throws OutputError when a file cannot be written.
 SequenceCounts writeSequence(const SceneSettings& settings, const std::string& folder, bool kitti, double gt_voxel = 0.1);
 
