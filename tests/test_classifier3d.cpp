@@ -6,6 +6,7 @@
 #include "landscape/ground.h"
 #include "landscape/sequence_classifier.h"
 #include "landscape/simulation3d.h"
+#include "landscape/trajectory.h"
 #include "landscape/voxel_nodes.h"
 
 using namespace landscape;
@@ -119,4 +120,21 @@ TEST(FrameStreamClassifier, TheFreeSpaceEvidenceIsWhatFindsMostMovers) {
   const Score without = classifyStreet(without_image);
   // measured: recall 0.542 with the range image, 0.048 without
   EXPECT_GT(with.recall(), without.recall() + 0.3);
+}
+
+TEST(Ate3d, IsZeroForARigidCopyAndTheRmsOfTheResidualOtherwise) {
+  std::vector<Eigen::Vector3d> truth = {{0, 0, 0}, {1, 0, 0}, {2, 1, 0}, {3, 1, 1}, {4, 3, 1}};
+  const Eigen::Isometry3d T = Eigen::Translation3d(5, -2, 1) * Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, 0.3, 1).normalized());
+  std::vector<Eigen::Vector3d> moved;
+  for (const auto& p : truth) moved.push_back(T * p);
+  EXPECT_NEAR(ate3d(moved, truth), 0.0, 1e-9);
+  // two points off by +-0.1 m along z, symmetric about the centroid: the alignment cannot absorb it
+  std::vector<Eigen::Vector3d> line = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}};
+  std::vector<Eigen::Vector3d> bent = line;
+  bent[1].z() = 0.1;
+  bent[2].z() = -0.1;
+  EXPECT_GT(ate3d(bent, line), 0.03);
+  EXPECT_LT(ate3d(bent, line), 0.0708);  // at most the unaligned RMS, sqrt(0.02 / 4)
+  EXPECT_THROW(ate3d({}, {}), std::invalid_argument);
+  EXPECT_THROW(ate3d(line, truth), std::invalid_argument);
 }

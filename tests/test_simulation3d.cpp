@@ -131,3 +131,35 @@ TEST(Lidar3D, TheFilterKeepsTheStaticPointsAndTheCombinationRemovesMoreThanTheOc
   EXPECT_GT(combined["sa"].get<double>(), 97.0) << combined;
   EXPECT_GT(combined["aa"].get<double>(), octomap["aa"].get<double>() + 5.0) << combined;
 }
+
+// `landscape slam` on a 3D sequence whose frames carry drifting odometry (VIEWPOINT): the
+// frame-to-submap registration of the static points must undo most of the drift.
+TEST(Lidar3D, SlamOnASequenceCorrectsTheOdometryDrift) {
+  TempDir dir;
+  ASSERT_EQ(runCli("simulate lidar --scene street --frames 30 --rings 16 --columns 1024 --drift-yaw 0.01 --drift-scale 0.02 --out " +
+                   dir.file("seq"))
+                .exit_code,
+            0);
+  const auto slam = runCli("slam " + dir.file("seq") + " --rings 16 --resolution 0.2 --out " + dir.file("slam"));
+  ASSERT_EQ(slam.exit_code, 0) << slam.err;
+  const auto odometry = runCli("slam " + dir.file("seq") + " --odometry-only --no-filter --resolution 0.2 --out " + dir.file("odometry"));
+  ASSERT_EQ(odometry.exit_code, 0) << odometry.err;
+  auto ate = [&](const std::string& run) {
+    const auto e = runCli("eval traj " + dir.file(run + "/trajectory.tum") + " " + dir.file("seq/trajectory.tum") + " --json -");
+    EXPECT_EQ(e.exit_code, 0) << e.err;
+    const auto j = nlohmann::json::parse(e.out);
+    EXPECT_EQ(j["matched"], 30);
+    return j["ate_rmse_m"].get<double>();
+  };
+  // measured: odometry 0.037 m, slam 0.010 m
+  const double odometry_ate = ate("odometry"), slam_ate = ate("slam");
+  EXPECT_GT(odometry_ate, 0.03) << "the drift must be there to correct";
+  EXPECT_LT(slam_ate, 0.02);
+  EXPECT_LT(slam_ate, odometry_ate / 2.0);
+  const auto summary = nlohmann::json::parse(slurp(dir.file("slam/summary.json")));
+  EXPECT_EQ(summary["frames"], 30);
+  EXPECT_GT(summary["keyframes"].get<int>(), 1);
+  EXPECT_GT(summary["dynamic_points"].get<int>(), 0);
+  EXPECT_TRUE(fs::exists(dir.file("slam/map.bt")));
+  EXPECT_TRUE(fs::exists(dir.file("slam/static_points.pcd")));
+}

@@ -33,8 +33,7 @@ struct MapCommandOptions {
   Format format = Format::Auto;
   bool no_filter = false;
   Removal removal = Removal::OctoMap;
-  SequenceClassifierParams sequence;
-  double elevation_min_deg = sequence.elevation_min * 180.0 / M_PI, elevation_max_deg = sequence.elevation_max * 180.0 / M_PI;
+  SequenceOptions sequence;
   MapOutputOptions map;
 };
 
@@ -60,12 +59,7 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
   if (!opt.trajectory.empty() || !opt.labels.empty())
     throw CLI::ValidationError("--trajectory and --labels are for laser logs; a point sequence carries its poses (VIEWPOINT)");
   const bool classify = opt.removal != Removal::OctoMap;
-  opt.sequence.elevation_min = opt.elevation_min_deg * M_PI / 180.0;
-  opt.sequence.elevation_max = opt.elevation_max_deg * M_PI / 180.0;
-  if (classify && (opt.sequence.window == 0 || !(opt.sequence.node_voxel > 0.0) || !(opt.sequence.ground_threshold >= 0.0) ||
-                   (opt.sequence.rings > 0 && (opt.sequence.columns == 0 || !(opt.elevation_max_deg > opt.elevation_min_deg)))))
-    throw CLI::ValidationError("--window and --node-voxel must be positive, --ground non-negative, and a range image needs "
-                               "--columns > 0 and --elevation-max above --elevation-min");
+  const SequenceClassifierParams sequence = opt.sequence.params();
   const bool ray_cast_removal = opt.removal != Removal::Landscape;
   FrameReader first_pass(opt.input, format);
   StagedFolder out(opt.out);
@@ -103,7 +97,7 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
   };
   Frame frame;
   if (classify) {
-    FrameStreamClassifier classifier(opt.sequence);
+    FrameStreamClassifier classifier(sequence);
     std::vector<ClassifiedFrame> ready;
     auto hand_over = [&] {
       for (auto& c : ready) {
@@ -233,17 +227,7 @@ void addMapCommand(CLI::App& app) {
          "3D sequences: dynamic-point removal by octomap (ray casting), landscape (the filter) or combined (both)")
       ->check(CLI::IsMember({"octomap", "landscape", "combined"}))
       ->default_str(removalName(opt->removal));
-  cmd->add_option("--window", opt->sequence.window, "3D sequences: other frames in each filter window")->capture_default_str();
-  cmd->add_option("--node-voxel", opt->sequence.node_voxel, "3D sequences: the filter's node voxel, m")->capture_default_str();
-  cmd->add_option("--ground", opt->sequence.ground_threshold, "3D sequences: ground plane distance, m (0: no ground)")->capture_default_str();
-  cmd->add_option("--rings", opt->sequence.rings, "3D sequences: the LiDAR's rings, for the filter's range image (0: none)")->capture_default_str();
-  cmd->add_option("--columns", opt->sequence.columns, "3D sequences: the LiDAR's columns per revolution")->capture_default_str();
-  cmd->add_option("--elevation-min", opt->elevation_min_deg, "3D sequences: the lowest ring's elevation, deg")->capture_default_str();
-  cmd->add_option("--elevation-max", opt->elevation_max_deg, "3D sequences: the highest ring's elevation, deg")->capture_default_str();
-  cmd->add_flag("--align-window", opt->sequence.classifier.align_window,
-                "3D sequences: correct each window frame's pose by trimmed ICP (poses from odometry)");
-  cmd->add_option("--gate", opt->sequence.classifier.gate_radius, "3D sequences: correspondence gate radius, m")->capture_default_str();
-  cmd->add_option("--consistency-floor", opt->sequence.classifier.consistency_floor, "3D sequences: rigidity bound floor, m")->capture_default_str();
+  addSequenceOptions(*cmd, opt->sequence);
   addMapOptions(*cmd, opt->map);
   cmd->callback([opt] { runMap(*opt); });
 }

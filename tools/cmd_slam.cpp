@@ -23,7 +23,7 @@ struct SlamOptions {
   std::string input, out;
   Format format = Format::Auto;
   std::size_t window = kDefaultWindow;
-  CLI::Option* window_option = nullptr;  // given: it overrides a 3D sequence's own default too
+  SequenceOptions sequence;
   bool no_filter = false, odometry_only = false;
   SlamParams slam;
   ClassifierParams classifier;
@@ -40,9 +40,8 @@ void runSequenceSlam(SlamOptions& opt, Format format) {
   const auto started = std::chrono::steady_clock::now();
   FrameReader reader(opt.input, format);
   StagedFolder out(opt.out);
-  SequenceClassifierParams sequence;
-  sequence.classifier.align_window = true;
-  if (opt.window_option && opt.window_option->count() > 0) sequence.window = opt.window;
+  SequenceClassifierParams sequence = opt.sequence.params();
+  sequence.classifier.align_window = true;  // VIEWPOINT is odometry here
   FrameStreamClassifier classifier(sequence);
   Slam3D slam(opt.slam3d);
   OccupancyMapBuilder builder(opt.map.map);
@@ -217,9 +216,8 @@ void addSlamCommand(CLI::App& app) {
   cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM), or a DynamicMap folder (pcd/NNNNNN.pcd, odometry in VIEWPOINT)")->required();
   cmd->add_option("--out", opt->out, "output folder")->required();
   addFormatOption(*cmd, opt->format);
-  opt->window_option = cmd->add_option("--window", opt->window, "classification window, scans (3D sequences: " +
-                                                                       std::to_string(kDefaultFrameWindow) + " frames unless given)")
-                           ->capture_default_str();
+  cmd->add_option("--window", opt->window, "classification window, scans")->capture_default_str();
+  addSequenceOptions(*cmd, opt->sequence);
   cmd->add_flag("--no-filter", opt->no_filter,
                 "every point static: the same pipeline without the classifier's help");
   cmd->add_flag("--odometry-only", opt->odometry_only, "write the raw odometry trajectory");

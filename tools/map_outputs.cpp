@@ -34,6 +34,32 @@ void addMapOptions(CLI::App& cmd, MapOutputOptions& o) {
   cmd.add_flag("--no-png-dynamic{false}", o.png_dynamic, "leave the removed dynamic points out of map.png");
 }
 
+void addSequenceOptions(CLI::App& cmd, SequenceOptions& o) {
+  SequenceClassifierParams& p = o.sequence;
+  cmd.add_option("--frame-window", p.window, "3D sequences: other frames in each filter window")->capture_default_str();
+  cmd.add_option("--node-voxel", p.node_voxel, "3D sequences: the filter's node voxel, m")->capture_default_str();
+  cmd.add_option("--ground", p.ground_threshold, "3D sequences: ground plane distance, m (0: no ground)")->capture_default_str();
+  cmd.add_option("--rings", p.rings, "3D sequences: the LiDAR's rings, for the filter's range image (0: none)")->capture_default_str();
+  cmd.add_option("--columns", p.columns, "3D sequences: the LiDAR's columns per revolution")->capture_default_str();
+  cmd.add_option("--elevation-min", o.elevation_min_deg, "3D sequences: the lowest ring's elevation, deg")->capture_default_str();
+  cmd.add_option("--elevation-max", o.elevation_max_deg, "3D sequences: the highest ring's elevation, deg")->capture_default_str();
+  cmd.add_flag("--align-window", p.classifier.align_window,
+               "3D sequences: correct each window frame's pose by trimmed ICP (poses from odometry)");
+  cmd.add_option("--gate", p.classifier.gate_radius, "3D sequences: correspondence gate radius, m")->capture_default_str();
+  cmd.add_option("--consistency-floor", p.classifier.consistency_floor, "3D sequences: rigidity bound floor, m")->capture_default_str();
+}
+
+SequenceClassifierParams SequenceOptions::params() const {
+  SequenceClassifierParams p = sequence;
+  p.elevation_min = elevation_min_deg * M_PI / 180.0;
+  p.elevation_max = elevation_max_deg * M_PI / 180.0;
+  if (p.window == 0 || !(p.node_voxel > 0.0) || !(p.ground_threshold >= 0.0) ||
+      (p.rings > 0 && (p.columns == 0 || !(elevation_max_deg > elevation_min_deg))))
+    throw CLI::ValidationError("--frame-window and --node-voxel must be positive, --ground non-negative, and a range image "
+                               "needs --columns > 0 and --elevation-max above --elevation-min");
+  return p;
+}
+
 namespace {
 
 /// The projection as map_server trinary values: OctoMap's occupancy threshold decides

@@ -13,6 +13,7 @@
 #include "landscape/labels.h"
 #include "landscape/log_reader.h"
 #include "landscape/occupancy_map.h"
+#include "landscape/sequence_classifier.h"
 #include "landscape/trajectory.h"
 
 namespace landscape::cli {
@@ -27,6 +28,19 @@ struct MapOutputOptions {
 /// Adds --resolution, --prob-hit, --prob-miss, --clamping-min/max, --max-range,
 /// --clearing-range, --insertion, --ot, --no-png, --no-png-dynamic (defaults: OctoMap's).
 void addMapOptions(CLI::App& command, MapOutputOptions& options);
+
+/// \brief The 3D sequence options of `map` and `slam`: the filter's settings and the LiDAR's beams.
+struct SequenceOptions {
+  SequenceClassifierParams sequence;
+  double elevation_min_deg = sequence.elevation_min * 180.0 / M_PI;
+  double elevation_max_deg = sequence.elevation_max * 180.0 / M_PI;
+  /// The settings, in radians. \throws CLI::ValidationError for inconsistent values.
+  SequenceClassifierParams params() const;
+};
+
+/// Adds --frame-window, --node-voxel, --ground, --rings, --columns, --elevation-min/max,
+/// --align-window, --gate, --consistency-floor (prefixed "3D sequences:" in the help).
+void addSequenceOptions(CLI::App& command, SequenceOptions& options);
 
 /// What a mapping run gathered besides the tree: one point per map voxel (the first to reach
 /// it), so that memory grows with the mapped area, not with the log's length.
