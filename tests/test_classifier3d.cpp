@@ -1,8 +1,12 @@
 // The landscape classifier on 3D LiDAR frames: voxel nodes, the ground plane, the range-image
 // free-space evidence, and the whole FrameStreamClassifier scored per point on the simulated
 // street against the simulator's own labels.
-#include <gtest/gtest.h>
+#include <algorithm>
 
+#include <gtest/gtest.h>
+#include <pcl/point_types.h>
+
+#include "landscape/filters/landscape_filter.h"
 #include "landscape/ground.h"
 #include "landscape/sequence_classifier.h"
 #include "landscape/simulation3d.h"
@@ -137,4 +141,60 @@ TEST(Ate3d, IsZeroForARigidCopyAndTheRmsOfTheResidualOtherwise) {
   EXPECT_LT(ate3d(bent, line), 0.0708);  // at most the unaligned RMS, sqrt(0.02 / 4)
   EXPECT_THROW(ate3d({}, {}), std::invalid_argument);
   EXPECT_THROW(ate3d(line, truth), std::invalid_argument);
+}
+
+// The PCL filter itself on 3D clouds (what a user's pipeline calls): voxel nodes, ground and range
+// image set through its setters; indices in cloud order, every point either kept or removed,
+// the ground kept.
+TEST(LandscapeFilter3D, FiltersAPclPointXyzCloudOfASimulatedStreet) {
+  sim3d::SceneSettings settings = sim3d::namedScene("street");
+  settings.frames = 25;  // the middle one filtered against 24 others, as a sequence's default window
+  settings.lidar.rings = 16;
+  settings.lidar.columns = 512;
+  sim3d::LidarSimulator simulator(settings);
+  std::vector<pcl::PointCloud<pcl::PointXYZ>::ConstPtr> clouds;
+  std::vector<std::vector<std::uint8_t>> truth;
+  sim3d::SimFrame f;
+  while (simulator.next(f)) {
+    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    for (const auto& p : f.cloud) cloud->push_back(pcl::PointXYZ(p.x, p.y, p.z));
+    cloud->sensor_origin_ = f.cloud.sensor_origin_;
+    cloud->sensor_orientation_ = f.cloud.sensor_orientation_;
+    clouds.push_back(cloud);
+    truth.push_back(f.dynamic);
+  }
+  LandscapeFilter<pcl::PointXYZ> filter(true);
+  filter.setParams(sequenceClassifierDefaults());  // a spinning LiDAR's bounds and object sizes
+  filter.setNodeVoxelSize(0.3);
+  filter.setGroundThreshold(0.15);
+  filter.setRangeImage(16, static_cast<float>(settings.lidar.elevation_min), static_cast<float>(settings.lidar.elevation_max), 512);
+  const std::size_t middle = 12;
+  filter.setInputCloud(clouds[middle]);
+  std::vector<pcl::PointCloud<pcl::PointXYZ>::ConstPtr> window;
+  std::vector<int> offsets;
+  for (std::size_t a = 0; a < clouds.size(); ++a)
+    if (a != middle) {
+      window.push_back(clouds[a]);
+      offsets.push_back(static_cast<int>(a) - static_cast<int>(middle));
+    }
+  filter.setWindow(window);
+  filter.setWindowOffsets(offsets);
+  pcl::Indices kept;
+  filter.filter(kept);
+  const pcl::IndicesConstPtr removed = filter.getRemovedIndices();
+  EXPECT_EQ(kept.size() + removed->size(), clouds[middle]->size());
+  EXPECT_TRUE(std::is_sorted(kept.begin(), kept.end()));
+  EXPECT_TRUE(std::is_sorted(removed->begin(), removed->end()));
+  std::size_t ground = 0, removed_dynamic = 0, dynamic = 0;
+  for (std::size_t i = 0; i < clouds[middle]->size(); ++i) {
+    ground += filter.getEvidence()[i] == Evidence::Ground;
+    dynamic += truth[middle][i];
+  }
+  for (const int i : *removed) removed_dynamic += truth[middle][static_cast<std::size_t>(i)];
+  EXPECT_GT(ground, clouds[middle]->size() / 4) << "a street frame is largely ground";
+  for (const int i : *removed) EXPECT_NE(filter.getEvidence()[static_cast<std::size_t>(i)], Evidence::Ground);
+  ASSERT_GT(dynamic, 50u);
+  EXPECT_GT(removed_dynamic, dynamic / 3) << "removed " << removed->size() << " points, " << removed_dynamic << " of " << dynamic
+                                          << " movers";
+  EXPECT_GT(static_cast<double>(removed_dynamic), 0.8 * static_cast<double>(removed->size())) << "mostly movers removed";
 }
