@@ -137,6 +137,8 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
     std::size_t done = 0;
     while (second_pass.next(frame)) {
       const std::vector<Eigen::Vector3f> world = worldPoints(frame.cloud);
+      if (classify && (done >= decisions.size() || decisions[done].size() != world.size()))
+        throw InputError(opt.input, 0, "frame " + std::to_string(done) + " changed between the two passes");
       for (std::size_t i = 0; i < world.size(); ++i) {
         const Eigen::Vector3f& p = world[i];
         const std::uint8_t decision = classify ? decisions[done][i] : kWeakStatic;
