@@ -86,4 +86,20 @@ void FrameStreamClassifier::classify(std::size_t position, std::vector<Classifie
   ready.push_back(std::move(out));
 }
 
+void classifyFrames(FrameReader& reader, FrameStreamClassifier& classifier,
+                    const std::function<void(ClassifiedFrame&)>& on_frame) {
+  std::vector<ClassifiedFrame> ready;
+  auto hand_over = [&] {
+    for (auto& c : ready) on_frame(c);
+    ready.clear();
+  };
+  Frame frame;
+  while (reader.next(frame)) {
+    classifier.push(std::move(frame), ready);
+    hand_over();
+  }
+  classifier.finish(ready);
+  hand_over();
+}
+
 }  // namespace landscape

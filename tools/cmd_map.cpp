@@ -98,28 +98,18 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
   Frame frame;
   if (classify) {
     FrameStreamClassifier classifier(sequence);
-    std::vector<ClassifiedFrame> ready;
-    auto hand_over = [&] {
-      for (auto& c : ready) {
-        classify_ms += c.milliseconds;
-        insert(c.frame, &c.labels);
-        if (!ray_cast_removal) continue;
-        std::vector<std::uint8_t> d(c.labels.size());
-        for (std::size_t i = 0; i < d.size(); ++i)
-          d[i] = c.labels[i] == Label::Dynamic          ? kDynamic
-                 : c.evidence[i] == Evidence::Ground ? kGround
-                 : c.evidence[i] == Evidence::Graph  ? kGraph
-                                                     : kWeakStatic;
-        decisions.push_back(std::move(d));
-      }
-      ready.clear();
-    };
-    while (first_pass.next(frame)) {
-      classifier.push(std::move(frame), ready);
-      hand_over();
-    }
-    classifier.finish(ready);
-    hand_over();
+    classifyFrames(first_pass, classifier, [&](ClassifiedFrame& c) {
+      classify_ms += c.milliseconds;
+      insert(c.frame, &c.labels);
+      if (!ray_cast_removal) return;
+      std::vector<std::uint8_t> d(c.labels.size());
+      for (std::size_t i = 0; i < d.size(); ++i)
+        d[i] = c.labels[i] == Label::Dynamic          ? kDynamic
+               : c.evidence[i] == Evidence::Ground ? kGround
+               : c.evidence[i] == Evidence::Graph  ? kGraph
+                                                   : kWeakStatic;
+      decisions.push_back(std::move(d));
+    });
   } else {
     while (first_pass.next(frame)) insert(frame, nullptr);
   }

@@ -78,20 +78,10 @@ void runSequenceSlam(SlamOptions& opt, Format format) {
   if (opt.no_filter) {
     while (reader.next(frame)) process(frame, nullptr);
   } else {
-    std::vector<ClassifiedFrame> ready;
-    auto hand_over = [&] {
-      for (const auto& c : ready) {
-        classify_ms += c.milliseconds;
-        process(c.frame, &c.labels);
-      }
-      ready.clear();
-    };
-    while (reader.next(frame)) {
-      classifier.push(std::move(frame), ready);
-      hand_over();
-    }
-    classifier.finish(ready);
-    hand_over();
+    classifyFrames(reader, classifier, [&](const ClassifiedFrame& c) {
+      classify_ms += c.milliseconds;
+      process(c.frame, &c.labels);
+    });
   }
   progress.finish();
   checkInterrupted();

@@ -67,4 +67,9 @@ private:
   LandscapeFilter<BeamPoint> filter_{true};
 };
 
+/// Streams every frame of `reader` through `classifier` (finishing at the end of the sequence)
+/// and hands each classified frame, in order, to `on_frame` (the 3D classifyStream).
+void classifyFrames(FrameReader& reader, FrameStreamClassifier& classifier,
+                    const std::function<void(ClassifiedFrame&)>& on_frame);
+
 }  // namespace landscape
