@@ -70,8 +70,8 @@ void FrameStreamClassifier::classify(std::size_t position, std::vector<Classifie
   filter_.setInputCloud(cloudOf(position));
   filter_.setWindow(window);
   filter_.setWindowOffsets(offsets);
-  Cloud static_points;
-  filter_.filter(static_points);
+  pcl::Indices kept;  // the indices overload: no copy of the static points (the labels are all we want)
+  filter_.filter(kept);
   ClassifiedFrame out;
   out.frame = *frames_[position];
   out.labels.assign(out.frame.cloud.size(), Label::Static);
