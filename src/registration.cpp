@@ -118,7 +118,7 @@ RegistrationResult iterate(const std::vector<Eigen::Vector3f>& source, const Ind
   for (int it = 0; it < st.max_iterations; ++it) {
     H.setZero();
     Vector6 b = Vector6::Zero();
-    double error = 0.0;
+    double error = 0.0, cost = 0.0;  // squared point distances, squared residuals of the method's cost
     std::size_t inliers = 0;
     std::vector<Eigen::Vector3f> src_in, dst_in;
     const Eigen::Matrix3d R = r.T_target_source.rotation();
@@ -131,6 +131,7 @@ RegistrationResult iterate(const std::vector<Eigen::Vector3f>& source, const Ind
       ++inliers;
       error += d.squaredNorm();
       if (st.method == RegistrationMethod::Icp) {
+        cost += d.squaredNorm();
         src_in.push_back(q.cast<float>());
         dst_in.push_back(t.cast<float>());
         continue;
@@ -142,6 +143,7 @@ RegistrationResult iterate(const std::vector<Eigen::Vector3f>& source, const Ind
         // r = n^T (q - t): point-to-plane (point-to-line in 2D)
         const Eigen::Vector3d& n = target_shape.normal[static_cast<std::size_t>(j)];
         const double res = -n.dot(d);
+        cost += res * res;
         const Eigen::Matrix<double, 1, 6> Jr = n.transpose() * J;
         const double w = (st.huber > 0 && std::abs(res) > st.huber) ? st.huber / std::abs(res) : 1.0;
         H += w * Jr.transpose() * Jr;
@@ -152,6 +154,7 @@ RegistrationResult iterate(const std::vector<Eigen::Vector3f>& source, const Ind
                                    R * source_shape.covariance[i] * R.transpose()).inverse();
         const Eigen::Vector3d res = -d;
         const double m = std::sqrt(res.dot(M * res));
+        cost += m * m;
         const double w = (st.huber > 0 && m > st.huber) ? st.huber / m : 1.0;
         H += w * J.transpose() * M * J;
         b += w * J.transpose() * M * res;
@@ -160,6 +163,7 @@ RegistrationResult iterate(const std::vector<Eigen::Vector3f>& source, const Ind
     r.iterations = it + 1;
     r.inlier_ratio = source.empty() ? 0.0 : static_cast<double>(inliers) / static_cast<double>(source.size());
     r.fitness = inliers ? error / static_cast<double>(inliers) : 0.0;
+    r.residual_fitness = inliers ? cost / static_cast<double>(inliers) : 0.0;
     if (inliers < 6) break;
     Vector6 xi = Vector6::Zero();
     if (st.method == RegistrationMethod::Icp) {

@@ -129,7 +129,7 @@ void Slam2D::add(const ClassifiedScan& c) {
               std::abs(disagreement.theta) <= std::max(params_.motion_check_rotation, params_.motion_check_sigmas * sigma.rotation);
     if (matched) {
       estimate_ = robot;
-      match_fitness_.push_back(r.fitness);
+      match_fitness_.push_back(r.residual_fitness);
     }
   }
   if (!matched) {
@@ -168,7 +168,8 @@ PoseEdge Slam2D::odometryEdge(int from, int to, const Pose2D& motion) const {
 }
 
 double Slam2D::maxLoopFitness() {
-  // the sensor's own scale: how well consecutive scans fit the submap (median so far)
+  // the sensor's own scale: how well consecutive scans fit the submap (median so far), in the
+  // cost ICP minimises (point-to-line), which sparse samples of a wall do not inflate
   if (match_fitness_.empty()) return params_.loop_max_fitness;
   std::vector<double> f = match_fitness_;
   std::nth_element(f.begin(), f.begin() + static_cast<std::ptrdiff_t>(f.size() / 2), f.end());
@@ -176,8 +177,9 @@ double Slam2D::maxLoopFitness() {
 }
 
 double Slam2D::driftPath(std::size_t k, std::size_t j) const {
-  // a closure anchors the robot to the map: from there on it drifts afresh
-  return std::min(keyframes_[k].path - keyframes_[j].path, keyframes_[k].path - last_closure_path_);
+  // the whole path between the loop's ends: restarting the drift at the last closure (as if it
+  // anchored the robot) shrinks the search too much (intel 0.077 -> 0.089 m, aces 0.074 -> 0.090 m)
+  return keyframes_[k].path - keyframes_[j].path;
 }
 
 std::vector<std::size_t> Slam2D::loopCandidates(std::size_t k) const {
@@ -239,7 +241,7 @@ bool Slam2D::tryLoop(std::size_t k, std::size_t candidate) {
   // ICP refines the correlative answer; it must not slide away from it (a corridor's axis)
   const Pose2D refined = between(found.pose, planar(r.T_target_source));
   const bool agrees = std::hypot(refined.x, refined.y) <= params_.loop_max_refinement && std::abs(refined.theta) <= 2 * params_.loop_max_refinement;
-  const bool accepted = agrees && r.fitness <= maxLoopFitness() && r.inlier_ratio >= params_.loop_min_inlier_ratio;
+  const bool accepted = agrees && r.residual_fitness <= maxLoopFitness() && r.inlier_ratio >= params_.loop_min_inlier_ratio;
   if (!accepted) return false;
   const int node_j = keyframes_[candidate].node;
   graph_.addEdge({node_j, kf.node, between(graph_.poses()[static_cast<std::size_t>(node_j)], closed),

@@ -18,6 +18,7 @@
 #include "landscape/evaluation.h"
 #include "landscape/occupancy_grid.h"
 #include "landscape/pose_graph.h"
+#include "landscape/registration.h"
 #include "landscape/trajectory.h"
 #include "test_support.h"
 
@@ -53,6 +54,28 @@ TEST(PoseGraph, ALoopClosureRemovesTheDriftOfASquare) {
   EXPECT_GT(before, 0.5);
   EXPECT_LT(error(), 0.2 * before);
   EXPECT_DOUBLE_EQ(g.poses()[0].x, 0.0);  // the first pose stays fixed
+}
+
+TEST(Registration, ResidualFitnessIgnoresTheGapsBetweenSparseSamplesOfAWall) {
+  // Two walls 2 m apart seen densely (2 cm) and, as the target, sampled every 0.4 m: aligned
+  // exactly, a point's nearest target sample is up to 0.2 m away (mean square 0.2^2 / 3), but it
+  // lies on the target's line, so the point-to-line residual that loop closures test is ~0.
+  auto walls = [](double step) {
+    std::vector<Eigen::Vector3f> pts;
+    for (double x = 0.0; x <= 4.0 + 1e-9; x += step) pts.emplace_back(static_cast<float>(x), 0.0f, 0.0f);
+    for (double y = 1.0; y <= 3.0 + 1e-9; y += step) pts.emplace_back(6.0f, static_cast<float>(y), 0.0f);
+    return pts;
+  };
+  RegistrationSettings st;
+  st.method = RegistrationMethod::Plane;
+  st.planar = true;
+  st.max_distance = 0.5;
+  st.neighbours = 4;
+  const RegistrationResult r = registerClouds(walls(0.02), walls(0.4), st);
+  EXPECT_LT(r.T_target_source.translation().norm(), 0.01);
+  EXPECT_GT(r.fitness, 0.01);
+  EXPECT_LT(r.residual_fitness, 1e-4);
+  EXPECT_GT(r.inlier_ratio, 0.99);
 }
 
 TEST(SlamCli, WritesTrajectoryLabelsAndSummaryForTheSample) {

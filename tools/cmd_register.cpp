@@ -44,7 +44,7 @@ void runRegister(RegisterOptions& opt) {
   for (int i = 0; i < 4; ++i) rows.push_back({T(i, 0), T(i, 1), T(i, 2), T(i, 3)});
   const nlohmann::json j = {{"source", opt.source}, {"target", opt.target}, {"method", opt.method},
                             {"T_target_source", rows}, {"converged", r.converged}, {"iterations", r.iterations},
-                            {"fitness", r.fitness}, {"inlier_ratio", r.inlier_ratio},
+                            {"fitness", r.fitness}, {"residual_fitness", r.residual_fitness}, {"inlier_ratio", r.inlier_ratio},
                             {"source_points", r.source_points}, {"target_points", r.target_points},
                             {"time_ms", r.milliseconds}};
   if (!opt.out.empty()) {
@@ -57,8 +57,8 @@ void runRegister(RegisterOptions& opt) {
   std::printf("T_target_source (%s, %s, %d iterations, %.1f ms):\n", opt.method.c_str(), r.converged ? "converged" : "not converged",
               r.iterations, r.milliseconds);
   for (int i = 0; i < 4; ++i) std::printf("  %12.6f %12.6f %12.6f %12.6f\n", T(i, 0), T(i, 1), T(i, 2), T(i, 3));
-  std::printf("fitness %.6f m^2, inlier ratio %.3f, %zu source / %zu target points\n", r.fitness, r.inlier_ratio,
-              r.source_points, r.target_points);
+  std::printf("fitness %.6f m^2 (residual %.6f), inlier ratio %.3f, %zu source / %zu target points\n", r.fitness,
+              r.residual_fitness, r.inlier_ratio, r.source_points, r.target_points);
 }
 
 }  // namespace

@@ -217,7 +217,7 @@ void addSlamCommand(CLI::App& app) {
                   "m: loop candidates within this (+ loop drift of the path between)")
       ->capture_default_str();
   cmd->add_option("--loop-max-fitness", opt->slam.loop_max_fitness,
-                  "m^2: a closure's mean squared point distance may reach this, or --loop-fitness-factor x the scan matches' median")
+                  "m^2: a closure's mean squared point-to-line residual may reach this, or --loop-fitness-factor x the scan matches' median")
       ->capture_default_str();
   cmd->add_option("--loop-fitness-factor", opt->slam.loop_fitness_factor, "see --loop-max-fitness")->capture_default_str();
   cmd->add_option("--loop-drift", opt->slam.loop_drift, "share of the path a loop may have drifted")

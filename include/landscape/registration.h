@@ -36,6 +36,11 @@ struct RegistrationResult {
   bool converged = false;
   int iterations = 0;
   double fitness = 0.0;       ///< mean squared distance (m^2) of the inlier correspondences
+  /// Mean squared residual of the method's own cost at the inlier correspondences: the
+  /// point-to-plane (2D: point-to-line) distance for plane, the point distance for icp (= fitness),
+  /// the Mahalanobis distance for gicp (unitless), 0 for ndt. Unlike fitness it does not grow
+  /// where sparse samples of a wall leave gaps: a point between two samples scores 0.
+  double residual_fitness = 0.0;
   double inlier_ratio = 0.0;  ///< share of source points with a correspondence within max_distance
   Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();  ///< (rx ry rz tx ty tz)
   std::size_t source_points = 0, target_points = 0;  ///< after downsampling

@@ -46,7 +46,7 @@ struct SlamParams {
   double motion_check_rotation = 0.15;     ///< rad, floor
   double loop_search_radius = 2.5;    ///< m, plus loop_drift of the path since the candidate
   int loop_min_separation = 40;       ///< keyframes between a loop's two ends
-  double loop_max_fitness = 0.003;    ///< m^2 mean squared residual an accepted closure may have, ...
+  double loop_max_fitness = 0.003;    ///< m^2 mean squared point-to-line residual (RegistrationResult::residual_fitness) an accepted closure may have, ...
   double loop_fitness_factor = 2.0;   ///< ... or this times the median of the scan matches so far (the sensor's scale)
   double loop_min_inlier_ratio = 0.75;
   double loop_max_correction = 0.3;   ///< m: the loop search window is +- this, plus loop_drift of the path between ...
@@ -57,8 +57,8 @@ struct SlamParams {
   double loop_sigma = 0.03;           ///< m, a closure's uncertainty along its best-constrained direction
   double loop_resolution = 0.1;       ///< m, cell of the correlative search's likelihood field
   double loop_max_range = 15.0;       ///< m, scan points the correlative search uses
-  double loop_min_score = 0.5;
-  double loop_max_refinement = 0.15;  ///< m (and 2x in rad) ICP may move a closure from the correlative answer        ///< mean likelihood (correlative matching) a closure needs
+  double loop_min_score = 0.5;        ///< mean likelihood (correlative matching) a closure needs
+  double loop_max_refinement = 0.15;  ///< m (and 2x in rad) ICP may move a closure from the correlative answer
   double loop_drift = 0.03;           ///< share of the path between a loop's ends it may have drifted
   int loop_candidates = 3;            ///< closures tried per keyframe (the nearest, spread along the path)
   int loop_candidate_spacing = 10;    ///< keyframes between two candidates of one keyframe
@@ -134,7 +134,6 @@ private:
   Pose2D last_odometry_, estimate_, last_keyframe_estimate_;
   double path_ = 0.0;
   std::vector<double> match_fitness_;  // of the accepted scan matches
-  double last_closure_path_ = -1e18;  // path at the last accepted closure (none yet: far in the past)
   bool started_ = false;
 };
 
