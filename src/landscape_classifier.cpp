@@ -148,6 +148,7 @@ struct Tracks {
   std::vector<Eigen::Vector3f> q, l;         // [a * P + k]: scan a's corresponding point
   std::vector<std::uint8_t> valid;           // [a * P + k]
   std::vector<float> spacing;                // [a * P + k]: sampling distance around the correspondence
+  std::vector<char> surface_spacing;         // [a]: window scan a's spacing follows its surfaces (2D beams)
   std::vector<Eigen::Isometry3f> correction; // [a]: reference odometry frame -> where scan a sees it
   std::vector<int> length;                   // correspondences of track k
   std::vector<int> visible;                  // scans in which k's place is in view and not occluded
@@ -235,13 +236,17 @@ float sightTolerance(float r, int offset, const ClassifierParams& p) {
 /// something (Hidden: no evidence either way), on its beam's return (Visible), or short of the
 /// returns of its beam and both neighbours (SeeThrough: the place is free now). Scans without
 /// beam geometry see everything.
-Sight sightOfPlanar(const IndexedScan::Beams& beams, const Eigen::Vector3f& q, int offset, const ClassifierParams& p) {
+Sight sightOfPlanar(const IndexedScan::Beams& beams, const Eigen::Vector3f& q, int offset, const ClassifierParams& p,
+                    float sampling) {
   const float r = std::hypot(q.x(), q.y());
   const float angle = std::atan2(q.y(), q.x());
   const long b = std::lround((angle - beams.angle_min) / beams.angle_increment);
   const long n = static_cast<long>(beams.ranges.size());
   if (b < 0 || b >= n) return Sight::Hidden;
-  const float tolerance = sightTolerance(r, offset, p);
+  // a surface sampled more sparsely than the grazing allowance (edge-on): another scan's beam
+  // through the point's place meets it up to one sample gap farther
+  const float grazing = std::max(0.0f, sampling - 2.0f * r * static_cast<float>(p.angular_resolution));
+  const float tolerance = sightTolerance(r, offset, p) + grazing;
   const float rho = beams.ranges[static_cast<std::size_t>(b)];
   if (rho < r - tolerance) return Sight::Hidden;  // occluded
   for (long c = std::max(0L, b - 1); c <= std::min(n - 1, b + 1); ++c)
@@ -272,11 +277,12 @@ Sight sightOfImage(const IndexedScan::Beams& beams, const Eigen::Vector3f& q, in
   return Sight::SeeThrough;
 }
 
-Sight sightOf(const IndexedScan& scan, const Eigen::Vector3f& point, int offset, const ClassifierParams& p) {
+/// `sampling`: the point's surface spacing in its own scan (0 when unknown).
+Sight sightOf(const IndexedScan& scan, const Eigen::Vector3f& point, int offset, const ClassifierParams& p, float sampling) {
   if (!scan.hasBeams()) return Sight::Visible;
   // `point` is already corrected into the window scan's odometry frame (alignToWindowScan).
   const Eigen::Vector3f q = scan.pose().inverse().cast<float>() * point;
-  return scan.beams().rows > 1 ? sightOfImage(scan.beams(), q, offset, p) : sightOfPlanar(scan.beams(), q, offset, p);
+  return scan.beams().rows > 1 ? sightOfImage(scan.beams(), q, offset, p) : sightOfPlanar(scan.beams(), q, offset, p, sampling);
 }
 
 Tracks findTracks(const IndexedScan& reference, const std::vector<const IndexedScan*>& window,
@@ -296,6 +302,8 @@ Tracks findTracks(const IndexedScan& reference, const std::vector<const IndexedS
   t.l.resize(t.scans * P);
   t.valid.assign(t.scans * P, 0);
   t.spacing.assign(t.scans * P, 0.0f);
+  t.surface_spacing.resize(t.scans);
+  for (std::size_t a = 0; a < t.scans; ++a) t.surface_spacing[a] = window[a]->surfaceSpacing() ? 1 : 0;
   t.length.assign(P, 0);
   t.visible.assign(P, 0);
   t.see_through.assign(P, 0);
@@ -311,9 +319,10 @@ Tracks findTracks(const IndexedScan& reference, const std::vector<const IndexedS
                                           : Eigen::Isometry3f::Identity();
   const auto& correction = t.correction;
   for (std::size_t k = 0; k < P; ++k) {
+    const float sampling = reference.surfaceSpacing() ? reference.spacing()[static_cast<std::size_t>(t.points[k])] : 0.0f;
     for (std::size_t a = 0; a < t.scans; ++a) {
       const Eigen::Vector3f seen_at = correction[a] * t.l0[k];
-      const Sight sight = sightOf(*window[a], seen_at, offsets[a], params);
+      const Sight sight = sightOf(*window[a], seen_at, offsets[a], params, sampling);
       if (sight == Sight::Hidden) continue;
       if (sight == Sight::SeeThrough) {
         ++t.see_through[k];
@@ -351,10 +360,12 @@ struct RigidityModel {
       const double sep = std::abs(offsets[a]);
       for (std::size_t k = 0; k < t.size(); ++k) {
         const double r = t.q0[k].norm();
-        // at most the spacing of a surface seen at ~83 degrees incidence (8 beam steps): an
-        // isolated point's far neighbours say nothing about how its surface is sampled
+        // a scan's own surface spacing (2D beams: up to ~88 degrees incidence on a straight
+        // surface) as it is; else at most that of ~83 degrees (8 beam steps): an isolated point's
+        // far neighbours say nothing about how its surface is sampled
         const double beam = r * p.angular_resolution;
-        const double sampling = std::clamp<double>(t.spacing[a * t.size() + k], beam, 8.0 * beam + 0.02);
+        const double upper = t.surface_spacing[a] ? 1e9 : 8.0 * beam + 0.02;
+        const double sampling = std::clamp<double>(t.spacing[a * t.size() + k], beam, upper);
         slide[a * t.size() + k] = static_cast<float>(sampling / 2.0 + sep * (p.odometry_translation + r * p.odometry_rotation));
       }
     }

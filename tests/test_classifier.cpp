@@ -1,6 +1,8 @@
 // The solvers against the exact minimum, and the classifier on simulated windows.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <random>
 
 #include "landscape/evaluation.h"
@@ -148,6 +150,57 @@ LabelMetrics classifyScene(const std::string& name, std::size_t scans, Solver so
 TEST(Classifier, AWindowWithNobodyMovingHasAlmostNoDynamicPoints) {
   const LabelMetrics m = classifyScene("static", 150);
   EXPECT_LT(m.predicted_dynamic_rate, 0.005);  // the target: at most 0.5 % of beams
+}
+
+namespace {
+/// A robot turning in place (7 deg a scan, as loop5's does at its start) in a 1.4 m wide
+/// corridor closed 8 m ahead and behind: nothing moves, and far down the corridor its walls are
+/// seen edge-on (incidence beyond 83 deg, one beam's return metres from the next's).
+std::vector<Scan> turningInACorridor(std::size_t scans) {
+  const std::vector<std::array<double, 4>> walls{{-8, 0.7, 8, 0.7}, {-8, -0.7, 8, -0.7}, {8, -0.7, 8, 0.7}, {-8, -0.7, -8, 0.7}};
+  std::vector<Scan> out(scans);
+  for (std::size_t s = 0; s < scans; ++s) {
+    Scan& scan = out[s];
+    scan.index = s;
+    scan.timestamp = 0.2 * static_cast<double>(s);
+    scan.odometry = scan.sensor = {0.0, 0.0, 0.12 * static_cast<double>(s)};
+    scan.angle_min = static_cast<float>(-M_PI / 2);
+    scan.angle_increment = static_cast<float>(M_PI / 180);
+    scan.range_max = 8.0f;
+    for (int b = 0; b < 181; ++b) {
+      const double a = scan.odometry.theta + scan.angle_min + b * scan.angle_increment;
+      const double dx = std::cos(a), dy = std::sin(a);
+      double best = 1e9;
+      for (const auto& w : walls) {  // ray-segment intersection
+        const double ex = w[2] - w[0], ey = w[3] - w[1];
+        const double den = dx * ey - dy * ex;
+        if (std::abs(den) < 1e-12) continue;
+        const double t = (w[0] * ey - w[1] * ex) / den, u = (w[0] * dy - w[1] * dx) / den;
+        if (t > 0 && u >= 0 && u <= 1) best = std::min(best, t);
+      }
+      const bool hit = best < scan.range_max;
+      scan.ranges.push_back(hit ? static_cast<float>(best) : scan.range_max);
+      scan.hit.push_back(hit ? 1 : 0);
+    }
+  }
+  return out;
+}
+}  // namespace
+
+TEST(Classifier, AWallSeenEdgeOnWhileTurningInPlaceStaysStatic) {
+  ScanStreamClassifier classifier(ClassifierParams{});
+  std::vector<ClassifiedScan> done;
+  for (const Scan& scan : turningInACorridor(30)) classifier.push(scan, done);
+  classifier.finish(done);
+  ASSERT_EQ(done.size(), 30u);
+  std::size_t returns = 0, dynamic = 0;
+  for (const auto& c : done)
+    for (std::size_t i = 0; i < c.scan.size(); ++i) {
+      returns += c.scan.hasReturn(i);
+      dynamic += c.beam_labels[i] == Label::Dynamic;
+    }
+  EXPECT_GT(returns, 3000u);
+  EXPECT_LT(dynamic * 500, returns) << dynamic << " of " << returns << " returns dynamic";  // under 0.2 %
 }
 
 TEST(Classifier, FindsSparseWalkers) {

@@ -131,7 +131,7 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
         throw InputError(opt.input, 0, "frame " + std::to_string(done) + " changed between the two passes");
       for (std::size_t i = 0; i < world.size(); ++i) {
         const Eigen::Vector3f& p = world[i];
-        const std::uint8_t decision = classify ? decisions[done][i] : kWeakStatic;
+        const std::uint8_t decision = classify ? decisions[done][i] : static_cast<std::uint8_t>(kWeakStatic);
         bool keep = decision != kDynamic;
         if (keep && decision == kWeakStatic) {
           const octomap::OcTreeNode* node = tree.search(p.x(), p.y(), p.z());

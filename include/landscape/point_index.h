@@ -51,7 +51,13 @@ public:
   /// neighbouring beams on the same surface), else the distance to the second-nearest other
   /// point, computed on first use.
   const std::vector<float>& spacing() const;
-  void setSpacing(std::vector<float> spacing) { spacing_ = std::move(spacing); }
+  void setSpacing(std::vector<float> spacing) {
+    spacing_ = std::move(spacing);
+    surface_spacing_ = true;
+  }
+  /// The spacing was set by the caller from the beams' surfaces (it says how a surface is sampled,
+  /// also at grazing incidence), not the fallback distance to the second-nearest point.
+  bool surfaceSpacing() const { return surface_spacing_; }
   /// Indices of the `k` nearest points (odometry frame), nearest first.
   void nearestK(const Eigen::Vector3f& query, std::size_t k, std::vector<int>& out) const;
   /// Indices of the points within `radius` of `query` (odometry frame).
@@ -63,6 +69,7 @@ private:
   Eigen::Isometry3d pose_;
   std::unique_ptr<Tree> tree_;
   mutable std::vector<float> spacing_;
+  bool surface_spacing_ = false;
   Beams beams_;
 };
 
