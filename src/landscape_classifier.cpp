@@ -364,8 +364,8 @@ struct RigidityModel {
         // surface) as it is; else at most that of ~83 degrees (8 beam steps): an isolated point's
         // far neighbours say nothing about how its surface is sampled
         const double beam = r * p.angular_resolution;
-        const double upper = t.surface_spacing[a] ? 1e9 : 8.0 * beam + 0.02;
-        const double sampling = std::clamp<double>(t.spacing[a * t.size() + k], beam, upper);
+        const double spacing = t.spacing[a * t.size() + k];
+        const double sampling = t.surface_spacing[a] ? std::max(spacing, beam) : std::clamp(spacing, beam, 8.0 * beam + 0.02);
         slide[a * t.size() + k] = static_cast<float>(sampling / 2.0 + sep * (p.odometry_translation + r * p.odometry_rotation));
       }
     }

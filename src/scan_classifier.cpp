@@ -20,17 +20,17 @@ void scanPoints(const Scan& scan, std::vector<Eigen::Vector3f>& points, std::vec
 
 namespace {
 
-/// m: how far off the line through its neighbours a point of a grazing surface may lie (range noise)
-constexpr float kGrazingLineTolerance = 0.03f;
+/// m: how far off the line through its neighbours a point of a straight surface may lie (range noise)
+constexpr float kStraightLineTolerance = 0.03f;
 
 /// Points a, p, b of three consecutive beams on one line, p between a and b: p lies within
-/// kGrazingLineTolerance of the line through a and b.
+/// kStraightLineTolerance of the line through a and b.
 bool collinear(const Eigen::Vector3f& a3, const Eigen::Vector3f& p3, const Eigen::Vector3f& b3) {
   const Eigen::Vector2f a = a3.head<2>(), p = p3.head<2>(), b = b3.head<2>();
   const Eigen::Vector2f ab = b - a;
   const float length = ab.norm();
   if (length <= 0.0f || (a - p).dot(b - p) >= 0.0f) return false;  // p not between a and b
-  return std::abs(ab.x() * (p.y() - a.y()) - ab.y() * (p.x() - a.x())) / length <= kGrazingLineTolerance;
+  return std::abs(ab.x() * (p.y() - a.y()) - ab.y() * (p.x() - a.x())) / length <= kStraightLineTolerance;
 }
 
 /// Point k on a straight surface with the points of consecutive beams around it: k in the middle
@@ -39,10 +39,8 @@ bool onStraightSurface(const std::vector<Eigen::Vector3f>& points, const std::ve
   auto consecutive = [&](std::size_t first) {  // beams first, first + 1, first + 2 all returned
     return first + 2 < points.size() && beams[first + 1] - beams[first] == 1 && beams[first + 2] - beams[first + 1] == 1;
   };
-  for (std::size_t first : {k - 2, k - 1, k}) {  // k - 1, k - 2 wrap for small k: consecutive() fails
-    if (first > k || !consecutive(first)) continue;
-    if (collinear(points[first], points[first + 1], points[first + 2])) return true;
-  }
+  for (std::size_t first = k >= 2 ? k - 2 : 0; first <= k; ++first)
+    if (consecutive(first) && collinear(points[first], points[first + 1], points[first + 2])) return true;
   return false;
 }
 
@@ -62,12 +60,17 @@ std::unique_ptr<IndexedScan> indexScan(const Scan& scan, std::vector<int>* beams
   for (std::size_t k = 0; k < points.size(); ++k) {
     const float r = points[k].norm();
     float s = r * step;
-    const bool grazing = onStraightSurface(points, beams, k);
-    const float same_surface = (grazing ? 32.0f : 8.0f) * r * step + 0.02f;
+    const float same_surface = 8.0f * r * step + 0.02f, edge_on = 32.0f * r * step + 0.02f;
+    int straight = -1;  // onStraightSurface, asked only for a gap beyond same_surface
     for (std::size_t n : {k - 1, k + 1}) {
       if (n >= points.size() || std::abs(beams[n] - beams[k]) != 1) continue;  // k - 1 wraps for k = 0
       const float gap = (points[n] - points[k]).norm();
-      if (gap < same_surface) s = std::max(s, gap);
+      if (gap >= same_surface) {
+        if (gap >= edge_on) continue;
+        if (straight < 0) straight = onStraightSurface(points, beams, k) ? 1 : 0;
+        if (straight == 0) continue;
+      }
+      s = std::max(s, gap);
     }
     spacing[k] = s;
   }
