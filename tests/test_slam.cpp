@@ -117,6 +117,18 @@ TEST(SlamCli, TheCorrelativeFrontEndTracksTheSampleToo) {
   EXPECT_NE(help.out.find("--correlative-front-end BOOLEAN=0"), std::string::npos) << help.out;
 }
 
+/// loop5 (DP-SLAM): the robot ends 4.6 m short of its start, its end scans see the start only
+/// along the corridor; the default search must reach it and the closures stay consistent.
+TEST(SlamCli, Loop5ClosesItsLoopWithTheDefaultSearch) {
+  landscape::test::TempDir dir;
+  const auto r = landscape::test::runCli("slam " + landscape::test::sharedData("dpslam-loop5/loop5.log") + " --no-png --out " + dir.file("out"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream js(dir.file("out/summary.json"));
+  const auto loops = nlohmann::json::parse(js)["loop_closures"];
+  EXPECT_GE(loops["accepted"].get<int>(), 1) << loops;
+  EXPECT_EQ(loops["inconsistent"].get<int>(), 0) << loops;
+}
+
 namespace {
 
 /// A 6 m x 4 m room with a pillar, sampled every 2 cm: the target map of the matcher tests.

@@ -44,7 +44,9 @@ struct SlamParams {
   double motion_check_sigmas = 3.0;
   double motion_check_translation = 0.25;  ///< m, floor
   double motion_check_rotation = 0.15;     ///< rad, floor
-  double loop_search_radius = 2.5;    ///< m, plus loop_drift of the path since the candidate
+  /// m, plus loop_drift of the path since the candidate. 4 m reaches loop5's ends (the robot stops
+  /// 4.6 m short of its start); 2.5 m did not, and 4 m leaves the simulated scenes within 1 mm.
+  double loop_search_radius = 4.0;
   int loop_min_separation = 40;       ///< keyframes between a loop's two ends
   double loop_max_fitness = 0.003;    ///< m^2 mean squared point-to-line residual (RegistrationResult::residual_fitness) an accepted closure may have, ...
   double loop_fitness_factor = 2.0;   ///< ... or this times the median of the scan matches so far (the sensor's scale)
