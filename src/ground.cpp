@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <pcl/ModelCoefficients.h>
 #include <pcl/point_types.h>
@@ -12,16 +13,23 @@
 namespace landscape {
 
 std::vector<std::uint8_t> groundMask(const std::vector<Eigen::Vector3f>& points, double threshold) {
+  const std::vector<float> heights = groundHeights(points, threshold);
   std::vector<std::uint8_t> ground(points.size(), 0);
+  for (std::size_t i = 0; i < points.size(); ++i) ground[i] = std::abs(heights[i]) <= static_cast<float>(threshold) ? 1 : 0;
+  return ground;
+}
+
+std::vector<float> groundHeights(const std::vector<Eigen::Vector3f>& points, double threshold) {
+  std::vector<float> height(points.size(), std::numeric_limits<float>::quiet_NaN());
   // candidates: the lowest band of the points below the sensor (within 0.5 m of their 2nd
   // percentile height), so that a car roof or a table under the sensor cannot pass for the
   // ground; thinned to at most 5e3
-  std::vector<float> heights;
+  std::vector<float> below_sensor;
   for (const auto& p : points)
-    if (p.z() < -0.3f) heights.push_back(p.z());
-  if (heights.size() < 50) return ground;
-  const auto low = heights.begin() + static_cast<std::ptrdiff_t>(heights.size() / 50);
-  std::nth_element(heights.begin(), low, heights.end());
+    if (p.z() < -0.3f) below_sensor.push_back(p.z());
+  if (below_sensor.size() < 50) return height;
+  const auto low = below_sensor.begin() + static_cast<std::ptrdiff_t>(below_sensor.size() / 50);
+  std::nth_element(below_sensor.begin(), low, below_sensor.end());
   const float band = *low + 0.5f;
   std::size_t below = 0;
   for (const auto& p : points) below += p.z() < band;
@@ -42,13 +50,15 @@ std::vector<std::uint8_t> groundMask(const std::vector<Eigen::Vector3f>& points,
   pcl::PointIndices inliers;
   pcl::ModelCoefficients plane;
   segmentation.segment(inliers, plane);
-  if (inliers.indices.size() < 30 || plane.values.size() != 4) return ground;
-  const Eigen::Vector3f n(plane.values[0], plane.values[1], plane.values[2]);
+  if (inliers.indices.size() < 30 || plane.values.size() != 4) return height;
+  Eigen::Vector3f n(plane.values[0], plane.values[1], plane.values[2]);
+  float offset = plane.values[3];
   const float norm = n.norm();
-  if (!(norm > 0.0f)) return ground;
-  for (std::size_t i = 0; i < points.size(); ++i)
-    ground[i] = std::abs(n.dot(points[i]) + plane.values[3]) / norm <= static_cast<float>(threshold) ? 1 : 0;
-  return ground;
+  if (!(norm > 0.0f)) return height;
+  // oriented towards the sensor (the origin lies above the ground)
+  if (offset < 0.0f) n = -n, offset = -offset;
+  for (std::size_t i = 0; i < points.size(); ++i) height[i] = (n.dot(points[i]) + offset) / norm;
+  return height;
 }
 
 }  // namespace landscape

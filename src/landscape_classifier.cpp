@@ -28,6 +28,7 @@ std::string evidenceName(Evidence e) {
     case Evidence::Object: return "object";
     case Evidence::Neighbours: return "neighbours";
     case Evidence::Ground: return "ground";
+    case Evidence::GroundContact: return "ground-contact";
     case Evidence::None: return "none";
   }
   return "?";

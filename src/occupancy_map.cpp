@@ -201,6 +201,24 @@ bool VoxelPoints::add(const Eigen::Vector3f& p) {
   return true;
 }
 
+bool occupiedNear(const octomap::OcTree& tree, const Eigen::Vector3f& p, int cells) {
+  octomap::OcTreeKey centre;
+  if (!tree.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), centre)) return false;
+  auto occupied = [&](const octomap::OcTreeKey& key) {
+    const octomap::OcTreeNode* node = tree.search(key);
+    return node && tree.isNodeOccupied(node);
+  };
+  if (occupied(centre)) return true;  // most kept points: one lookup
+  for (int dx = -cells; dx <= cells; ++dx)
+    for (int dy = -cells; dy <= cells; ++dy)
+      for (int dz = -cells; dz <= cells; ++dz) {
+        const octomap::OcTreeKey key(static_cast<octomap::key_type>(centre[0] + dx), static_cast<octomap::key_type>(centre[1] + dy),
+                                     static_cast<octomap::key_type>(centre[2] + dz));
+        if ((dx || dy || dz) && occupied(key)) return true;
+      }
+  return false;
+}
+
 std::vector<Eigen::Vector3f> insertScan(OccupancyMapBuilder& builder, const Scan& scan, const Pose2D& robot,
                                         const std::vector<Label>* labels, VoxelPoints* static_points) {
   const Pose2D sensor = compose(robot, between(scan.odometry, scan.sensor));

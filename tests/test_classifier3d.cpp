@@ -49,6 +49,9 @@ TEST(Ground, TheLowestPlaneIsGroundNotACarRoofUnderTheSensor) {
 namespace {
 struct Score {
   std::size_t tp = 0, fp = 0, fn = 0, tn = 0;
+  // the movers' points in the ground band: said dynamic as their feet (ground-contact) or left
+  // static as ground; and the static points called a mover's foot
+  std::size_t contact_dynamic = 0, ground_dynamic = 0, contact_static = 0;
   double precision() const { return static_cast<double>(tp) / static_cast<double>(tp + fp); }
   double recall() const { return static_cast<double>(tp) / static_cast<double>(tp + fn); }
   double staticAccuracy() const { return static_cast<double>(tn) / static_cast<double>(tn + fp); }
@@ -83,6 +86,11 @@ Score classifyStreet(const SequenceClassifierParams& base, std::size_t* frames_o
         else if (dynamic[i]) ++score.fn;
         else ++score.tn;
         EXPECT_NE(c.labels[i], Label::Invalid);
+        if (c.evidence[i] == Evidence::GroundContact) {
+          EXPECT_EQ(c.labels[i], Label::Dynamic);
+          ++(dynamic[i] ? score.contact_dynamic : score.contact_static);
+        }
+        if (c.evidence[i] == Evidence::Ground && dynamic[i]) ++score.ground_dynamic;
       }
       truth.erase(c.frame.index);
       ++frames;
@@ -115,6 +123,17 @@ TEST(FrameStreamClassifier, FindsTheMoversOfASimulatedStreetAndKeepsTheStaticPoi
   EXPECT_GT(s.precision(), 0.85);
   EXPECT_GT(s.recall(), 0.45);
   EXPECT_GT(s.staticAccuracy(), 0.995);
+}
+
+// The ground band (15 cm) holds the movers' feet and wheels: those standing 5 cm or more above
+// the plane under a dynamic node are dynamic, and almost no static ground is taken for a foot.
+TEST(FrameStreamClassifier, TheFeetOfMoversInTheGroundBandAreDynamic) {
+  const Score s = classifyStreet(SequenceClassifierParams());
+  ASSERT_GT(s.contact_dynamic + s.ground_dynamic, 100u) << "the movers reach into the ground band";
+  // measured (16 x 512 beams, 24 frames): 54 of the movers' 186 points in the band found (the
+  // rest lie within 5 cm of the plane), 4 static points taken for feet
+  EXPECT_GT(static_cast<double>(s.contact_dynamic), 0.2 * static_cast<double>(s.contact_dynamic + s.ground_dynamic));
+  EXPECT_LT(5 * s.contact_static, s.contact_dynamic);
 }
 
 TEST(FrameStreamClassifier, TheFreeSpaceEvidenceIsWhatFindsMostMovers) {

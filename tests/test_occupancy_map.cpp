@@ -112,6 +112,24 @@ TEST(OccupancyMap, AWallInFrontOfTheSensorIsOccupiedAndTheSpaceBeforeItFree) {
   }
 }
 
+// occupiedNear: a point is near an occupied cell when that cell is its own or one of the 26
+// around it, not when it lies two cells away (0.1 m cells, one return cast along x).
+TEST(OccupancyMap, OccupiedNearReachesTheNeighbouringCellsOnly) {
+  MapSettings settings;
+  settings.resolution = 0.1;
+  OccupancyMapBuilder builder(settings);
+  builder.insert({Eigen::Vector3f(2.05f, 0.05f, 0.05f)}, {}, Eigen::Vector3f(0.05f, 0.05f, 0.05f));
+  const octomap::OcTree& tree = builder.tree();
+  EXPECT_TRUE(occupiedNear(tree, {2.01f, 0.09f, 0.01f}));
+  EXPECT_TRUE(occupiedNear(tree, {2.15f, 0.15f, -0.05f})) << "a corner neighbour";
+  EXPECT_TRUE(occupiedNear(tree, {1.95f, 0.05f, 0.05f})) << "the free cell before the hit";
+  EXPECT_FALSE(occupiedNear(tree, {1.85f, 0.05f, 0.05f})) << "two cells before the hit";
+  EXPECT_FALSE(occupiedNear(tree, {2.05f, 0.25f, 0.05f})) << "two cells aside";
+  EXPECT_FALSE(occupiedNear(tree, {1.85f, 0.05f, 0.05f}, 0));
+  EXPECT_FALSE(occupiedNear(tree, {1.95f, 0.05f, 0.05f}, 0)) << "without the neighbourhood: its own cell only";
+  EXPECT_TRUE(occupiedNear(tree, {1.85f, 0.05f, 0.05f}, 2));
+}
+
 TEST(OccupancyMap, BtAndOtRoundTrip) {
   MapSettings settings;
   OccupancyMapBuilder builder(settings);

@@ -120,8 +120,8 @@ TEST(Lidar3D, TheFilterKeepsTheStaticPointsAndTheCombinationRemovesMoreThanTheOc
     EXPECT_EQ(e.exit_code, 0) << e.err;
     return nlohmann::json::parse(e.out);
   };
-  // measured: octomap SA 84.90 DA 52.85 AA 66.98; landscape SA 99.83 DA 44.15;
-  // combined SA 98.39 DA 60.78 AA 77.33
+  // measured: octomap SA 84.90 DA 52.85 AA 66.98; landscape SA 99.86 DA 46.66;
+  // combined SA 99.16 DA 58.05 AA 75.87
   const auto octomap = score("octomap"), landscape = score("landscape"), combined = score("combined");
   EXPECT_GT(octomap["dynamic_points"].get<int>(), 1000);
   EXPECT_GT(octomap["sa"].get<double>(), 80.0) << octomap;

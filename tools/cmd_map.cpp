@@ -52,8 +52,8 @@ std::vector<Eigen::Vector3f> worldPoints(const Cloud& cloud) {
 ///    when its cell of the final map is occupied;
 ///  - landscape: the LandscapeFilter on voxel nodes, each frame against its window; the static
 ///    points are kept (and inserted into the map);
-///  - combined: the filter's static points inserted; those it decided on weak evidence are kept
-///    only when their cell ends occupied (graph nodes and the ground are kept).
+///  - combined: the filter's static points inserted; those off the ground plane are kept only
+///    when their cell or one next to it ends occupied (occupiedNear), the ground is kept.
 void runSequenceMap(MapCommandOptions& opt, Format format) {
   const auto started = std::chrono::steady_clock::now();
   if (!opt.trajectory.empty() || !opt.labels.empty())
@@ -68,7 +68,7 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
   std::size_t frames = 0, points = 0, filter_dynamic = 0;
   double classify_ms = 0.0, insert_ms = 0.0;
   // the filter's decision on every point of every frame, 1 byte a point, for the second pass
-  enum Decision : std::uint8_t { kWeakStatic, kDynamic, kGround, kGraph };  // kWeakStatic: the map decides
+  enum Decision : std::uint8_t { kStatic, kDynamic, kGround };  // kStatic: the map decides
   std::vector<std::vector<std::uint8_t>> decisions;
   // thinned to 1 cm: memory follows the mapped area, and the benchmark's 5 cm rule cannot tell
   const double thin = std::min(0.01, opt.map.map.resolution / 5.0);
@@ -104,10 +104,7 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
       if (!ray_cast_removal) return;
       std::vector<std::uint8_t> d(c.labels.size());
       for (std::size_t i = 0; i < d.size(); ++i)
-        d[i] = c.labels[i] == Label::Dynamic          ? kDynamic
-               : c.evidence[i] == Evidence::Ground ? kGround
-               : c.evidence[i] == Evidence::Graph  ? kGraph
-                                                   : kWeakStatic;
+        d[i] = c.labels[i] == Label::Dynamic ? kDynamic : c.evidence[i] == Evidence::Ground ? kGround : kStatic;
       decisions.push_back(std::move(d));
     });
   } else {
@@ -118,10 +115,10 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
   writeOctree(tree, out.stagedPath("map.bt"));
   if (opt.map.ot) writeOctree(tree, out.stagedPath("map.ot"));
   if (ray_cast_removal) {
-    // second pass: keep the points whose cell ended occupied. Combined: the map's free space
-    // overrides only the filter's weak static decisions (partial tracks, neighbours, no evidence);
-    // its graph nodes (tracked and rigid across the window) and its ground stay, since ray casting
-    // erodes static surfaces at grazing incidence (the baseline's SA loss)
+    // second pass: keep the points whose cell ended occupied (the baseline). Combined: the
+    // filter's static points off the ground stay where their cell or a neighbour ended occupied
+    // (rays at grazing incidence erode a surface's cells, the baseline's SA loss, but not the
+    // block around them); its ground stays (the far ground is seen only at grazing incidence)
     FrameReader second_pass(opt.input, format);
     Progress keep_progress("map: keep, frame", frames);
     std::size_t done = 0;
@@ -131,11 +128,12 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
         throw InputError(opt.input, 0, "frame " + std::to_string(done) + " changed between the two passes");
       for (std::size_t i = 0; i < world.size(); ++i) {
         const Eigen::Vector3f& p = world[i];
-        const std::uint8_t decision = classify ? decisions[done][i] : static_cast<std::uint8_t>(kWeakStatic);
-        bool keep = decision != kDynamic;
-        if (keep && decision == kWeakStatic) {
+        bool keep = true;
+        if (!classify) {
           const octomap::OcTreeNode* node = tree.search(p.x(), p.y(), p.z());
           keep = node && tree.isNodeOccupied(node);
+        } else if (decisions[done][i] != kGround) {
+          keep = decisions[done][i] == kStatic && occupiedNear(tree, p);
         }
         kept_points += keep ? 1 : 0;
         (keep ? kept : removed).add(p);

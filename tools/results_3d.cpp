@@ -2,13 +2,19 @@
 // labels: precision, recall and IoU of the dynamic class, static accuracy, and where the errors
 // are (by class and by range), with the time per frame. Prints Markdown.
 //   build/bin/results_3d [--scene street|hall] [--frames N] [--rings N --columns N] [--node-voxel M]
-//                        [--window N] [--ground M] [--no-image] ...
+//                        [--window N] [--ground M] [--no-image] [--map] ...
+//   --map: also builds the "filter + OctoMap" map of `landscape map --removal combined` (0.1 m)
+//   and scores it as `landscape eval dynamic-map` does, with the ground-truth voxels it loses
+//   (static) or keeps (dynamic) by class and by the evidence that decided their first point.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <string>
 
+#include "landscape/evaluation.h"
+#include "landscape/occupancy_map.h"
+#include "landscape/point_index.h"
 #include "landscape/sequence_classifier.h"
 #include "landscape/simulation3d.h"
 
@@ -39,11 +45,61 @@ const char* semanticName(sim3d::Semantic s) {
   return "?";
 }
 
+/// One point of the sequence for the map-level score: where it is, what it is, what decided it.
+struct MapPoint {
+  Eigen::Vector3f world;
+  sim3d::Semantic semantic;
+  Evidence evidence;
+  bool dynamic;  // truth
+  bool said_dynamic;
+};
+
+/// `landscape map --removal combined` on the classified points (0.1 m OctoMap, the filter's static
+/// points inserted; those off the ground kept only near an occupied cell), scored against the
+/// ground-truth voxels as `eval dynamic-map` does, with the errors by class and evidence.
+void scoreCombinedMap(const std::vector<MapPoint>& points, OccupancyMapBuilder& builder) {
+  octomap::OcTree& tree = builder.tree();
+  VoxelPoints kept(0.01), gt(0.1);
+  std::vector<std::size_t> gt_source;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const MapPoint& p = points[i];
+    if (gt.add(p.world)) gt_source.push_back(i);
+    // the filter's static points but the ground stay only near an occupied cell (cmd_map's combined)
+    const bool keep = !p.said_dynamic && (p.evidence == Evidence::Ground || occupiedNear(tree, p.world));
+    if (keep) kept.add(p.world);
+  }
+  const IndexedScan index(kept.points(), Eigen::Isometry3d::Identity());
+  std::map<std::string, std::size_t> lost_static, kept_dynamic;
+  std::size_t n_static = 0, n_dynamic = 0, ok_static = 0, ok_dynamic = 0;
+  for (std::size_t g = 0; g < gt.size(); ++g) {
+    const MapPoint& p = points[gt_source[g]];
+    const bool in_output = index.nearest(gt.points()[g], static_cast<float>(kDynamicMapDistance)) >= 0;
+    const std::string key = std::string(semanticName(p.semantic)) + ", " + evidenceName(p.evidence) +
+                            (p.said_dynamic ? ", said dynamic" : ", said static");
+    if (p.dynamic) {
+      ++n_dynamic;
+      if (in_output) ++kept_dynamic[key];
+      else ++ok_dynamic;
+    } else {
+      ++n_static;
+      if (in_output) ++ok_static;
+      else ++lost_static[key];
+    }
+  }
+  const double sa = 100.0 * ok_static / std::max<std::size_t>(1, n_static), da = 100.0 * ok_dynamic / std::max<std::size_t>(1, n_dynamic);
+  std::printf("\nfilter + OctoMap map (0.1 m): SA %.2f, DA %.2f, AA %.2f over %zu static and %zu dynamic ground-truth voxels\n",
+              sa, da, std::sqrt(sa * da), n_static, n_dynamic);
+  std::printf("\n| ground-truth voxels lost (static) / kept (dynamic), by their first point | voxels |\n|---|---|\n");
+  for (const auto& [key, n] : lost_static) std::printf("| static lost: %s | %zu |\n", key.c_str(), n);
+  for (const auto& [key, n] : kept_dynamic) std::printf("| dynamic kept: %s | %zu |\n", key.c_str(), n);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string scene = "street";
   int frames = 60;
+  bool map = false;
   SequenceClassifierParams params;
   sim3d::LidarSettings lidar;
   for (int i = 1; i < argc; ++i) {
@@ -67,6 +123,7 @@ int main(int argc, char** argv) {
     else if (option == "--rings") lidar.rings = std::atoi(value());
     else if (option == "--columns") lidar.columns = std::atoi(value());
     else if (option == "--no-image") params.rings = 0;
+    else if (option == "--map") map = true;
     else if (option == "--object-share") params.classifier.object_share = std::atof(value());
     else if (option == "--no-align") params.classifier.align_window = false;
     else if (option == "--odometry-translation") params.classifier.odometry_translation = std::atof(value());
@@ -95,9 +152,22 @@ int main(int argc, char** argv) {
   double ms = 0.0;
   std::size_t done = 0, nodes = 0, unreliable = 0;
   std::vector<ClassifiedFrame> ready;
+  MapSettings map_settings;
+  map_settings.resolution = 0.1;
+  OccupancyMapBuilder builder(map_settings);
+  std::vector<MapPoint> map_points;
   auto score = [&] {
     for (const auto& c : ready) {
       const sim3d::SimFrame& t = truth.at(c.frame.index);
+      const Eigen::Isometry3f T = t.pose.cast<float>();
+      std::vector<Eigen::Vector3f> hits;
+      for (std::size_t i = 0; i < c.labels.size() && map; ++i) {
+        const auto& p = t.cloud[i];
+        const Eigen::Vector3f w = T * Eigen::Vector3f(p.x, p.y, p.z);
+        map_points.push_back({w, t.semantic[i], c.evidence[i], t.dynamic[i] != 0, c.labels[i] == Label::Dynamic});
+        if (c.labels[i] == Label::Static) hits.push_back(w);
+      }
+      if (map) builder.insert(hits, {}, T.translation());
       for (std::size_t i = 0; i < c.labels.size(); ++i) {
         const bool said = c.labels[i] == Label::Dynamic;
         const bool dynamic = t.dynamic[i] != 0;
@@ -146,5 +216,6 @@ int main(int argc, char** argv) {
     row((std::to_string(bin * 10) + "-" + std::to_string(bin * 10 + 10) + " m").c_str(), c);
   std::printf("\nMoving points labelled static, by class and evidence:\n\n| class, evidence | points |\n|---|---|\n");
   for (const auto& [name, n] : missed) std::printf("| %s | %zu |\n", name.c_str(), n);
+  if (map) scoreCombinedMap(map_points, builder);
   return 0;
 }

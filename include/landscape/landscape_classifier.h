@@ -85,10 +85,12 @@ enum class Evidence : std::uint8_t {
   Object,        ///< part of a person-sized cluster that is mostly dynamic
   Neighbours,    ///< untracked: the majority of its decided neighbours
   Ground,        ///< on the ground plane under a 3D LiDAR: static, not a node
+  GroundContact, ///< in the ground band but above its noise, under a dynamic node: a mover's foot or wheel
   None,          ///< untracked and alone: static (no evidence of motion)
 };
 
-/// The evidence's name (graph, partial-track, see-through, displacement, object, neighbours, ground, none).
+/// The evidence's name (graph, partial-track, see-through, displacement, object, neighbours, ground,
+/// ground-contact, none).
 std::string evidenceName(Evidence e);
 
 /// \brief What one window's classification found.

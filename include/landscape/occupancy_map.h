@@ -119,6 +119,14 @@ private:
   std::unordered_set<std::uint64_t> voxels_;
 };
 
+/// Cells around a point's own cell (per axis) whose occupancy keeps the point in a cleaned map:
+/// DUFOMap's localisation-error dilation (Duberg et al. 2024, d_p = one voxel). Rays that graze a
+/// surface clear its cells (the far ground, a ceiling), but not the whole 3x3x3 block around them.
+constexpr int kKeepNeighbourhood = 1;
+
+/// Whether the cell holding `p` or one within `cells` of it along every axis is occupied.
+bool occupiedNear(const octomap::OcTree& tree, const Eigen::Vector3f& p, int cells = kKeepNeighbourhood);
+
 /// \brief A 2D scan into the builder with the robot at `robot` (map frame, z = 0): returns
 /// labelled static (every return when `labels` is null) are hits, no-return beams clear space up
 /// to the clearing range, dynamic returns are left out. Returns the dynamic points (map frame);

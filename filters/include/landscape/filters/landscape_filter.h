@@ -151,7 +151,10 @@ public:
 
   /** \brief Set the ground threshold (m): with a positive value, the points within it of the
     * ground plane under the sensor (landscape::groundMask) are static and are not nodes (the
-    * ground cannot move, and its sparse rings make poor correspondences). 0 (default): off. */
+    * ground cannot move, and its sparse rings make poor correspondences), except those at least
+    * landscape::kGroundContactHeight above the plane whose nearest node (within a voxel
+    * diagonal) is dynamic: the feet and wheels of movers (Evidence::GroundContact).
+    * 0 (default): off. */
   void setGroundThreshold(double threshold) {
     ground_threshold_ = threshold;
     cache_.clear();
@@ -180,9 +183,13 @@ protected:
 private:
   /// The cloud as the classifier sees it: its finite points (`cloud_index` maps them back to the
   /// cloud), or with a node voxel their voxel nodes (`node_of_point`: each finite point's node,
-  /// -1 for a ground point, which is no node).
+  /// -1 for a ground point, which is no node; `ground_height`, when given: each finite point's
+  /// height above the ground plane).
   std::shared_ptr<IndexedScan> index(const PointCloud& cloud, std::vector<int>& cloud_index,
-                                     std::vector<int>& node_of_point) const;
+                                     std::vector<int>& node_of_point, std::vector<float>* ground_height = nullptr) const;
+  /// A ground point standing this high above the plane whose nearest node is dynamic.
+  bool onDynamicNode(const IndexedScan& reference, const Eigen::Vector3f& sensor_point, float height,
+                     const std::vector<int>& query_of_node) const;
 
   /// The beams of a planar scanner's points (sensor frame), as setBeamGeometry describes them.
   IndexedScan::Beams planarBeams(const std::vector<Eigen::Vector3f>& points) const;

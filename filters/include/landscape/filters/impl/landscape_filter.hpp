@@ -2,6 +2,7 @@
 // Implementation of landscape::LandscapeFilter (included by landscape_filter.h with
 // PCL_NO_PRECOMPILE, and by filters/src/landscape_filter.cpp for the precompiled point types).
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -21,7 +22,8 @@ std::vector<int> LandscapeFilter<PointT>::getWindowOffsets() const {
 
 template <typename PointT>
 std::shared_ptr<IndexedScan> LandscapeFilter<PointT>::index(const PointCloud& cloud, std::vector<int>& cloud_index,
-                                                            std::vector<int>& node_of_point) const {
+                                                            std::vector<int>& node_of_point,
+                                                            std::vector<float>* ground_height) const {
   std::vector<Eigen::Vector3f> points;
   cloud_index.clear();
   node_of_point.clear();
@@ -38,16 +40,17 @@ std::shared_ptr<IndexedScan> LandscapeFilter<PointT>::index(const PointCloud& cl
   IndexedScan::Beams beams = beam_count_ > 0 ? planarBeams(points) : image_rows_ > 0 ? rangeImage(points) : IndexedScan::Beams();
   // ground points are no nodes
   if (ground_threshold_ > 0.0) {
-    const std::vector<std::uint8_t> ground = groundMask(points, ground_threshold_);
+    std::vector<float> height = groundHeights(points, ground_threshold_);
     std::vector<Eigen::Vector3f> above;
     std::vector<int> position(points.size(), -1);
     for (std::size_t i = 0; i < points.size(); ++i)
-      if (!ground[i]) {
+      if (!(std::abs(height[i]) <= static_cast<float>(ground_threshold_))) {
         position[i] = static_cast<int>(above.size());
         above.push_back(points[i]);
       }
     points = std::move(above);
     node_of_point = std::move(position);
+    if (ground_height) *ground_height = std::move(height);
   } else {
     node_of_point.resize(points.size());
     for (std::size_t i = 0; i < points.size(); ++i) node_of_point[i] = static_cast<int>(i);
@@ -69,6 +72,18 @@ std::shared_ptr<IndexedScan> LandscapeFilter<PointT>::index(const PointCloud& cl
   }
   if (!beams.ranges.empty()) scan->setBeams(std::move(beams));
   return scan;
+}
+
+template <typename PointT>
+bool LandscapeFilter<PointT>::onDynamicNode(const IndexedScan& reference, const Eigen::Vector3f& sensor_point, float height,
+                                            const std::vector<int>& query_of_node) const {
+  if (!(height >= static_cast<float>(kGroundContactHeight))) return false;
+  // the lowest node of what stands there lies within a voxel diagonal of its foot
+  const float radius = static_cast<float>(std::max(node_voxel_, 0.15) * std::sqrt(3.0));
+  const int n = reference.nearest((reference.pose() * sensor_point.cast<double>()).template cast<float>(), radius);
+  if (n < 0) return false;
+  const int q = query_of_node[static_cast<std::size_t>(n)];
+  return q >= 0 && result_.labels[static_cast<std::size_t>(q)] == Label::Dynamic;
 }
 
 template <typename PointT>
@@ -127,11 +142,16 @@ void LandscapeFilter<PointT>::applyFilter(pcl::Indices& indices) {
     return;
   }
   std::vector<int> reference_index, reference_node;
-  const std::shared_ptr<IndexedScan> reference = index(*input_, reference_index, reference_node);
-  // cloud index -> its node (kNotFinite, kGround)
+  std::vector<float> reference_height;
+  const std::shared_ptr<IndexedScan> reference = index(*input_, reference_index, reference_node, &reference_height);
+  // cloud index -> its node (kNotFinite, kGround) and its height above the ground plane
   constexpr int kGround = -1, kNotFinite = -2;
   std::vector<int> node_of(input_->size(), kNotFinite);
-  for (std::size_t k = 0; k < reference_index.size(); ++k) node_of[static_cast<std::size_t>(reference_index[k])] = reference_node[k];
+  std::vector<float> height_of(input_->size(), std::numeric_limits<float>::quiet_NaN());
+  for (std::size_t k = 0; k < reference_index.size(); ++k) {
+    node_of[static_cast<std::size_t>(reference_index[k])] = reference_node[k];
+    if (!reference_height.empty()) height_of[static_cast<std::size_t>(reference_index[k])] = reference_height[k];
+  }
   // the nodes holding the requested points are classified (query), each once
   std::vector<int> query, query_of_node(reference->size(), -1);
   for (const auto i : *indices_) {
@@ -157,13 +177,15 @@ void LandscapeFilter<PointT>::applyFilter(pcl::Indices& indices) {
   std::vector<int> offsets = getWindowOffsets();
   offsets.resize(window.size());
   if (!query.empty()) result_ = classifyWindow(*reference, window, offsets, params_, query);
-  // every requested point in cloud order: NaN never returned, ground static, the rest its node's label
+  // every requested point in cloud order: NaN never returned, ground static (but a mover's foot),
+  // the rest its node's label
   for (const auto i : *indices_) {
     const int n = node_of[static_cast<std::size_t>(i)];
     bool dynamic = true;
     if (n == kGround) {
-      dynamic = false;
-      evidence_[static_cast<std::size_t>(i)] = Evidence::Ground;
+      const PointT& p = (*input_)[static_cast<std::size_t>(i)];
+      dynamic = !query.empty() && onDynamicNode(*reference, Eigen::Vector3f(p.x, p.y, p.z), height_of[static_cast<std::size_t>(i)], query_of_node);
+      evidence_[static_cast<std::size_t>(i)] = dynamic ? Evidence::GroundContact : Evidence::Ground;
     } else if (n >= 0) {
       const auto q = static_cast<std::size_t>(query_of_node[static_cast<std::size_t>(n)]);
       dynamic = result_.labels[q] == Label::Dynamic;
