@@ -20,7 +20,8 @@ const std::vector<std::pair<Format, std::string>>& formatTable() {
   static const std::vector<std::pair<Format, std::string>> table = {
       {Format::Auto, "auto"}, {Format::Cmu, "cmu"},   {Format::Carmen, "carmen"},
       {Format::Dpslam, "dpslam"}, {Format::Pcd, "pcd"}, {Format::Ply, "ply"},
-      {Format::Csv, "csv"},   {Format::Kitti, "kitti"}, {Format::DynamicMap, "dynamicmap"}};
+      {Format::Csv, "csv"},   {Format::Kitti, "kitti"}, {Format::DynamicMap, "dynamicmap"},
+      {Format::KittiSequence, "kitti-sequence"}, {Format::CloudFolder, "cloud-folder"}};
   return table;
 }
 
@@ -111,13 +112,20 @@ bool isLaserLog(Format format) {
   return format == Format::Cmu || format == Format::Carmen || format == Format::Dpslam;
 }
 
+bool isSequence(Format format) {
+  return format == Format::DynamicMap || format == Format::KittiSequence || format == Format::CloudFolder;
+}
+
 Format detectFormat(const std::string& path) {
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
   if (ec || !fs::exists(st)) throw InputError(path, 0, "cannot open: no such file or folder");
   if (fs::is_directory(st)) {
     if (fs::is_directory(fs::path(path) / "pcd")) return Format::DynamicMap;
-    throw InputError(path, 0, "folder without a pcd/ sub-folder (not a DynamicMap sequence)");
+    if (fs::is_directory(fs::path(path) / "velodyne")) return Format::KittiSequence;
+    if (fs::is_regular_file(fs::path(path) / "trajectory.tum")) return Format::CloudFolder;
+    throw InputError(path, 0,
+                     "folder is no sequence: expected pcd/ (DynamicMap), velodyne/ + poses.txt (KITTI) or clouds with trajectory.tum");
   }
   const std::string head = readHead(path, 4096);
   if (head.empty()) throw InputError(path, 0, "empty file");

@@ -1,8 +1,73 @@
 #include "landscape/frame_reader.h"
 
+#include <algorithm>
+#include <filesystem>
+
+#include "landscape/error.h"
+#include "landscape/line_source.h"
 #include "landscape/scan_cloud.h"
+#include "landscape/trajectory.h"
 
 namespace landscape {
+namespace fs = std::filesystem;
+
+namespace {
+
+/// The regular files of `dir` whose extension is one of `extensions`, in name order.
+std::vector<std::string> listFrames(const std::string& folder, const fs::path& dir, const std::vector<std::string>& extensions) {
+  std::vector<std::string> files;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec))
+    if (entry.is_regular_file() && std::count(extensions.begin(), extensions.end(), entry.path().extension().string()))
+      files.push_back(entry.path().string());
+  if (ec) throw InputError(folder, 0, "cannot list " + dir.string() + ": " + ec.message());
+  std::string names;
+  for (const auto& e : extensions) names += (names.empty() ? "" : " / ") + e;
+  if (files.empty()) throw InputError(folder, 0, dir.string() + " holds no " + names + " files");
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+/// Rows of 12 numbers (a 3x4 row-major [R | t]), KITTI's poses.txt and calib.txt's "Tr:".
+Eigen::Isometry3d parseKittiPose(const std::vector<std::string_view>& fields, std::size_t first, const LineSource& source) {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  for (int i = 0; i < 12; ++i) m(i / 4, i % 4) = parseNumber(fields[first + static_cast<std::size_t>(i)], source, "pose value");
+  Eigen::Isometry3d pose;
+  pose.matrix() = m;
+  return pose;
+}
+
+/// KITTI's poses.txt (camera 0 poses), in the LiDAR frame when calib.txt gives Tr (velodyne to
+/// camera 0): T_velodyne = Tr^-1 T_camera Tr.
+std::vector<Eigen::Isometry3d> readKittiPoses(const std::string& folder) {
+  const fs::path calib = fs::path(folder) / "calib.txt";
+  Eigen::Isometry3d Tr = Eigen::Isometry3d::Identity();
+  std::vector<std::string_view> fields;
+  std::string_view line;
+  if (fs::exists(calib)) {
+    LineSource source(calib.string());
+    while (source.next(line)) {
+      splitFields(line, fields);
+      if (fields.empty() || fields[0] != "Tr:") continue;
+      if (fields.size() != 13) throw InputError(calib.string(), source.lineNumber(), "Tr: needs 12 numbers");
+      Tr = parseKittiPose(fields, 1, source);
+    }
+  }
+  const std::string path = (fs::path(folder) / "poses.txt").string();
+  LineSource source(path);
+  std::vector<Eigen::Isometry3d> poses;
+  const Eigen::Isometry3d Tr_inverse = Tr.inverse();
+  while (source.next(line)) {
+    splitFields(line, fields);
+    if (fields.empty()) continue;
+    if (fields.size() != 12)
+      throw InputError(path, source.lineNumber(), "pose line has " + std::to_string(fields.size()) + " numbers, expected 12 (3x4 row-major)");
+    poses.push_back(Tr_inverse * parseKittiPose(fields, 0, source) * Tr);
+  }
+  return poses;
+}
+
+}  // namespace
 
 FrameReader::FrameReader(const std::string& path, Format format)
     : path_(path), format_(format == Format::Auto ? detectFormat(path) : format) {
@@ -10,6 +75,21 @@ FrameReader::FrameReader(const std::string& path, Format format)
     log_ = openLog(path, format_);
   } else if (format_ == Format::DynamicMap) {
     files_ = listDynamicMapFrames(path);
+  } else if (format_ == Format::KittiSequence) {
+    files_ = listFrames(path, fs::path(path) / "velodyne", {".bin"});
+    poses_ = readKittiPoses(path);
+    if (poses_.size() != files_.size())
+      throw InputError((fs::path(path) / "poses.txt").string(), 0,
+                       std::to_string(poses_.size()) + " poses for " + std::to_string(files_.size()) + " clouds in velodyne/");
+  } else if (format_ == Format::CloudFolder) {
+    files_ = listFrames(path, path, {".pcd", ".ply"});
+    const std::string tum = (fs::path(path) / "trajectory.tum").string();
+    for (const StampedPose3& s : readTum3(tum)) {
+      poses_.push_back(s.pose);
+      stamps_.push_back(s.t);
+    }
+    if (poses_.size() != files_.size())
+      throw InputError(tum, 0, std::to_string(poses_.size()) + " poses for " + std::to_string(files_.size()) + " clouds");
   } else {
     files_ = {path};
   }
@@ -27,10 +107,18 @@ bool FrameReader::next(Frame& frame) {
     return true;
   }
   if (next_file_ == files_.size()) return false;
-  const Format file_format = format_ == Format::DynamicMap ? Format::Pcd : format_;
+  const Format file_format = format_ == Format::DynamicMap      ? Format::Pcd
+                            : format_ == Format::KittiSequence ? Format::Kitti
+                            : format_ == Format::CloudFolder   ? Format::Auto
+                                                               : format_;
   frame.cloud = loadCloud(files_[next_file_], file_format);
+  if (!poses_.empty()) {
+    const Eigen::Isometry3f pose = poses_[next_file_].cast<float>();
+    frame.cloud.sensor_origin_ = Eigen::Vector4f(pose.translation().x(), pose.translation().y(), pose.translation().z(), 0.0f);
+    frame.cloud.sensor_orientation_ = Eigen::Quaternionf(pose.linear()).normalized();
+  }
   frame.index = next_file_;
-  frame.timestamp = static_cast<double>(next_file_);
+  frame.timestamp = stamps_.empty() ? static_cast<double>(next_file_) : stamps_[next_file_];
   frame.beams = frame.cloud.size();
   frame.cloud.header.seq = static_cast<std::uint32_t>(next_file_);
   ++next_file_;

@@ -20,7 +20,13 @@ std::vector<Eigen::Vector3f> Slam3D::submap() const {
   return voxelDownsample(points, params_.submap_voxel);
 }
 
-Eigen::Isometry3d Slam3D::add(const std::vector<Eigen::Vector3f>& static_points, const Eigen::Isometry3d& odometry) {
+Eigen::Isometry3d Slam3D::add(const std::vector<Eigen::Vector3f>& frame_points, const Eigen::Isometry3d& odometry) {
+  // returns on the vehicle move with the sensor: they would pull every match towards no motion
+  std::vector<Eigen::Vector3f> static_points;
+  static_points.reserve(frame_points.size());
+  const float min_range_squared = static_cast<float>(params_.min_range * params_.min_range);
+  for (const auto& p : frame_points)
+    if (p.squaredNorm() >= min_range_squared) static_points.push_back(p);
   // the prediction: the last pose moved by the odometry's step
   Eigen::Isometry3d pose = frames_ == 0 ? odometry : last_pose_ * (last_odometry_.inverse() * odometry);
   if (!keyframes_.empty()) {

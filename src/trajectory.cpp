@@ -50,10 +50,19 @@ double ate3d(const std::vector<Eigen::Vector3d>& predicted, const std::vector<Ei
 }
 
 Trajectory readTum(const std::string& path) {
+  Trajectory trajectory;
+  for (const StampedPose3& s : readTum3(path)) {
+    const Eigen::Matrix3d R = s.pose.linear();
+    trajectory.push_back({s.t, {s.pose.translation().x(), s.pose.translation().y(), std::atan2(R(1, 0), R(0, 0))}});
+  }
+  return trajectory;
+}
+
+Trajectory3 readTum3(const std::string& path) {
   LineSource source(path);
   std::vector<std::string_view> fields;
   std::string_view line;
-  Trajectory trajectory;
+  Trajectory3 trajectory;
   while (source.next(line)) {
     splitFields(line, fields);
     if (fields.empty() || fields[0][0] == '#') continue;
@@ -63,8 +72,11 @@ Trajectory readTum(const std::string& path) {
     for (int i = 0; i < 8; ++i) v[i] = parseNumber(fields[i], source, "TUM value");
     const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
     if (std::abs(q.norm() - 1.0) > 1e-3) throw InputError(path, source.lineNumber(), "quaternion is not unit length");
-    const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
-    trajectory.push_back({v[0], {v[1], v[2], std::atan2(R(1, 0), R(0, 0))}});
+    StampedPose3 s;
+    s.t = v[0];
+    s.pose.linear() = q.normalized().toRotationMatrix();
+    s.pose.translation() = Eigen::Vector3d(v[1], v[2], v[3]);
+    trajectory.push_back(s);
   }
   if (source.lineNumber() == 0) throw InputError(path, 0, "empty file");
   return trajectory;

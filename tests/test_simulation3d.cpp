@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "landscape/cloud_io.h"
+#include "landscape/error.h"
 #include "landscape/frame_reader.h"
 #include "landscape/simulation3d.h"
 #include "test_support.h"
@@ -99,6 +100,94 @@ TEST(Lidar3D, WritesTheDynamicMapAndKittiLayoutsTheSameWayTwice) {
   ASSERT_EQ(runCli("simulate lidar --scene street --frames 12 --rings 16 --columns 512 --out " + dir.file("b")).exit_code, 0);
   EXPECT_EQ(slurp(dir.file("a/pcd/000007.pcd")), slurp(dir.file("b/pcd/000007.pcd")));
   EXPECT_EQ(slurp(dir.file("a/gt_cloud.pcd")), slurp(dir.file("b/gt_cloud.pcd")));
+}
+
+namespace {
+Eigen::Isometry3d framePose(const Frame& f) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = f.cloud.sensor_origin_.head<3>().cast<double>();
+  T.linear() = f.cloud.sensor_orientation_.cast<double>().toRotationMatrix();
+  return T;
+}
+void writeText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+}  // namespace
+
+// The same simulated frames read as a KITTI sequence (velodyne/*.bin, poses.txt) and as a folder
+// of PCD clouds with trajectory.tum give the DynamicMap reading's points and poses; KITTI's
+// calib.txt moves the camera poses into the LiDAR frame (Tr^-1 P Tr).
+TEST(Lidar3D, KittiSequencesAndCloudFoldersReadAsTheDynamicMapLayout) {
+  TempDir dir;
+  ASSERT_EQ(runCli("simulate lidar --scene street --frames 4 --rings 8 --columns 256 --kitti --out " + dir.file("a")).exit_code, 0);
+  fs::create_directories(dir.file("kitti"));
+  fs::create_directory_symlink(fs::absolute(dir.file("a/velodyne")), dir.file("kitti/velodyne"));
+  fs::copy_file(dir.file("a/poses.txt"), dir.file("kitti/poses.txt"));
+  fs::create_directories(dir.file("clouds"));
+  std::vector<Frame> reference;
+  FrameReader dynamic_map(dir.file("a"));
+  std::string tum;
+  for (Frame f; dynamic_map.next(f);) {
+    const Eigen::Isometry3d T = framePose(f);
+    const Eigen::Quaterniond q(T.linear());
+    char line[256];
+    std::snprintf(line, sizeof line, "%zu.5 %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n", f.index, T.translation().x(), T.translation().y(),
+                  T.translation().z(), q.x(), q.y(), q.z(), q.w());
+    tum += line;
+    reference.push_back(f);
+  }
+  ASSERT_EQ(reference.size(), 4u);
+  writeText(dir.file("clouds/trajectory.tum"), tum);
+  for (std::size_t i = 0; i < reference.size(); ++i) {
+    char from[32], to[32];
+    std::snprintf(from, sizeof from, "%06zu.pcd", i);
+    std::snprintf(to, sizeof to, "scan_%02zu.pcd", i);
+    fs::create_symlink(fs::absolute(dir.file(std::string("a/pcd/") + from)), dir.file(std::string("clouds/") + to));
+  }
+  for (const std::string folder : {"kitti", "clouds"}) {
+    FrameReader reader(dir.file(folder));
+    EXPECT_EQ(reader.format(), folder == "kitti" ? Format::KittiSequence : Format::CloudFolder);
+    EXPECT_EQ(reader.knownFrameCount(), 4u);
+    std::size_t n = 0;
+    for (Frame f; reader.next(f); ++n) {
+      ASSERT_LT(n, reference.size());
+      ASSERT_EQ(f.cloud.size(), reference[n].cloud.size()) << folder;
+      EXPECT_FLOAT_EQ(f.cloud[7].x, reference[n].cloud[7].x);
+      EXPECT_TRUE(framePose(f).isApprox(framePose(reference[n]), 1e-5)) << folder << " frame " << n;
+      if (folder == "clouds") EXPECT_DOUBLE_EQ(f.timestamp, static_cast<double>(n) + 0.5) << "the TUM stamps";
+    }
+    EXPECT_EQ(n, 4u);
+  }
+  // calib.txt: poses.txt holds camera poses P; the LiDAR's are Tr^-1 P Tr
+  writeText(dir.file("kitti/calib.txt"), "P0: 1 0 0 0 0 1 0 0 0 0 1 0\nTr: 0 -1 0 0 0 0 -1 0 1 0 0 0.5\n");
+  std::string camera_poses;
+  for (int i = 0; i < 4; ++i) camera_poses += "1 0 0 " + std::to_string(i) + " 0 1 0 0 0 0 1 0\n";
+  writeText(dir.file("kitti/poses.txt"), camera_poses);
+  FrameReader calibrated(dir.file("kitti"));
+  Frame f;
+  for (int i = 0; i < 4; ++i) ASSERT_TRUE(calibrated.next(f));
+  // the camera moved 3 m along its x: the LiDAR (camera x = -LiDAR y) 3 m along -y
+  EXPECT_TRUE(framePose(f).translation().isApprox(Eigen::Vector3d(0, -3, 0), 1e-6)) << framePose(f).translation().transpose();
+}
+
+// Bad sequence folders: one error naming the file (and line) and the problem.
+TEST(Lidar3D, ABadKittiPosesFileOrAShortTrajectoryIsAnInputError) {
+  TempDir dir;
+  ASSERT_EQ(runCli("simulate lidar --scene street --frames 3 --rings 8 --columns 256 --kitti --out " + dir.file("a")).exit_code, 0);
+  writeText(dir.file("a/poses.txt"), "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 0 0 1 0 0 0 0 1\n1 0 0 0 0 1 0 0 0 0 1 0\n");
+  try {
+    FrameReader reader(dir.file("a"), Format::KittiSequence);
+    ADD_FAILURE() << "accepted a pose line of 11 numbers";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("poses.txt"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(":2"), std::string::npos) << e.what();
+  }
+  fs::create_directories(dir.file("clouds"));
+  fs::create_symlink(fs::absolute(dir.file("a/pcd/000000.pcd")), dir.file("clouds/a.pcd"));
+  fs::create_symlink(fs::absolute(dir.file("a/pcd/000001.pcd")), dir.file("clouds/b.pcd"));
+  writeText(dir.file("clouds/trajectory.tum"), "0 0 0 0 0 0 0 1\n");
+  const auto r = runCli("slam " + dir.file("clouds") + " --out " + dir.file("out"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("1 poses for 2 clouds"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir.file("out")));
 }
 
 // The three removals of `landscape map SEQUENCE` on the simulated street, scored as the DynamicMap

@@ -65,7 +65,7 @@ void runConvert(const ConvertOptions& opt) {
 void addConvertCommand(CLI::App& app) {
   auto opt = std::make_shared<ConvertOptions>();
   CLI::App* cmd = app.add_subcommand("convert", "write one PCD per scan (VIEWPOINT = sensor pose)");
-  cmd->add_option("input", opt->input, "laser log, cloud or DynamicMap folder")->required();
+  cmd->add_option("input", opt->input, "laser log, cloud or 3D sequence folder (DynamicMap, KITTI, clouds + trajectory.tum)")->required();
   cmd->add_option("--out", opt->out, "output folder (created if missing)")->required();
   addFormatOption(*cmd, opt->format);
   cmd->add_flag("--merged", opt->merged, "also write merged.pcd: every scan in the odometry frame");

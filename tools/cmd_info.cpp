@@ -144,7 +144,7 @@ void runInfo(const InfoOptions& opt) {
 void addInfoCommand(CLI::App& app) {
   auto opt = std::make_shared<InfoOptions>();
   CLI::App* cmd = app.add_subcommand("info", "print what a log, cloud or sequence holds");
-  cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM), cloud (PCD, PLY, CSV, KITTI) or DynamicMap folder")
+  cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM), cloud (PCD, PLY, CSV, KITTI) or 3D sequence folder (DynamicMap, KITTI, clouds + trajectory.tum)")
       ->required();
   addFormatOption(*cmd, opt->format);
   CLI::Option* json = cmd->add_option("--json", opt->json, "print the summary as JSON instead of the table; with a file name, write it there too")

@@ -46,7 +46,7 @@ std::vector<Eigen::Vector3f> worldPoints(const Cloud& cloud) {
   return world;
 }
 
-/// A 3D point sequence (DynamicMap layout: pcd/NNNNNN.pcd, the sensor pose in VIEWPOINT) into a
+/// A 3D point sequence (DynamicMap, KITTI or cloud folder: FrameReader gives each frame its pose) into a
 /// 3D OctoMap, with dynamic-point removal by
 ///  - octomap: the benchmark's OctoMap baseline: every point of every frame is inserted, and kept
 ///    when its cell of the final map is occupied;
@@ -172,7 +172,7 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
 
 void runMap(MapCommandOptions& opt) {
   const Format format = opt.format == Format::Auto ? detectFormat(opt.input) : opt.format;
-  if (format == Format::DynamicMap) return runSequenceMap(opt, format);
+  if (isSequence(format)) return runSequenceMap(opt, format);
   if (opt.trajectory.empty()) throw CLI::ValidationError("--trajectory is required for a laser log (one pose per scan)");
   const auto started = std::chrono::steady_clock::now();
   const Trajectory trajectory = readTum(opt.trajectory);
@@ -206,7 +206,7 @@ void runMap(MapCommandOptions& opt) {
 void addMapCommand(CLI::App& app) {
   auto opt = std::make_shared<MapCommandOptions>();
   CLI::App* cmd = app.add_subcommand("map", "OctoMap occupancy map of a log from a given trajectory (and labels), or of a 3D point sequence");
-  cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM), or a DynamicMap folder (pcd/NNNNNN.pcd, pose in VIEWPOINT)")->required();
+  cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM), or a 3D sequence folder: DynamicMap (pcd/NNNNNN.pcd, pose in VIEWPOINT), KITTI (velodyne/*.bin + poses.txt) or clouds (*.pcd, *.ply) + trajectory.tum")->required();
   cmd->add_option("--trajectory", opt->trajectory, "TUM trajectory, one pose per scan (robot base); laser logs only");
   cmd->add_option("--labels", opt->labels, "labels CSV (scan,beam,label): dynamic beams are left out");
   cmd->add_option("--out", opt->out, "output folder")->required();

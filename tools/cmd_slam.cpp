@@ -31,7 +31,7 @@ struct SlamOptions {
   MapOutputOptions map;
 };
 
-/// A 3D sequence (DynamicMap layout; VIEWPOINT = the odometry): each frame classified against
+/// A 3D sequence (DynamicMap, KITTI or cloud folder; the frames' poses = the odometry): each frame classified against
 /// the frames around it (the window aligned by ICP: odometry poses drift), its static points
 /// registered onto the submap of the last keyframes (Slam3D), and inserted at that pose into the
 /// OctoMap. trajectory.tum is relative to the first frame (TUM convention); the map products
@@ -122,7 +122,7 @@ void runSequenceSlam(SlamOptions& opt, Format format) {
 
 void runSlam(SlamOptions& opt) {
   const Format format = opt.format == Format::Auto ? detectFormat(opt.input) : opt.format;
-  if (format == Format::DynamicMap) return runSequenceSlam(opt, format);
+  if (isSequence(format)) return runSequenceSlam(opt, format);
   const auto started = std::chrono::steady_clock::now();
   opt.slam.filter = !opt.no_filter;
   // the map is built in a second pass over the log once the trajectory is final, so that no
@@ -203,7 +203,7 @@ void runSlam(SlamOptions& opt) {
 void addSlamCommand(CLI::App& app) {
   auto opt = std::make_shared<SlamOptions>();
   CLI::App* cmd = app.add_subcommand("slam", "SLAM on the static points: trajectory, labels, summary");
-  cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM), or a DynamicMap folder (pcd/NNNNNN.pcd, odometry in VIEWPOINT)")->required();
+  cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM), or a 3D sequence folder: DynamicMap (pcd/NNNNNN.pcd, odometry in VIEWPOINT), KITTI (velodyne/*.bin + poses.txt) or clouds (*.pcd, *.ply) + trajectory.tum")->required();
   cmd->add_option("--out", opt->out, "output folder")->required();
   addFormatOption(*cmd, opt->format);
   cmd->add_option("--window", opt->window, "classification window, scans")->capture_default_str();
@@ -212,6 +212,17 @@ void addSlamCommand(CLI::App& app) {
                 "every point static: the same pipeline without the classifier's help");
   cmd->add_flag("--odometry-only", opt->odometry_only, "write the raw odometry trajectory");
   cmd->add_option("--keyframe-distance", opt->slam.keyframe_distance, "m between keyframes")
+      ->capture_default_str();
+  RegistrationSettings& r3 = opt->slam3d.registration;
+  cmd->add_option(
+         "--method", [&r3](const CLI::results_t& v) { r3.method = parseRegistrationMethod(v[0]); return true; },
+         "3D sequences: registration onto the submap by icp, plane (point-to-plane), gicp or ndt")
+      ->check(CLI::IsMember({"icp", "plane", "gicp", "ndt"}))
+      ->default_str(registrationMethodName(r3.method));
+  cmd->add_option("--voxel", r3.voxel, "3D sequences: the registration's voxel downsampling, m")->capture_default_str();
+  cmd->add_option("--max-distance", r3.max_distance, "3D sequences: the registration's correspondence rejection distance, m")
+      ->capture_default_str();
+  cmd->add_option("--min-range", opt->slam3d.min_range, "3D sequences: points closer than this to the sensor are not registered, m")
       ->capture_default_str();
   cmd->add_option("--loop-radius", opt->slam.loop_search_radius,
                   "m: loop candidates within this (+ loop drift of the path between)")

@@ -16,6 +16,8 @@ enum class Format {
   Csv,         ///< one cloud as x,y,z text rows
   Kitti,       ///< one KITTI velodyne `.bin` cloud (+ SemanticKITTI `.label`)
   DynamicMap,  ///< a folder `pcd/NNNNNN.pcd` (KTH DynamicMap benchmark), pose in VIEWPOINT
+  KittiSequence,  ///< a KITTI sequence folder: `velodyne/NNNNNN.bin`, `poses.txt` (+ `calib.txt`, `labels/`)
+  CloudFolder,    ///< a folder of `.pcd` / `.ply` clouds (name order) with `trajectory.tum`, one pose a cloud
 };
 
 /// The name used on the command line and in JSON ("cmu", "carmen", ...).
@@ -26,9 +28,12 @@ std::vector<std::string> formatNames();
 Format parseFormat(const std::string& name);
 /// True for the 2D laser log formats (a stream of Scans).
 bool isLaserLog(Format format);
+/// True for the folders of 3D frames with their poses (DynamicMap, KITTI sequence, cloud folder).
+bool isSequence(Format format);
 
 /// \brief Detects the format of `path` from its content (gzip is looked through).
-/// Folders are DynamicMap sequences when they hold `pcd/`. The extension only breaks ties
+/// Folders: DynamicMap when they hold `pcd/`, a KITTI sequence when `velodyne/`, a cloud folder
+/// when `trajectory.tum`. The extension only breaks ties
 /// (`.bin` for KITTI, whose content has no signature).
 /// \throws InputError for a missing or empty file or an unrecognised content.
 Format detectFormat(const std::string& path);

@@ -20,7 +20,10 @@ struct Frame {
 };
 
 /// \brief Streams frames from a laser log (one per scan), a single cloud (one frame) or a
-/// DynamicMap PCD folder (one per file, loaded when reached).
+/// sequence folder (one per file, loaded when reached): DynamicMap (the pose in each PCD's
+/// VIEWPOINT), KITTI (`velodyne/*.bin`, the poses from `poses.txt`, moved into the LiDAR's frame
+/// by `calib.txt`'s Tr when there is one) or a cloud folder (`*.pcd` / `*.ply`, the poses from
+/// `trajectory.tum`, whose stamps become the frames' timestamps).
 class FrameReader {
 public:
   /// \throws InputError for a missing or unreadable input.
@@ -43,6 +46,8 @@ private:
   std::unique_ptr<LogReader> log_;
   Scan scan_;
   std::vector<std::string> files_;
+  std::vector<Eigen::Isometry3d> poses_;  ///< KITTI and cloud folders: each file's sensor pose
+  std::vector<double> stamps_;            ///< cloud folders: the trajectory's time stamps
   std::size_t next_file_ = 0;
 };
 

@@ -19,6 +19,7 @@ struct Slam3DParams {
   std::size_t submap_keyframes = 10; ///< keyframes in the submap a frame is registered onto
   double submap_voxel = 0.2;         ///< m: the submap keeps one point per voxel
   double min_inlier_ratio = 0.3;     ///< below: the registration is rejected, the odometry kept
+  double min_range = 0.0;            ///< m: closer points (the vehicle's own returns) are not registered
   /// Point-to-plane ICP, 0.3 m voxels, correspondences within 1 m.
   static RegistrationSettings defaultRegistration();
 };

@@ -34,6 +34,10 @@ using Trajectory3 = std::vector<StampedPose3>;
 /// \brief Writes TUM lines (full position and rotation) atomically. \throws OutputError.
 void writeTum(const std::string& path, const Trajectory3& trajectory);
 
+/// \brief Reads a TUM file with full 6-DoF poses; `#` starts a comment.
+/// \throws InputError naming the file and line.
+Trajectory3 readTum3(const std::string& path);
+
 /// ATE of 3D positions: the RMSE after the least-squares rigid alignment of `predicted` onto
 /// `truth` (Umeyama, no scale), pose i against pose i. \throws std::invalid_argument when the
 /// sizes differ or there are none.
