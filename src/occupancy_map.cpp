@@ -74,9 +74,26 @@ void OccupancyMapBuilder::insert(const std::vector<Eigen::Vector3f>& hits, const
   }
 }
 
+std::size_t OccupancyMapBuilder::home(std::uint64_t key) const {
+  return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & (cells_.size() - 1);
+}
+
+void OccupancyMapBuilder::touchRay(bool occupied) {
+  // the cells of a ray are scattered over the table: fetch the slots a few cells ahead, so that
+  // their cache misses overlap instead of queueing one after the other
+  constexpr std::size_t kAhead = 8;
+  const std::size_t n = ray_.size();
+  auto key = [this](std::size_t i) { return pack(*(ray_.begin() + static_cast<std::ptrdiff_t>(i))); };
+  for (std::size_t i = 0; i < std::min(n, kAhead); ++i) __builtin_prefetch(&cells_[home(key(i))]);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i + kAhead < n) __builtin_prefetch(&cells_[home(key(i + kAhead))]);
+    touch(*(ray_.begin() + static_cast<std::ptrdiff_t>(i)), occupied);
+  }
+}
+
 std::size_t OccupancyMapBuilder::slot(std::uint64_t key) {
   const std::size_t mask = cells_.size() - 1;
-  std::size_t i = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+  std::size_t i = home(key);
   while (cells_[i].key != key && cells_[i].key != kEmpty) i = (i + 1) & mask;
   return i;
 }
@@ -107,10 +124,10 @@ void OccupancyMapBuilder::touch(const octomap::OcTreeKey& key, bool occupied) {
   }
   if (c.stamp != stamp_) {
     c.stamp = stamp_;
-    c.occupied = occupied;
+    c.occupied = occupied ? 1 : 0;
     touched_.push_back(i);
   } else if (occupied) {
-    c.occupied = true;
+    c.occupied = 1;
   }
 }
 
@@ -144,14 +161,12 @@ void OccupancyMapBuilder::castScan(const std::vector<Eigen::Vector3f>& hits, con
   for (const auto& h : hits) {
     const octomap::point3d p = toOcto(h);
     if (settings_.max_range < 0.0 || (p - o).norm() <= settings_.max_range) {
-      if (castsRay(h) && tree_.computeRayKeys(o, p, ray_))
-        for (const auto& k : ray_) touch(k, false);
+      if (castsRay(h) && tree_.computeRayKeys(o, p, ray_)) touchRay(false);
       octomap::OcTreeKey key;
       if (tree_.coordToKeyChecked(p, key)) touch(key, true);
     } else if (castsRay(h)) {
       const octomap::point3d end = o + (p - o).normalized() * static_cast<float>(settings_.max_range);
-      if (tree_.computeRayKeys(o, end, ray_))
-        for (const auto& k : ray_) touch(k, false);
+      if (tree_.computeRayKeys(o, end, ray_)) touchRay(false);
     }
   }
   applyTouched();
@@ -161,8 +176,7 @@ void OccupancyMapBuilder::castScan(const std::vector<Eigen::Vector3f>& hits, con
   for (const auto& c : clear_ends) {
     const octomap::point3d p = clearEnd(c, origin, settings_.clearing_range);
     const octomap::point3d end = o + (p - o).normalized() * static_cast<float>(settings_.clearing_range);
-    if (tree_.computeRayKeys(o, end, ray_))
-      for (const auto& k : ray_) touch(k, false);
+    if (tree_.computeRayKeys(o, end, ray_)) touchRay(false);
   }
   applyTouched();
 }

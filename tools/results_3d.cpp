@@ -2,7 +2,7 @@
 // labels: precision, recall and IoU of the dynamic class, static accuracy, and where the errors
 // are (by class and by range), with the time per frame. Prints Markdown.
 //   build/bin/results_3d [--scene street|hall] [--frames N] [--rings N --columns N] [--node-voxel M]
-//                        [--window N] [--ground M] [--no-image] [--map] ...
+//                        [--window N] [--ground M] [--no-image] [--map] [--seed N] ...
 //   --map: also builds the "filter + OctoMap" map of `landscape map --removal combined` (0.1 m)
 //   and scores it as `landscape eval dynamic-map` does, with the ground-truth voxels it loses
 //   (static) or keeps (dynamic) by class and by the evidence that decided their first point.
@@ -100,6 +100,7 @@ int main(int argc, char** argv) {
   std::string scene = "street";
   int frames = 60;
   bool map = false;
+  std::uint64_t seed = sim3d::SceneSettings{}.seed;
   SequenceClassifierParams params;
   sim3d::LidarSettings lidar;
   for (int i = 1; i < argc; ++i) {
@@ -113,6 +114,7 @@ int main(int argc, char** argv) {
     };
     if (option == "--scene") scene = value();
     else if (option == "--frames") frames = std::atoi(value());
+    else if (option == "--seed") seed = std::strtoull(value(), nullptr, 10);
     else if (option == "--node-voxel") params.node_voxel = std::atof(value());
     else if (option == "--window") params.window = static_cast<std::size_t>(std::atoi(value()));
     else if (option == "--floor") params.classifier.consistency_floor = std::atof(value());
@@ -135,6 +137,7 @@ int main(int argc, char** argv) {
   }
   sim3d::SceneSettings settings = sim3d::namedScene(scene);
   settings.frames = frames;
+  settings.seed = seed;
   settings.lidar = lidar;
   if (params.rings > 0) {
     params.rings = static_cast<std::size_t>(lidar.rings);

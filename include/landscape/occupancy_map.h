@@ -72,8 +72,9 @@ private:
   struct Cell {
     std::uint64_t key = kEmpty;
     float log_odds = 0.0f;  // a new leaf starts at 0, as in OctoMap
-    std::uint32_t stamp = 0;
-    bool occupied = false;
+    std::uint32_t stamp : 31;  // the update (scan) that last touched it; 16 bytes a cell in all
+    std::uint32_t occupied : 1;
+    Cell() : stamp(0), occupied(0) {}
   };
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
   static std::uint64_t pack(const octomap::OcTreeKey& k) {
@@ -82,6 +83,10 @@ private:
   /// Grows the table to fit `more` new cells (remapping this scan's touched_ indices).
   void reserve(std::size_t more);
   std::size_t slot(std::uint64_t key);
+  /// The key's first probe position in the table.
+  std::size_t home(std::uint64_t key) const;
+  /// touch() for every cell of ray_, prefetching the table a few cells ahead.
+  void touchRay(bool occupied);
   /// Marks one cell for this scan's update (occupied wins over free).
   void touch(const octomap::OcTreeKey& key, bool occupied);
   /// OctoMap's clamped log-odds update (OccupancyOcTreeBase::updateNode and updateNodeLogOdds).
