@@ -187,7 +187,8 @@ private:
   /// height above the ground plane).
   std::shared_ptr<IndexedScan> index(const PointCloud& cloud, std::vector<int>& cloud_index,
                                      std::vector<int>& node_of_point, std::vector<float>* ground_height = nullptr) const;
-  /// A ground point standing this high above the plane whose nearest node is dynamic.
+  /// Whether a ground point (sensor frame) `height` above the plane is the foot or wheel of a
+  /// mover: at least kGroundContactHeight high, its nearest node (within a voxel diagonal) dynamic.
   bool onDynamicNode(const IndexedScan& reference, const Eigen::Vector3f& sensor_point, float height,
                      const std::vector<int>& query_of_node) const;
 

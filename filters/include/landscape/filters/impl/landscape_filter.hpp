@@ -78,8 +78,9 @@ template <typename PointT>
 bool LandscapeFilter<PointT>::onDynamicNode(const IndexedScan& reference, const Eigen::Vector3f& sensor_point, float height,
                                             const std::vector<int>& query_of_node) const {
   if (!(height >= static_cast<float>(kGroundContactHeight))) return false;
-  // the lowest node of what stands there lies within a voxel diagonal of its foot
-  const float radius = static_cast<float>(std::max(node_voxel_, 0.15) * std::sqrt(3.0));
+  // the lowest node of what stands there lies within a voxel diagonal of its foot (without node
+  // voxels, the points are their own nodes: the diagonal of the 15 cm ground band)
+  const float radius = static_cast<float>(std::max(node_voxel_, kDefaultGroundThreshold) * std::sqrt(3.0));
   const int n = reference.nearest((reference.pose() * sensor_point.cast<double>()).template cast<float>(), radius);
   if (n < 0) return false;
   const int q = query_of_node[static_cast<std::size_t>(n)];
