@@ -331,14 +331,19 @@ Cloud loadCloud(const std::string& path, Format format, bool* has_intensity) {
   return cloud;
 }
 
-std::vector<std::string> listDynamicMapFrames(const std::string& folder) {
+std::vector<std::string> listSequenceFrames(const std::string& folder, const std::string& sub,
+                                            const std::vector<std::string>& extensions) {
   std::vector<std::string> frames;
-  const fs::path dir = fs::path(folder) / "pcd";
+  const fs::path dir = fs::path(folder) / sub;
+  const std::string where = sub.empty() ? std::string("the folder") : sub + "/";
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec))
-    if (entry.is_regular_file() && entry.path().extension() == ".pcd") frames.push_back(entry.path().string());
-  if (ec) throw InputError(folder, 0, "cannot list pcd/: " + ec.message());
-  if (frames.empty()) throw InputError(folder, 0, "pcd/ holds no .pcd files");
+    if (entry.is_regular_file() && std::count(extensions.begin(), extensions.end(), entry.path().extension().string()))
+      frames.push_back(entry.path().string());
+  if (ec) throw InputError(folder, 0, "cannot list " + where + ": " + ec.message());
+  std::string names;
+  for (const auto& e : extensions) names += (names.empty() ? "" : " / ") + e;
+  if (frames.empty()) throw InputError(folder, 0, where + " holds no " + names + " files");
   std::sort(frames.begin(), frames.end());
   return frames;
 }

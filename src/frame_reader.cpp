@@ -1,6 +1,5 @@
 #include "landscape/frame_reader.h"
 
-#include <algorithm>
 #include <filesystem>
 
 #include "landscape/error.h"
@@ -12,21 +11,6 @@ namespace landscape {
 namespace fs = std::filesystem;
 
 namespace {
-
-/// The regular files of `dir` whose extension is one of `extensions`, in name order.
-std::vector<std::string> listFrames(const std::string& folder, const fs::path& dir, const std::vector<std::string>& extensions) {
-  std::vector<std::string> files;
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(dir, ec))
-    if (entry.is_regular_file() && std::count(extensions.begin(), extensions.end(), entry.path().extension().string()))
-      files.push_back(entry.path().string());
-  if (ec) throw InputError(folder, 0, "cannot list " + dir.string() + ": " + ec.message());
-  std::string names;
-  for (const auto& e : extensions) names += (names.empty() ? "" : " / ") + e;
-  if (files.empty()) throw InputError(folder, 0, dir.string() + " holds no " + names + " files");
-  std::sort(files.begin(), files.end());
-  return files;
-}
 
 /// Rows of 12 numbers (a 3x4 row-major [R | t]), KITTI's poses.txt and calib.txt's "Tr:".
 Eigen::Isometry3d parseKittiPose(const std::vector<std::string_view>& fields, std::size_t first, const LineSource& source) {
@@ -74,15 +58,15 @@ FrameReader::FrameReader(const std::string& path, Format format)
   if (isLaserLog(format_)) {
     log_ = openLog(path, format_);
   } else if (format_ == Format::DynamicMap) {
-    files_ = listDynamicMapFrames(path);
+    files_ = listSequenceFrames(path, "pcd", {".pcd"});
   } else if (format_ == Format::KittiSequence) {
-    files_ = listFrames(path, fs::path(path) / "velodyne", {".bin"});
+    files_ = listSequenceFrames(path, "velodyne", {".bin"});
     poses_ = readKittiPoses(path);
     if (poses_.size() != files_.size())
       throw InputError((fs::path(path) / "poses.txt").string(), 0,
                        std::to_string(poses_.size()) + " poses for " + std::to_string(files_.size()) + " clouds in velodyne/");
   } else if (format_ == Format::CloudFolder) {
-    files_ = listFrames(path, path, {".pcd", ".ply"});
+    files_ = listSequenceFrames(path, "", {".pcd", ".ply"});
     const std::string tum = (fs::path(path) / "trajectory.tum").string();
     for (const StampedPose3& s : readTum3(tum)) {
       poses_.push_back(s.pose);

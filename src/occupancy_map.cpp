@@ -233,6 +233,10 @@ bool occupiedNear(const octomap::OcTree& tree, const Eigen::Vector3f& p, int cel
   return false;
 }
 
+bool keptByCombinedRemoval(const octomap::OcTree& tree, const Eigen::Vector3f& p, bool filter_dynamic, bool ground) {
+  return !filter_dynamic && (ground || occupiedNear(tree, p));
+}
+
 std::vector<Eigen::Vector3f> insertScan(OccupancyMapBuilder& builder, const Scan& scan, const Pose2D& robot,
                                         const std::vector<Label>* labels, VoxelPoints* static_points) {
   const Pose2D sensor = compose(robot, between(scan.odometry, scan.sensor));

@@ -152,7 +152,9 @@ TEST(Lidar3D, KittiSequencesAndCloudFoldersReadAsTheDynamicMapLayout) {
       ASSERT_EQ(f.cloud.size(), reference[n].cloud.size()) << folder;
       EXPECT_FLOAT_EQ(f.cloud[7].x, reference[n].cloud[7].x);
       EXPECT_TRUE(framePose(f).isApprox(framePose(reference[n]), 1e-5)) << folder << " frame " << n;
-      if (folder == "clouds") EXPECT_DOUBLE_EQ(f.timestamp, static_cast<double>(n) + 0.5) << "the TUM stamps";
+      if (folder == "clouds") {
+        EXPECT_DOUBLE_EQ(f.timestamp, static_cast<double>(n) + 0.5) << "the TUM stamps";
+      }
     }
     EXPECT_EQ(n, 4u);
   }

@@ -115,10 +115,9 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
   writeOctree(tree, out.stagedPath("map.bt"));
   if (opt.map.ot) writeOctree(tree, out.stagedPath("map.ot"));
   if (ray_cast_removal) {
-    // second pass: keep the points whose cell ended occupied (the baseline). Combined: the
-    // filter's static points off the ground stay where their cell or a neighbour ended occupied
-    // (rays at grazing incidence erode a surface's cells, the baseline's SA loss, but not the
-    // block around them); its ground stays (the far ground is seen only at grazing incidence)
+    // second pass: keep the points whose cell ended occupied (the baseline) or, combined, as
+    // keptByCombinedRemoval says (rays at grazing incidence erode a surface's cells, the
+    // baseline's SA loss, but not the block around them)
     FrameReader second_pass(opt.input, format);
     Progress keep_progress("map: keep, frame", frames);
     std::size_t done = 0;
@@ -128,13 +127,9 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
         throw InputError(opt.input, 0, "frame " + std::to_string(done) + " changed between the two passes");
       for (std::size_t i = 0; i < world.size(); ++i) {
         const Eigen::Vector3f& p = world[i];
-        bool keep = true;
-        if (!classify) {
-          const octomap::OcTreeNode* node = tree.search(p.x(), p.y(), p.z());
-          keep = node && tree.isNodeOccupied(node);
-        } else if (decisions[done][i] != kGround) {
-          keep = decisions[done][i] == kStatic && occupiedNear(tree, p);
-        }
+        // the baseline: its own cell occupied
+        const bool keep = classify ? keptByCombinedRemoval(tree, p, decisions[done][i] == kDynamic, decisions[done][i] == kGround)
+                                   : occupiedNear(tree, p, 0);
         kept_points += keep ? 1 : 0;
         (keep ? kept : removed).add(p);
       }

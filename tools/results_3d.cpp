@@ -64,9 +64,7 @@ void scoreCombinedMap(const std::vector<MapPoint>& points, OccupancyMapBuilder& 
   for (std::size_t i = 0; i < points.size(); ++i) {
     const MapPoint& p = points[i];
     if (gt.add(p.world)) gt_source.push_back(i);
-    // the filter's static points but the ground stay only near an occupied cell (cmd_map's combined)
-    const bool keep = !p.said_dynamic && (p.evidence == Evidence::Ground || occupiedNear(tree, p.world));
-    if (keep) kept.add(p.world);
+    if (keptByCombinedRemoval(tree, p.world, p.said_dynamic, p.evidence == Evidence::Ground)) kept.add(p.world);
   }
   const IndexedScan index(kept.points(), Eigen::Isometry3d::Identity());
   std::map<std::string, std::size_t> lost_static, kept_dynamic;

@@ -38,9 +38,11 @@ inline bool isMovingKittiClass(std::uint32_t label) {
   return semantic >= 252 && semantic <= 259;
 }
 
-/// \brief The PCD files of a DynamicMap-layout folder (`DIR/pcd/*.pcd`), sorted by name.
-/// \throws InputError when the folder has none.
-std::vector<std::string> listDynamicMapFrames(const std::string& folder);
+/// \brief The frame files of a sequence folder: those in `folder`/`sub` (`sub` empty: the folder
+/// itself) whose extension is one of `extensions`, sorted by name (DynamicMap: "pcd", {".pcd"}).
+/// \throws InputError when there are none.
+std::vector<std::string> listSequenceFrames(const std::string& folder, const std::string& sub,
+                                            const std::vector<std::string>& extensions);
 
 /// \brief Writes a binary PCD atomically (temporary file, then rename); VIEWPOINT is the
 /// cloud's sensor pose. \throws OutputError when it cannot be written.

@@ -132,6 +132,11 @@ constexpr int kKeepNeighbourhood = 1;
 /// Whether the cell holding `p` or one within `cells` of it along every axis is occupied.
 bool occupiedNear(const octomap::OcTree& tree, const Eigen::Vector3f& p, int cells = kKeepNeighbourhood);
 
+/// The filter + OctoMap removal (`landscape map --removal combined`): a point the filter calls
+/// dynamic is removed, its ground is kept (seen only at grazing incidence far away), its other
+/// static points are kept where occupiedNear.
+bool keptByCombinedRemoval(const octomap::OcTree& tree, const Eigen::Vector3f& p, bool filter_dynamic, bool ground);
+
 /// \brief A 2D scan into the builder with the robot at `robot` (map frame, z = 0): returns
 /// labelled static (every return when `labels` is null) are hits, no-return beams clear space up
 /// to the clearing range, dynamic returns are left out. Returns the dynamic points (map frame);

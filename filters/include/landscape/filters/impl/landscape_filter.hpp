@@ -148,10 +148,11 @@ void LandscapeFilter<PointT>::applyFilter(pcl::Indices& indices) {
   // cloud index -> its node (kNotFinite, kGround) and its height above the ground plane
   constexpr int kGround = -1, kNotFinite = -2;
   std::vector<int> node_of(input_->size(), kNotFinite);
-  std::vector<float> height_of(input_->size(), std::numeric_limits<float>::quiet_NaN());
+  // (heights only with ground segmentation, the only source of ground points)
+  std::vector<float> height_of(reference_height.empty() ? 0 : input_->size(), std::numeric_limits<float>::quiet_NaN());
   for (std::size_t k = 0; k < reference_index.size(); ++k) {
     node_of[static_cast<std::size_t>(reference_index[k])] = reference_node[k];
-    if (!reference_height.empty()) height_of[static_cast<std::size_t>(reference_index[k])] = reference_height[k];
+    if (!height_of.empty()) height_of[static_cast<std::size_t>(reference_index[k])] = reference_height[k];
   }
   // the nodes holding the requested points are classified (query), each once
   std::vector<int> query, query_of_node(reference->size(), -1);
