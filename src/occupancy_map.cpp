@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 
 #include "landscape/atomic_output.h"
@@ -48,6 +49,47 @@ octomap::point3d clearEnd(const Eigen::Vector3f& along, const Eigen::Vector3f& o
   return toOcto(origin + d * static_cast<float>(clearing_range * kClearEndMargin));
 }
 
+/// \brief OcTree::computeRayKeys without the KeyRay: the keys from the origin's cell up to, not
+/// including, the end's cell (Amanatides & Woo 1987, "A Faster Voxel Traversal Algorithm for Ray
+/// Tracing"), visited as they come. The arithmetic is OctoMap 1.9's, step for step, so the keys
+/// are the same (the tests compare the leaves with OctoMap's own insertion). False when either
+/// end is outside the tree, as computeRayKeys.
+template <typename Visit>
+bool traverseRay(const octomap::OcTree& tree, const octomap::point3d& origin, const octomap::point3d& end, Visit&& visit) {
+  octomap::OcTreeKey key_origin, key_end;
+  if (!tree.coordToKeyChecked(origin, key_origin) || !tree.coordToKeyChecked(end, key_end)) return false;
+  if (key_origin == key_end) return true;
+  visit(key_origin);
+  octomap::point3d direction = end - origin;
+  const float length = static_cast<float>(direction.norm());
+  direction /= length;
+  const double resolution = tree.getResolution();
+  int step[3];
+  double t_max[3], t_delta[3];
+  octomap::OcTreeKey key = key_origin;
+  for (unsigned i = 0; i < 3; ++i) {
+    step[i] = direction(i) > 0.0 ? 1 : direction(i) < 0.0 ? -1 : 0;
+    if (step[i] != 0) {
+      // the cell's border in the ray's direction
+      double border = tree.keyToCoord(key[i]);
+      border += static_cast<float>(step[i] * resolution * 0.5);
+      t_max[i] = (border - origin(i)) / direction(i);
+      t_delta[i] = resolution / std::fabs(direction(i));
+    } else {
+      t_max[i] = t_delta[i] = std::numeric_limits<double>::max();
+    }
+  }
+  while (true) {
+    const unsigned dim = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
+    key[dim] = static_cast<octomap::key_type>(key[dim] + step[dim]);
+    t_max[dim] += t_delta[dim];
+    if (key == key_end) return true;
+    // past the end without meeting its cell (rounding): stop, as OctoMap does
+    if (std::min(std::min(t_max[0], t_max[1]), t_max[2]) > length) return true;
+    visit(key);
+  }
+}
+
 }  // namespace
 
 void OccupancyMapBuilder::insert(const std::vector<Eigen::Vector3f>& hits, const std::vector<Eigen::Vector3f>& clear_ends,
@@ -74,84 +116,66 @@ void OccupancyMapBuilder::insert(const std::vector<Eigen::Vector3f>& hits, const
   }
 }
 
-std::size_t OccupancyMapBuilder::home(std::uint64_t key) const {
-  return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & (cells_.size() - 1);
-}
-
-void OccupancyMapBuilder::touchRay(bool occupied) {
-  // the cells of a ray are scattered over the table: fetch the slots a few cells ahead, so that
-  // their cache misses overlap instead of queueing one after the other
-  constexpr std::size_t kAhead = 8;
-  const std::size_t n = ray_.size();
-  auto key = [this](std::size_t i) { return pack(*(ray_.begin() + static_cast<std::ptrdiff_t>(i))); };
-  for (std::size_t i = 0; i < std::min(n, kAhead); ++i) __builtin_prefetch(&cells_[home(key(i))]);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (i + kAhead < n) __builtin_prefetch(&cells_[home(key(i + kAhead))]);
-    touch(*(ray_.begin() + static_cast<std::ptrdiff_t>(i)), occupied);
+OccupancyMapBuilder::Brick& OccupancyMapBuilder::findBrick(std::uint64_t packed) {
+  if (2 * (bricks_.size() + 1) > brick_slots_.size()) {
+    // grow the index to four times the bricks (load at most 1/2), rehash
+    std::size_t capacity = 1024;
+    while (capacity < 4 * (bricks_.size() + 1)) capacity *= 2;
+    brick_slots_.assign(capacity, {kEmpty, 0});
+    for (std::uint32_t b = 0; b < bricks_.size(); ++b) {
+      std::size_t i = (bricks_[b].key * 0x9E3779B97F4A7C15ull >> 20) & (capacity - 1);
+      while (brick_slots_[i].first != kEmpty) i = (i + 1) & (capacity - 1);
+      brick_slots_[i] = {bricks_[b].key, b};
+    }
   }
-}
-
-std::size_t OccupancyMapBuilder::slot(std::uint64_t key) {
-  const std::size_t mask = cells_.size() - 1;
-  std::size_t i = home(key);
-  while (cells_[i].key != key && cells_[i].key != kEmpty) i = (i + 1) & mask;
-  return i;
-}
-
-void OccupancyMapBuilder::reserve(std::size_t more) {
-  if (2 * (used_ + more) <= cells_.size()) return;
-  std::size_t capacity = 1024;
-  while (capacity < 4 * (used_ + more)) capacity *= 2;
-  std::vector<Cell> old(capacity);
-  old.swap(cells_);
-  for (const Cell& c : old)
-    if (c.key != kEmpty) cells_[slot(c.key)] = c;
-  // this scan's touched cells moved with the rehash
-  for (std::size_t& i : touched_) i = slot(old[i].key);
-}
-
-void OccupancyMapBuilder::touch(const octomap::OcTreeKey& key, bool occupied) {
-  const std::uint64_t packed = pack(key);
-  std::size_t i = slot(packed);
-  if (cells_[i].key == kEmpty && 2 * (used_ + 1) > cells_.size()) {
-    reserve(used_ + 1);  // doubles at least: amortised O(1) a new cell
-    i = slot(packed);
+  const std::size_t mask = brick_slots_.size() - 1;
+  std::size_t i = (packed * 0x9E3779B97F4A7C15ull >> 20) & mask;
+  while (brick_slots_[i].first != packed && brick_slots_[i].first != kEmpty) i = (i + 1) & mask;
+  if (brick_slots_[i].first == kEmpty) {
+    const auto index = static_cast<std::uint32_t>(bricks_.size());
+    brick_slots_[i] = {packed, index};
+    Brick& b = bricks_.emplace_back();
+    b.key = packed;
+    b.index = index;
   }
-  Cell& c = cells_[i];
-  if (c.key == kEmpty) {
-    c.key = packed;
-    ++used_;
-  }
-  if (c.stamp != stamp_) {
-    c.stamp = stamp_;
-    c.occupied = occupied ? 1 : 0;
-    touched_.push_back(i);
-  } else if (occupied) {
-    c.occupied = 1;
-  }
+  last_brick_ = &bricks_[brick_slots_[i].second];
+  return *last_brick_;
 }
 
-void OccupancyMapBuilder::apply(Cell& c, float update) const {
+void OccupancyMapBuilder::castRay(const octomap::point3d& origin, const octomap::point3d& end) {
+  traverseRay(tree_, origin, end, [this](const octomap::OcTreeKey& key) { touch(key, false); });
+}
+
+void OccupancyMapBuilder::apply(float& log_odds, float update) const {
   // OccupancyOcTreeBase::updateNode: no change once clamped in the update's direction ...
-  if ((update >= 0 && c.log_odds >= tree_.getClampingThresMaxLog()) || (update <= 0 && c.log_odds <= tree_.getClampingThresMinLog())) return;
+  if ((update >= 0 && log_odds >= tree_.getClampingThresMaxLog()) || (update <= 0 && log_odds <= tree_.getClampingThresMinLog())) return;
   // ... updateNodeLogOdds: add, then clamp
-  c.log_odds += update;
-  if (c.log_odds < tree_.getClampingThresMinLog()) c.log_odds = tree_.getClampingThresMinLog();
-  if (c.log_odds > tree_.getClampingThresMaxLog()) c.log_odds = tree_.getClampingThresMaxLog();
+  log_odds += update;
+  if (log_odds < tree_.getClampingThresMinLog()) log_odds = tree_.getClampingThresMinLog();
+  if (log_odds > tree_.getClampingThresMaxLog()) log_odds = tree_.getClampingThresMaxLog();
+}
+
+void OccupancyMapBuilder::applyTouched() {
+  const float hit = tree_.getProbHitLog(), miss = tree_.getProbMissLog();
+  for (std::uint32_t index : touched_) {
+    Brick& b = bricks_[index];
+    for (std::size_t w = 0; w < b.free.size(); ++w) {
+      const std::uint64_t any = b.free[w] | b.occupied[w];
+      b.known[w] |= any;
+      for (std::uint64_t bits = any; bits; bits &= bits - 1) {
+        const unsigned bit = static_cast<unsigned>(__builtin_ctzll(bits));
+        apply(b.log_odds[w * 64 + bit], (b.occupied[w] >> bit) & 1 ? hit : miss);
+      }
+      b.free[w] = b.occupied[w] = 0;
+    }
+  }
+  touched_.clear();
 }
 
 void OccupancyMapBuilder::castScan(const std::vector<Eigen::Vector3f>& hits, const std::vector<Eigen::Vector3f>& clear_ends,
                                    const Eigen::Vector3f& origin) {
   const octomap::point3d o = toOcto(origin);
-  const float hit = tree_.getProbHitLog(), miss = tree_.getProbMissLog();
-  auto applyTouched = [&] {
-    for (std::size_t i : touched_) apply(cells_[i], cells_[i].occupied ? hit : miss);
-    touched_.clear();
-  };
   // the returns: the key sets of OcTree::computeUpdate (free along the ray, occupied at its end)
-  // the table grows as cells come (an upper bound of the rays' cells would reserve gigabytes for
-  // a dense 3D scan: 1e5 rays of up to 80 m)
-  if (cells_.empty()) reserve(hits.size() + clear_ends.size());
   ++stamp_;
   // with a ray voxel, the rays of the first return of each cube only (every return is a hit)
   ray_cubes_.clear();
@@ -161,12 +185,12 @@ void OccupancyMapBuilder::castScan(const std::vector<Eigen::Vector3f>& hits, con
   for (const auto& h : hits) {
     const octomap::point3d p = toOcto(h);
     if (settings_.max_range < 0.0 || (p - o).norm() <= settings_.max_range) {
-      if (castsRay(h) && tree_.computeRayKeys(o, p, ray_)) touchRay(false);
+      if (castsRay(h)) castRay(o, p);
       octomap::OcTreeKey key;
       if (tree_.coordToKeyChecked(p, key)) touch(key, true);
     } else if (castsRay(h)) {
       const octomap::point3d end = o + (p - o).normalized() * static_cast<float>(settings_.max_range);
-      if (tree_.computeRayKeys(o, end, ray_)) touchRay(false);
+      castRay(o, end);
     }
   }
   applyTouched();
@@ -176,21 +200,28 @@ void OccupancyMapBuilder::castScan(const std::vector<Eigen::Vector3f>& hits, con
   for (const auto& c : clear_ends) {
     const octomap::point3d p = clearEnd(c, origin, settings_.clearing_range);
     const octomap::point3d end = o + (p - o).normalized() * static_cast<float>(settings_.clearing_range);
-    if (tree_.computeRayKeys(o, end, ray_)) touchRay(false);
+    castRay(o, end);
   }
   applyTouched();
 }
 
 void OccupancyMapBuilder::flush() {
   if (settings_.insertion == MapInsertion::Batched) {
-    for (const Cell& c : cells_) {
-      if (c.key == kEmpty) continue;
-      const octomap::OcTreeKey key(static_cast<octomap::key_type>(c.key & 0xFFFF), static_cast<octomap::key_type>((c.key >> 16) & 0xFFFF),
-                                   static_cast<octomap::key_type>((c.key >> 32) & 0xFFFF));
-      tree_.setNodeValue(key, c.log_odds, true);
+    constexpr unsigned m = (1u << kBrickBits) - 1;
+    for (const Brick& b : bricks_) {
+      const unsigned x0 = (b.key & 0xFFFF) << kBrickBits, y0 = ((b.key >> 16) & 0xFFFF) << kBrickBits,
+                     z0 = ((b.key >> 32) & 0xFFFF) << kBrickBits;
+      for (unsigned cell = 0; cell < kBrickCells; ++cell) {
+        if (!((b.known[cell >> 6] >> (cell & 63)) & 1)) continue;
+        const octomap::OcTreeKey key(static_cast<octomap::key_type>(x0 | (cell & m)),
+                                     static_cast<octomap::key_type>(y0 | ((cell >> kBrickBits) & m)),
+                                     static_cast<octomap::key_type>(z0 | (cell >> (2 * kBrickBits))));
+        tree_.setNodeValue(key, b.log_odds[cell], true);
+      }
     }
-    cells_.clear();
-    used_ = 0;
+    bricks_.clear();
+    brick_slots_.clear();
+    last_brick_ = nullptr;
   }
   if (settings_.insertion != MapInsertion::Plain) tree_.updateInnerOccupancy();
   tree_.prune();

@@ -14,6 +14,7 @@
 #include "landscape/labels.h"
 #include "landscape/log_reader.h"
 #include "landscape/occupancy_map.h"
+#include "landscape/simulation3d.h"
 #include "landscape/trajectory.h"
 #include "test_support.h"
 
@@ -76,6 +77,42 @@ TEST(OccupancyMap, PlainLazyAndBatchedInsertionGiveTheSameLeaves) {
   EXPECT_EQ(differ_lazy, 0u);
   EXPECT_EQ(differ_batched, 0u);
   EXPECT_GT(clamped, 100u);  // the clamping path is exercised
+}
+
+// The batched insertion's bricks and its own ray traversal against OctoMap's insertPointCloud
+// on 3D frames: rays in every direction (up, down, both signs of every axis), a max range.
+TEST(OccupancyMap, BatchedInsertionOf3DFramesGivesOctoMapsLeaves) {
+  sim3d::SceneSettings scene = sim3d::namedScene("street");
+  scene.frames = 3;
+  scene.lidar.rings = 16;
+  scene.lidar.columns = 256;
+  auto build = [&](MapInsertion mode) {
+    MapSettings settings;
+    settings.insertion = mode;
+    settings.resolution = 0.2;
+    settings.max_range = 30.0;
+    OccupancyMapBuilder builder(settings);
+    sim3d::LidarSimulator simulator(scene);
+    sim3d::SimFrame frame;
+    while (simulator.next(frame)) {
+      const Eigen::Affine3f pose = frame.pose.cast<float>();
+      std::vector<Eigen::Vector3f> hits;
+      for (const auto& p : frame.cloud) hits.push_back(pose * p.getVector3fMap());
+      builder.insert(hits, {}, pose.translation());
+    }
+    return leafLogOdds(builder.tree());
+  };
+  const auto plain = build(MapInsertion::Plain), batched = build(MapInsertion::Batched);
+  ASSERT_GT(plain.size(), 100000u);
+  EXPECT_EQ(plain.size(), batched.size());
+  std::size_t differ = 0, occupied = 0;
+  for (const auto& [key, value] : plain) {
+    const auto b = batched.find(key);
+    if (b == batched.end() || b->second != value) ++differ;
+    occupied += value > 0 ? 1 : 0;
+  }
+  EXPECT_EQ(differ, 0u);
+  EXPECT_GT(occupied, 1000u);
 }
 
 TEST(OccupancyMap, AWallInFrontOfTheSensorIsOccupiedAndTheSpaceBeforeItFree) {

@@ -3,7 +3,9 @@
 /// from the sensor origin (free space along every beam, no-return beams up to a clearing range),
 /// exports (.bt, .ot, map_server PGM + YAML projection, PCD of the static points).
 
+#include <array>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <string>
 #include <unordered_map>
@@ -67,40 +69,58 @@ public:
   std::size_t points() const { return points_; }
 
 private:
-  /// A leaf's pending log-odds in an open-addressing table (linear probing) keyed by the packed
-  /// OcTreeKey; a node-based std::unordered_map cost a third of the insertion time.
-  struct Cell {
-    std::uint64_t key = kEmpty;
-    float log_odds = 0.0f;  // a new leaf starts at 0, as in OctoMap
-    std::uint32_t stamp : 31;  // the update (scan) that last touched it; 16 bytes a cell in all
-    std::uint32_t occupied : 1;
-    Cell() : stamp(0), occupied(0) {}
+  /// The leaves of 8 x 8 x 8 neighbouring keys (OctoMap's finest level) in one block: a ray
+  /// crosses about 10 cells of a brick in a row, so it looks a brick up once and then sets bits
+  /// of one 64-byte mask per cell, where a table of single cells cost a cache miss per cell.
+  static constexpr unsigned kBrickBits = 3, kBrickCells = 1u << (3 * kBrickBits);
+  struct Brick {
+    using Mask = std::array<std::uint64_t, kBrickCells / 64>;
+    std::uint64_t key = 0;      ///< the brick's packed key (each axis's key >> kBrickBits)
+    std::uint32_t index = 0;    ///< its place in bricks_
+    std::uint32_t stamp = 0;    ///< the update (scan) that last touched it
+    alignas(64) Mask free{};    ///< this update's cells: traversed by a ray ...
+    alignas(64) Mask occupied{};  ///< ... or holding a return (occupied wins over free)
+    Mask known{};               ///< cells updated at least once: the tree's leaves
+    std::array<float, kBrickCells> log_odds{};  ///< a new leaf starts at 0, as in OctoMap
   };
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
-  static std::uint64_t pack(const octomap::OcTreeKey& k) {
-    return std::uint64_t{k[0]} | (std::uint64_t{k[1]} << 16) | (std::uint64_t{k[2]} << 32);
+  static std::uint64_t pack(unsigned k0, unsigned k1, unsigned k2) {
+    return std::uint64_t{k0} | (std::uint64_t{k1} << 16) | (std::uint64_t{k2} << 32);
   }
-  /// Grows the table to fit `more` new cells (remapping this scan's touched_ indices).
-  void reserve(std::size_t more);
-  std::size_t slot(std::uint64_t key);
-  /// The key's first probe position in the table.
-  std::size_t home(std::uint64_t key) const;
-  /// touch() for every cell of ray_, prefetching the table a few cells ahead.
-  void touchRay(bool occupied);
+  /// The brick holding `key`, created when new (the last brick is cached: rays stay in one).
+  Brick& brickOf(const octomap::OcTreeKey& key) {
+    const std::uint64_t packed = pack(key[0] >> kBrickBits, key[1] >> kBrickBits, key[2] >> kBrickBits);
+    return last_brick_ && last_brick_->key == packed ? *last_brick_ : findBrick(packed);
+  }
+  Brick& findBrick(std::uint64_t packed);
+  /// Marks the free cells of the ray from `origin` to `end` (the end's cell excluded).
+  void castRay(const octomap::point3d& origin, const octomap::point3d& end);
   /// Marks one cell for this scan's update (occupied wins over free).
-  void touch(const octomap::OcTreeKey& key, bool occupied);
+  void touch(const octomap::OcTreeKey& key, bool occupied) {
+    Brick& b = brickOf(key);
+    if (b.stamp != stamp_) {
+      b.stamp = stamp_;
+      touched_.push_back(b.index);
+    }
+    constexpr unsigned m = (1u << kBrickBits) - 1;
+    const unsigned cell = (key[0] & m) | (key[1] & m) << kBrickBits | (key[2] & m) << (2 * kBrickBits);
+    (occupied ? b.occupied : b.free)[cell >> 6] |= std::uint64_t{1} << (cell & 63);
+  }
+  /// Applies the update of every cell this scan touched and clears the marks.
+  void applyTouched();
   /// OctoMap's clamped log-odds update (OccupancyOcTreeBase::updateNode and updateNodeLogOdds).
-  void apply(Cell& cell, float update) const;
+  void apply(float& log_odds, float update) const;
   void castScan(const std::vector<Eigen::Vector3f>& hits, const std::vector<Eigen::Vector3f>& clear_ends,
                 const Eigen::Vector3f& origin);
   void flush();
 
   MapSettings settings_;
   octomap::OcTree tree_;
-  std::vector<Cell> cells_;
-  std::size_t used_ = 0;
-  std::vector<std::size_t> touched_;
-  octomap::KeyRay ray_;
+  std::deque<Brick> bricks_;  ///< stable references as it grows
+  /// brick key -> index into bricks_, open addressing with linear probing (kEmpty: free slot)
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> brick_slots_;
+  std::vector<std::uint32_t> touched_;  ///< the bricks of this update
+  Brick* last_brick_ = nullptr;
   std::unordered_set<std::uint64_t> ray_cubes_;  ///< the ray voxels of this scan that cast a ray
   std::uint32_t stamp_ = 0;
   std::size_t scans_ = 0, points_ = 0;
