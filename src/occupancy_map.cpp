@@ -79,14 +79,26 @@ bool traverseRay(const octomap::OcTree& tree, const octomap::point3d& origin, co
       t_max[i] = t_delta[i] = std::numeric_limits<double>::max();
     }
   }
+  // the loop in registers: t_max per axis as three locals, the key as three ints
+  double tx = t_max[0], ty = t_max[1], tz = t_max[2];
+  int kx = key[0], ky = key[1], kz = key[2];
+  const int ex = key_end[0], ey = key_end[1], ez = key_end[2];
   while (true) {
-    const unsigned dim = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
-    key[dim] = static_cast<octomap::key_type>(key[dim] + step[dim]);
-    t_max[dim] += t_delta[dim];
-    if (key == key_end) return true;
+    // the axis whose cell border comes first (OctoMap's tie rule)
+    if (tx < ty ? tx < tz : false) {
+      kx += step[0];
+      tx += t_delta[0];
+    } else if (!(tx < ty) && ty < tz) {
+      ky += step[1];
+      ty += t_delta[1];
+    } else {
+      kz += step[2];
+      tz += t_delta[2];
+    }
+    if (kx == ex && ky == ey && kz == ez) return true;
     // past the end without meeting its cell (rounding): stop, as OctoMap does
-    if (std::min(std::min(t_max[0], t_max[1]), t_max[2]) > length) return true;
-    visit(key);
+    if (std::min(std::min(tx, ty), tz) > length) return true;
+    visit(octomap::OcTreeKey(static_cast<octomap::key_type>(kx), static_cast<octomap::key_type>(ky), static_cast<octomap::key_type>(kz)));
   }
 }
 
@@ -117,28 +129,13 @@ void OccupancyMapBuilder::insert(const std::vector<Eigen::Vector3f>& hits, const
 }
 
 OccupancyMapBuilder::Brick& OccupancyMapBuilder::findBrick(std::uint64_t packed) {
-  if (2 * (bricks_.size() + 1) > brick_slots_.size()) {
-    // grow the index to four times the bricks (load at most 1/2), rehash
-    std::size_t capacity = 1024;
-    while (capacity < 4 * (bricks_.size() + 1)) capacity *= 2;
-    brick_slots_.assign(capacity, {kEmpty, 0});
-    for (std::uint32_t b = 0; b < bricks_.size(); ++b) {
-      std::size_t i = (bricks_[b].key * 0x9E3779B97F4A7C15ull >> 20) & (capacity - 1);
-      while (brick_slots_[i].first != kEmpty) i = (i + 1) & (capacity - 1);
-      brick_slots_[i] = {bricks_[b].key, b};
-    }
-  }
-  const std::size_t mask = brick_slots_.size() - 1;
-  std::size_t i = (packed * 0x9E3779B97F4A7C15ull >> 20) & mask;
-  while (brick_slots_[i].first != packed && brick_slots_[i].first != kEmpty) i = (i + 1) & mask;
-  if (brick_slots_[i].first == kEmpty) {
-    const auto index = static_cast<std::uint32_t>(bricks_.size());
-    brick_slots_[i] = {packed, index};
+  const auto [index, added] = brick_index_.tryEmplace(packed, static_cast<std::uint32_t>(bricks_.size()));
+  if (added) {
     Brick& b = bricks_.emplace_back();
     b.key = packed;
-    b.index = index;
+    b.index = *index;
   }
-  last_brick_ = &bricks_[brick_slots_[i].second];
+  last_brick_ = &bricks_[*index];
   return *last_brick_;
 }
 
@@ -180,7 +177,7 @@ void OccupancyMapBuilder::castScan(const std::vector<Eigen::Vector3f>& hits, con
   // with a ray voxel, the rays of the first return of each cube only (every return is a hit)
   ray_cubes_.clear();
   auto castsRay = [this](const Eigen::Vector3f& h) {
-    return !(settings_.ray_voxel > 0.0) || ray_cubes_.insert(voxelKey(h, settings_.ray_voxel)).second;
+    return !(settings_.ray_voxel > 0.0) || ray_cubes_.insert(voxelKey(h, settings_.ray_voxel));
   };
   for (const auto& h : hits) {
     const octomap::point3d p = toOcto(h);
@@ -220,7 +217,7 @@ void OccupancyMapBuilder::flush() {
       }
     }
     bricks_.clear();
-    brick_slots_.clear();
+    brick_index_.clear();
     last_brick_ = nullptr;
   }
   if (settings_.insertion != MapInsertion::Plain) tree_.updateInnerOccupancy();
@@ -241,7 +238,7 @@ VoxelPoints::VoxelPoints(double resolution) : resolution_(resolution) {
 
 bool VoxelPoints::add(const Eigen::Vector3f& p) {
   if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) return false;
-  if (!voxels_.insert(voxelKey(p, resolution_)).second) return false;
+  if (!voxels_.insert(voxelKey(p, resolution_))) return false;
   points_.push_back(p);
   return true;
 }

@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <unordered_map>
+
+#include "landscape/flat_key_map.h"
 
 namespace landscape {
 
@@ -20,19 +21,18 @@ VoxelNodes voxelNodes(const std::vector<Eigen::Vector3f>& sensor_points, const E
   const Eigen::Isometry3f T = pose.cast<float>();
   VoxelNodes nodes;
   nodes.node_of_point.resize(sensor_points.size());
-  std::unordered_map<std::uint64_t, int> node_of_key;
-  node_of_key.reserve(sensor_points.size() / 4 + 16);
+  FlatKeyMap<int> node_of_key(sensor_points.size() / 4 + 16);
   std::vector<Eigen::Vector3d> sums;
   std::vector<int> counts;
   for (std::size_t i = 0; i < sensor_points.size(); ++i) {
-    const auto [it, added] = node_of_key.try_emplace(voxelKey(T * sensor_points[i], voxel), static_cast<int>(sums.size()));
+    const auto [node, added] = node_of_key.tryEmplace(voxelKey(T * sensor_points[i], voxel), static_cast<int>(sums.size()));
     if (added) {
       sums.emplace_back(Eigen::Vector3d::Zero());
       counts.push_back(0);
     }
-    sums[static_cast<std::size_t>(it->second)] += sensor_points[i].cast<double>();
-    ++counts[static_cast<std::size_t>(it->second)];
-    nodes.node_of_point[i] = it->second;
+    sums[static_cast<std::size_t>(*node)] += sensor_points[i].cast<double>();
+    ++counts[static_cast<std::size_t>(*node)];
+    nodes.node_of_point[i] = *node;
   }
   nodes.sensor_points.reserve(sums.size());
   for (std::size_t n = 0; n < sums.size(); ++n) nodes.sensor_points.push_back((sums[n] / counts[n]).cast<float>());

@@ -9,12 +9,12 @@
 #include <memory>
 #include <string>
 #include <unordered_map>
-#include <unordered_set>
 #include <vector>
 
 #include <Eigen/Core>
 #include <octomap/OcTree.h>
 
+#include "landscape/flat_key_map.h"
 #include "landscape/labels.h"
 #include "landscape/occupancy_grid.h"
 #include "landscape/pose.h"
@@ -83,7 +83,6 @@ private:
     Mask known{};               ///< cells updated at least once: the tree's leaves
     std::array<float, kBrickCells> log_odds{};  ///< a new leaf starts at 0, as in OctoMap
   };
-  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
   static std::uint64_t pack(unsigned k0, unsigned k1, unsigned k2) {
     return std::uint64_t{k0} | (std::uint64_t{k1} << 16) | (std::uint64_t{k2} << 32);
   }
@@ -117,11 +116,10 @@ private:
   MapSettings settings_;
   octomap::OcTree tree_;
   std::deque<Brick> bricks_;  ///< stable references as it grows
-  /// brick key -> index into bricks_, open addressing with linear probing (kEmpty: free slot)
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> brick_slots_;
+  FlatKeyMap<std::uint32_t> brick_index_;  ///< brick key -> its place in bricks_
   std::vector<std::uint32_t> touched_;  ///< the bricks of this update
   Brick* last_brick_ = nullptr;
-  std::unordered_set<std::uint64_t> ray_cubes_;  ///< the ray voxels of this scan that cast a ray
+  FlatKeySet ray_cubes_;  ///< the ray voxels of this scan that cast a ray
   std::uint32_t stamp_ = 0;
   std::size_t scans_ = 0, points_ = 0;
   bool dirty_ = false;
@@ -141,7 +139,7 @@ public:
 private:
   double resolution_;
   std::vector<Eigen::Vector3f> points_;
-  std::unordered_set<std::uint64_t> voxels_;
+  FlatKeySet voxels_;
 };
 
 /// Cells around a point's own cell (per axis) whose occupancy keeps the point in a cleaned map:

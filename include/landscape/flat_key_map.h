@@ -1,0 +1,86 @@
+#pragma once
+/// \file flat_key_map.h  A hash map from 64-bit keys (voxel and octree keys) to small values in one
+/// array: open addressing with linear probing, at most half full. std::unordered_map allocates a
+/// node per entry; on the 1e5 points of a 3D frame that allocation and the pointer chase were a
+/// tenth of a map run.
+
+#include <cstddef>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace landscape {
+
+template <typename Value>
+class FlatKeyMap {
+public:
+  /// The one key the map cannot hold (voxelKey and packed octree keys never reach it).
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+
+  explicit FlatKeyMap(std::size_t expected = 0) { reserve(expected); }
+
+  /// The value of `key`, set to `value` when the key is new; second: whether it was new.
+  /// The pointer holds until the next insertion.
+  std::pair<Value*, bool> tryEmplace(std::uint64_t key, const Value& value) {
+    if (2 * (size_ + 1) > slots_.size()) reserve(2 * (size_ + 1));
+    Slot& s = slots_[probe(key)];
+    if (s.key == key) return {&s.value, false};
+    s = {key, value};
+    ++size_;
+    return {&s.value, true};
+  }
+  /// The value of `key`, or null.
+  const Value* find(std::uint64_t key) const {
+    if (slots_.empty()) return nullptr;
+    const Slot& s = slots_[probe(key)];
+    return s.key == key ? &s.value : nullptr;
+  }
+  /// Room for `n` keys without growing.
+  void reserve(std::size_t n) {
+    std::size_t capacity = 16;
+    while (capacity < 2 * n) capacity *= 2;
+    if (capacity <= slots_.size()) return;
+    std::vector<Slot> old(capacity);
+    old.swap(slots_);
+    for (const Slot& s : old)
+      if (s.key != kEmpty) slots_[probe(s.key)] = s;
+  }
+  std::size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  /// Empties the map, keeping its memory.
+  void clear() {
+    for (Slot& s : slots_) s.key = kEmpty;
+    size_ = 0;
+  }
+
+private:
+  struct Slot {
+    std::uint64_t key = kEmpty;
+    Value value{};
+  };
+  /// The slot holding `key`, or the empty one where it would go (Fibonacci hashing).
+  std::size_t probe(std::uint64_t key) const {
+    const std::size_t mask = slots_.size() - 1;
+    std::size_t i = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+    while (slots_[i].key != key && slots_[i].key != kEmpty) i = (i + 1) & mask;
+    return i;
+  }
+  std::vector<Slot> slots_;
+  std::size_t size_ = 0;
+};
+
+/// \brief A set of 64-bit keys (FlatKeyMap without values).
+class FlatKeySet {
+public:
+  explicit FlatKeySet(std::size_t expected = 0) : map_(expected) {}
+  /// Adds `key`; returns whether it was new.
+  bool insert(std::uint64_t key) { return map_.tryEmplace(key, true).second; }
+  bool contains(std::uint64_t key) const { return map_.find(key) != nullptr; }
+  std::size_t size() const { return map_.size(); }
+  void clear() { map_.clear(); }
+
+private:
+  FlatKeyMap<bool> map_;
+};
+
+}  // namespace landscape
