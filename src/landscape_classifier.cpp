@@ -278,11 +278,13 @@ Sight sightOfImage(const IndexedScan::Beams& beams, const Eigen::Vector3f& q, in
   return Sight::SeeThrough;
 }
 
-/// `sampling`: the point's surface spacing in its own scan (0 when unknown).
-Sight sightOf(const IndexedScan& scan, const Eigen::Vector3f& point, int offset, const ClassifierParams& p, float sampling) {
+/// `point` in the window scan's odometry frame (already corrected by alignToWindowScan),
+/// `sensor_from_odometry` the inverse of the scan's pose; `sampling`: the point's surface spacing
+/// in its own scan (0 when unknown).
+Sight sightOf(const IndexedScan& scan, const Eigen::Isometry3f& sensor_from_odometry, const Eigen::Vector3f& point, int offset,
+              const ClassifierParams& p, float sampling) {
   if (!scan.hasBeams()) return Sight::Visible;
-  // `point` is already corrected into the window scan's odometry frame (alignToWindowScan).
-  const Eigen::Vector3f q = scan.pose().inverse().cast<float>() * point;
+  const Eigen::Vector3f q = sensor_from_odometry * point;
   return scan.beams().rows > 1 ? sightOfImage(scan.beams(), q, offset, p) : sightOfPlanar(scan.beams(), q, offset, p, sampling);
 }
 
@@ -319,23 +321,27 @@ Tracks findTracks(const IndexedScan& reference, const std::vector<const IndexedS
     t.correction[a] = params.align_window ? alignToWindowScan(reference.odometryPoints(), *window[a], gate)
                                           : Eigen::Isometry3f::Identity();
   const auto& correction = t.correction;
-  for (std::size_t k = 0; k < P; ++k) {
-    const float sampling = reference.surfaceSpacing() ? reference.spacing()[static_cast<std::size_t>(t.points[k])] : 0.0f;
-    for (std::size_t a = 0; a < t.scans; ++a) {
+  // one window scan at a time, every point against it: its KD-tree and range image stay in the
+  // cache (24 frames' of them do not)
+  for (std::size_t a = 0; a < t.scans; ++a) {
+    const IndexedScan& scan = *window[a];
+    const Eigen::Isometry3f sensor_from_odometry = scan.pose().inverse().cast<float>();
+    for (std::size_t k = 0; k < P; ++k) {
+      const float sampling = reference.surfaceSpacing() ? reference.spacing()[static_cast<std::size_t>(t.points[k])] : 0.0f;
       const Eigen::Vector3f seen_at = correction[a] * t.l0[k];
-      const Sight sight = sightOf(*window[a], seen_at, offsets[a], params, sampling);
+      const Sight sight = sightOf(scan, sensor_from_odometry, seen_at, offsets[a], params, sampling);
       if (sight == Sight::Hidden) continue;
       if (sight == Sight::SeeThrough) {
         ++t.see_through[k];
         continue;
       }
       ++t.visible[k];
-      const int j = window[a]->nearest(seen_at, gate);
+      const int j = scan.nearest(seen_at, gate);
       if (j < 0) continue;
       t.valid[a * P + k] = 1;
-      t.q[a * P + k] = window[a]->sensorPoints()[static_cast<std::size_t>(j)];
-      t.l[a * P + k] = window[a]->odometryPoints()[static_cast<std::size_t>(j)];
-      t.spacing[a * P + k] = window[a]->spacing()[static_cast<std::size_t>(j)];
+      t.q[a * P + k] = scan.sensorPoints()[static_cast<std::size_t>(j)];
+      t.l[a * P + k] = scan.odometryPoints()[static_cast<std::size_t>(j)];
+      t.spacing[a * P + k] = scan.spacing()[static_cast<std::size_t>(j)];
       ++t.length[k];
     }
   }

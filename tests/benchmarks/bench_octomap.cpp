@@ -1,7 +1,8 @@
 // OctoMap insertion of a real log: OctoMap's plain insertPointCloud per scan, the same with lazy
 // evaluation, and the project's batched insertion (the same leaves: tests/test_occupancy_map.cpp),
 // at 5 cm and 10 cm. robotdata1.log at its odometry poses, every return, no-return beams
-// clearing 4 m. Counters: scans/s and points/s (returns + clearing rays).
+// clearing 4 m; and 3 simulated 64 x 2048 street frames (about 1.2e5 returns each, 3D rays of up
+// to 80 m) at 10 cm. Counters: scans/s and points/s (returns + clearing rays).
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -10,6 +11,7 @@
 
 #include "landscape/log_reader.h"
 #include "landscape/occupancy_map.h"
+#include "landscape/simulation3d.h"
 
 namespace {
 
@@ -46,13 +48,59 @@ void insertion(benchmark::State& state, landscape::MapInsertion mode) {
   state.counters["leaves"] = static_cast<double>(leaves);
 }
 
+/// Simulated 64-ring frames: the returns in the map frame and the sensor origin.
+struct Frame3D {
+  std::vector<Eigen::Vector3f> hits;
+  Eigen::Vector3f origin;
+};
+const std::vector<Frame3D>& frames3d() {
+  static const std::vector<Frame3D> f = [] {
+    landscape::sim3d::SceneSettings scene = landscape::sim3d::namedScene("street");
+    scene.frames = 3;
+    scene.lidar.rings = 64;
+    scene.lidar.columns = 2048;
+    landscape::sim3d::LidarSimulator simulator(scene);
+    landscape::sim3d::SimFrame frame;
+    std::vector<Frame3D> out;
+    while (simulator.next(frame)) {
+      const Eigen::Affine3f pose = frame.pose.cast<float>();
+      Frame3D f3{{}, pose.translation()};
+      for (const auto& p : frame.cloud) f3.hits.push_back(pose * p.getVector3fMap());
+      out.push_back(std::move(f3));
+    }
+    return out;
+  }();
+  return f;
+}
+
+void insertion3d(benchmark::State& state, landscape::MapInsertion mode) {
+  landscape::MapSettings settings;
+  settings.insertion = mode;
+  settings.resolution = 0.1;
+  const auto& frames = frames3d();
+  std::size_t points = 0, leaves = 0;
+  for (auto _ : state) {
+    landscape::OccupancyMapBuilder builder(settings);
+    for (const auto& f : frames) builder.insert(f.hits, {}, f.origin);
+    leaves = builder.tree().getNumLeafNodes();
+    points = builder.points();
+  }
+  state.counters["scans/s"] = benchmark::Counter(static_cast<double>(frames.size()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["points/s"] = benchmark::Counter(static_cast<double>(points), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["leaves"] = static_cast<double>(leaves);
+}
+
 void BM_InsertPlain(benchmark::State& s) { insertion(s, landscape::MapInsertion::Plain); }
 void BM_InsertLazy(benchmark::State& s) { insertion(s, landscape::MapInsertion::Lazy); }
 void BM_InsertBatched(benchmark::State& s) { insertion(s, landscape::MapInsertion::Batched); }
+void BM_Insert3DPlain(benchmark::State& s) { insertion3d(s, landscape::MapInsertion::Plain); }
+void BM_Insert3DBatched(benchmark::State& s) { insertion3d(s, landscape::MapInsertion::Batched); }
 
 }  // namespace
 
 BENCHMARK(BM_InsertPlain)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_InsertLazy)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_InsertBatched)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Insert3DPlain)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Insert3DBatched)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK_MAIN();
