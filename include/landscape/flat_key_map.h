@@ -5,6 +5,7 @@
 /// tenth of a map run.
 
 #include <cstddef>
+#include <algorithm>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -69,18 +70,46 @@ private:
   std::size_t size_ = 0;
 };
 
-/// \brief A set of 64-bit keys (FlatKeyMap without values).
+/// \brief A set of 64-bit keys: FlatKeyMap's table with the keys alone (8 bytes a slot).
 class FlatKeySet {
 public:
-  explicit FlatKeySet(std::size_t expected = 0) : map_(expected) {}
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+
+  explicit FlatKeySet(std::size_t expected = 0) { reserve(expected); }
   /// Adds `key`; returns whether it was new.
-  bool insert(std::uint64_t key) { return map_.tryEmplace(key, true).second; }
-  bool contains(std::uint64_t key) const { return map_.find(key) != nullptr; }
-  std::size_t size() const { return map_.size(); }
-  void clear() { map_.clear(); }
+  bool insert(std::uint64_t key) {
+    if (2 * (size_ + 1) > slots_.size()) reserve(2 * (size_ + 1));
+    std::uint64_t& s = slots_[probe(key)];
+    if (s == key) return false;
+    s = key;
+    ++size_;
+    return true;
+  }
+  bool contains(std::uint64_t key) const { return !slots_.empty() && slots_[probe(key)] == key; }
+  void reserve(std::size_t n) {
+    std::size_t capacity = 16;
+    while (capacity < 2 * n) capacity *= 2;
+    if (capacity <= slots_.size()) return;
+    std::vector<std::uint64_t> old(capacity, kEmpty);
+    old.swap(slots_);
+    for (std::uint64_t k : old)
+      if (k != kEmpty) slots_[probe(k)] = k;
+  }
+  std::size_t size() const { return size_; }
+  void clear() {
+    std::fill(slots_.begin(), slots_.end(), kEmpty);
+    size_ = 0;
+  }
 
 private:
-  FlatKeyMap<bool> map_;
+  std::size_t probe(std::uint64_t key) const {
+    const std::size_t mask = slots_.size() - 1;
+    std::size_t i = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+    while (slots_[i] != key && slots_[i] != kEmpty) i = (i + 1) & mask;
+    return i;
+  }
+  std::vector<std::uint64_t> slots_;
+  std::size_t size_ = 0;
 };
 
 }  // namespace landscape
