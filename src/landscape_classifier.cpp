@@ -197,6 +197,12 @@ Eigen::Isometry3f rigidFit(const std::vector<Eigen::Vector3f>& src, const std::v
   return T;
 }
 
+/// At most this many reference points (evenly strided) align the reference to a window scan: six
+/// degrees of freedom from the 1e4 voxel nodes of a 3D frame need no more, and the alignment's
+/// nearest-point queries (three per point and window scan) were most of a 3D frame's queries.
+/// 2D scans (a few hundred points) use every point.
+constexpr std::size_t kAlignmentPoints = 2048;
+
 /// Corrects the odometry between the reference and a window scan by a few trimmed ICP steps:
 /// the returned transform maps reference points (odometry frame) to where the window scan sees
 /// them, so correspondences depend on the odometry only as a starting point.
@@ -204,9 +210,10 @@ Eigen::Isometry3f alignToWindowScan(const std::vector<Eigen::Vector3f>& referenc
   Eigen::Isometry3f C = Eigen::Isometry3f::Identity();
   std::vector<std::pair<float, std::size_t>> residual;
   std::vector<int> match(reference.size());
+  const std::size_t stride = (reference.size() + kAlignmentPoints - 1) / kAlignmentPoints;
   for (int iteration = 0; iteration < 3; ++iteration) {
     residual.clear();
-    for (std::size_t k = 0; k < reference.size(); ++k) {
+    for (std::size_t k = 0; k < reference.size(); k += stride) {
       const Eigen::Vector3f p = C * reference[k];
       match[k] = scan.nearest(p, gate);
       if (match[k] >= 0) residual.push_back({(scan.odometryPoints()[static_cast<std::size_t>(match[k])] - p).norm(), k});
