@@ -4,12 +4,15 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <random>
+#include <unordered_map>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "landscape/cloud_io.h"
 #include "landscape/error.h"
+#include "landscape/flat_key_map.h"
 #include "landscape/evaluation.h"
 #include "landscape/labels.h"
 #include "landscape/log_reader.h"
@@ -251,6 +254,39 @@ TEST(OccupancyMap, DefaultsAreOctoMapsDefaults) {
   EXPECT_NEAR(settings.clamping_min, reference.getClampingThresMin(), 1e-6);
   EXPECT_NEAR(settings.clamping_max, reference.getClampingThresMax(), 1e-6);
   EXPECT_NEAR(settings.occupancy_threshold, reference.getOccupancyThres(), 1e-6);
+}
+
+// The flat tables against std::unordered_map on keys that collide in the low bits and grow the
+// table many times; clear() keeps them usable.
+TEST(FlatKeyMap, AgreesWithUnorderedMapThroughGrowthAndClear) {
+  std::mt19937_64 random(3);
+  FlatKeyMap<std::uint32_t> map;
+  FlatKeySet set;
+  std::unordered_map<std::uint64_t, std::uint32_t> reference;
+  for (int round = 0; round < 2; ++round) {
+    for (std::uint32_t i = 0; i < 50000; ++i) {
+      const std::uint64_t key = (random() % 20000) << 20;  // repeats, and equal low bits
+      const auto [value, added] = map.tryEmplace(key, i);
+      const auto [it, expected_added] = reference.try_emplace(key, i);
+      ASSERT_EQ(added, expected_added);
+      ASSERT_EQ(*value, it->second);
+      ASSERT_EQ(set.insert(key), expected_added);
+    }
+    EXPECT_EQ(map.size(), reference.size());
+    EXPECT_EQ(set.size(), reference.size());
+    for (const auto& [key, value] : reference) {
+      ASSERT_NE(map.find(key), nullptr);
+      EXPECT_EQ(*map.find(key), value);
+      EXPECT_TRUE(set.contains(key));
+    }
+    EXPECT_EQ(map.find(1), nullptr);
+    EXPECT_FALSE(set.contains(1));
+    map.clear();
+    set.clear();
+    reference.clear();
+    EXPECT_TRUE(map.empty());
+    EXPECT_EQ(set.size(), 0u);
+  }
 }
 
 TEST(VoxelPoints, KeepsTheFirstPointOfEachVoxel) {

@@ -4,8 +4,8 @@
 /// node per entry; on the 1e5 points of a 3D frame that allocation and the pointer chase were a
 /// tenth of a map run.
 
-#include <cstddef>
 #include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <utility>
 #include <vector>
