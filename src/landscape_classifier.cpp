@@ -328,15 +328,17 @@ Tracks findTracks(const IndexedScan& reference, const std::vector<const IndexedS
     t.correction[a] = params.align_window ? alignToWindowScan(reference.odometryPoints(), *window[a], gate)
                                           : Eigen::Isometry3f::Identity();
   const auto& correction = t.correction;
+  std::vector<float> sampling(P, 0.0f);
+  if (reference.surfaceSpacing())
+    for (std::size_t k = 0; k < P; ++k) sampling[k] = reference.spacing()[static_cast<std::size_t>(t.points[k])];
   // one window scan at a time, every point against it: its KD-tree and range image stay in the
   // cache (24 frames' of them do not)
   for (std::size_t a = 0; a < t.scans; ++a) {
     const IndexedScan& scan = *window[a];
     const Eigen::Isometry3f sensor_from_odometry = scan.pose().inverse().cast<float>();
     for (std::size_t k = 0; k < P; ++k) {
-      const float sampling = reference.surfaceSpacing() ? reference.spacing()[static_cast<std::size_t>(t.points[k])] : 0.0f;
       const Eigen::Vector3f seen_at = correction[a] * t.l0[k];
-      const Sight sight = sightOf(scan, sensor_from_odometry, seen_at, offsets[a], params, sampling);
+      const Sight sight = sightOf(scan, sensor_from_odometry, seen_at, offsets[a], params, sampling[k]);
       if (sight == Sight::Hidden) continue;
       if (sight == Sight::SeeThrough) {
         ++t.see_through[k];

@@ -66,12 +66,11 @@ bool traverseRay(const octomap::OcTree& tree, const octomap::point3d& origin, co
   const double resolution = tree.getResolution();
   int step[3];
   double t_max[3], t_delta[3];
-  octomap::OcTreeKey key = key_origin;
   for (unsigned i = 0; i < 3; ++i) {
     step[i] = direction(i) > 0.0 ? 1 : direction(i) < 0.0 ? -1 : 0;
     if (step[i] != 0) {
       // the cell's border in the ray's direction
-      double border = tree.keyToCoord(key[i]);
+      double border = tree.keyToCoord(key_origin[i]);
       border += static_cast<float>(step[i] * resolution * 0.5);
       t_max[i] = (border - origin(i)) / direction(i);
       t_delta[i] = resolution / std::fabs(direction(i));
@@ -81,11 +80,11 @@ bool traverseRay(const octomap::OcTree& tree, const octomap::point3d& origin, co
   }
   // the loop in registers: t_max per axis as three locals, the key as three ints
   double tx = t_max[0], ty = t_max[1], tz = t_max[2];
-  int kx = key[0], ky = key[1], kz = key[2];
+  int kx = key_origin[0], ky = key_origin[1], kz = key_origin[2];
   const int ex = key_end[0], ey = key_end[1], ez = key_end[2];
   while (true) {
     // the axis whose cell border comes first (OctoMap's tie rule)
-    if (tx < ty ? tx < tz : false) {
+    if (tx < ty && tx < tz) {
       kx += step[0];
       tx += t_delta[0];
     } else if (!(tx < ty) && ty < tz) {
@@ -130,11 +129,7 @@ void OccupancyMapBuilder::insert(const std::vector<Eigen::Vector3f>& hits, const
 
 OccupancyMapBuilder::Brick& OccupancyMapBuilder::findBrick(std::uint64_t packed) {
   const auto [index, added] = brick_index_.tryEmplace(packed, static_cast<std::uint32_t>(bricks_.size()));
-  if (added) {
-    Brick& b = bricks_.emplace_back();
-    b.key = packed;
-    b.index = *index;
-  }
+  if (added) bricks_.emplace_back().key = packed;
   last_brick_ = &bricks_[*index];
   return *last_brick_;
 }
@@ -154,8 +149,8 @@ void OccupancyMapBuilder::apply(float& log_odds, float update) const {
 
 void OccupancyMapBuilder::applyTouched() {
   const float hit = tree_.getProbHitLog(), miss = tree_.getProbMissLog();
-  for (std::uint32_t index : touched_) {
-    Brick& b = bricks_[index];
+  for (Brick* brick : touched_) {
+    Brick& b = *brick;
     for (std::size_t w = 0; w < b.free.size(); ++w) {
       const std::uint64_t any = b.free[w] | b.occupied[w];
       b.known[w] |= any;

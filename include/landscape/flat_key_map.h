@@ -12,6 +12,19 @@
 
 namespace landscape {
 
+namespace detail {
+/// A key's first slot in a table of `mask + 1` slots (Fibonacci hashing).
+inline std::size_t flatHome(std::uint64_t key, std::size_t mask) {
+  return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+}
+/// Slots for `n` keys at most half full: a power of two, at least 16.
+inline std::size_t flatCapacity(std::size_t n) {
+  std::size_t capacity = 16;
+  while (capacity < 2 * n) capacity *= 2;
+  return capacity;
+}
+}  // namespace detail
+
 template <typename Value>
 class FlatKeyMap {
 public:
@@ -38,8 +51,7 @@ public:
   }
   /// Room for `n` keys without growing.
   void reserve(std::size_t n) {
-    std::size_t capacity = 16;
-    while (capacity < 2 * n) capacity *= 2;
+    const std::size_t capacity = detail::flatCapacity(n);
     if (capacity <= slots_.size()) return;
     std::vector<Slot> old(capacity);
     old.swap(slots_);
@@ -59,10 +71,10 @@ private:
     std::uint64_t key = kEmpty;
     Value value{};
   };
-  /// The slot holding `key`, or the empty one where it would go (Fibonacci hashing).
+  /// The slot holding `key`, or the empty one where it would go.
   std::size_t probe(std::uint64_t key) const {
     const std::size_t mask = slots_.size() - 1;
-    std::size_t i = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+    std::size_t i = detail::flatHome(key, mask);
     while (slots_[i].key != key && slots_[i].key != kEmpty) i = (i + 1) & mask;
     return i;
   }
@@ -87,8 +99,7 @@ public:
   }
   bool contains(std::uint64_t key) const { return !slots_.empty() && slots_[probe(key)] == key; }
   void reserve(std::size_t n) {
-    std::size_t capacity = 16;
-    while (capacity < 2 * n) capacity *= 2;
+    const std::size_t capacity = detail::flatCapacity(n);
     if (capacity <= slots_.size()) return;
     std::vector<std::uint64_t> old(capacity, kEmpty);
     old.swap(slots_);
@@ -104,7 +115,7 @@ public:
 private:
   std::size_t probe(std::uint64_t key) const {
     const std::size_t mask = slots_.size() - 1;
-    std::size_t i = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+    std::size_t i = detail::flatHome(key, mask);
     while (slots_[i] != key && slots_[i] != kEmpty) i = (i + 1) & mask;
     return i;
   }

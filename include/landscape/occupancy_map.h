@@ -76,7 +76,6 @@ private:
   struct Brick {
     using Mask = std::array<std::uint64_t, kBrickCells / 64>;
     std::uint64_t key = 0;      ///< the brick's packed key (each axis's key >> kBrickBits)
-    std::uint32_t index = 0;    ///< its place in bricks_
     std::uint32_t stamp = 0;    ///< the update (scan) that last touched it
     alignas(64) Mask free{};    ///< this update's cells: traversed by a ray ...
     alignas(64) Mask occupied{};  ///< ... or holding a return (occupied wins over free)
@@ -99,7 +98,7 @@ private:
     Brick& b = brickOf(key);
     if (b.stamp != stamp_) {
       b.stamp = stamp_;
-      touched_.push_back(b.index);
+      touched_.push_back(&b);
     }
     constexpr unsigned m = (1u << kBrickBits) - 1;
     const unsigned cell = (key[0] & m) | (key[1] & m) << kBrickBits | (key[2] & m) << (2 * kBrickBits);
@@ -117,7 +116,7 @@ private:
   octomap::OcTree tree_;
   std::deque<Brick> bricks_;  ///< stable references as it grows
   FlatKeyMap<std::uint32_t> brick_index_;  ///< brick key -> its place in bricks_
-  std::vector<std::uint32_t> touched_;  ///< the bricks of this update
+  std::vector<Brick*> touched_;  ///< the bricks of this update
   Brick* last_brick_ = nullptr;
   FlatKeySet ray_cubes_;  ///< the ray voxels of this scan that cast a ray
   std::uint32_t stamp_ = 0;
