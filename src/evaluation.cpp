@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -308,6 +309,87 @@ MapMetrics evaluateMap(const OccupancyGrid& predicted, const OccupancyGrid& refe
   m.recall = ratioOr(static_cast<double>(m.matched_reference), static_cast<double>(m.observed_reference), 0.0);
   m.ghost_fraction = ratioOr(static_cast<double>(m.ghosts), static_cast<double>(m.predicted_occupied), 0.0);
   return m;
+}
+
+// ---- revisit fit -------------------------------------------------------------------------------
+namespace {
+bool isRevisit(const std::vector<std::vector<Pose2D>>& poses, std::size_t i, std::size_t j, const RevisitFitSettings& s) {
+  for (const auto& trajectory : poses) {
+    const Pose2D d = between(trajectory[i], trajectory[j]);
+    if (std::hypot(d.x, d.y) > s.distance || std::abs(d.theta) > s.yaw) return false;
+  }
+  return true;
+}
+
+/// Point-to-line distance of `p` to the line through `a` and `b`, |(p - a) x (b - a)| / |b - a|;
+/// the distance to `a` when b is not on a's surface.
+double pointToLine(const Eigen::Vector2f& p, const Eigen::Vector2f& a, const Eigen::Vector2f& b, double max_gap) {
+  const Eigen::Vector2f e = b - a, q = p - a;
+  const float length = e.norm();
+  if (length < 1e-6f || length > max_gap) return q.norm();
+  return std::abs(q.x() * e.y() - q.y() * e.x()) / length;
+}
+
+/// Mean of the smallest `kept_fraction` of scan j's truncated point-to-line distances to scan i
+/// (RevisitFitSettings), scan j placed into i's frame by `i_from_j`.
+double revisitScore(const IndexedScan& target, const std::vector<Eigen::Vector2f>& source, const Pose2D& i_from_j,
+                    const RevisitFitSettings& s, std::vector<double>& distances, std::vector<int>& nearest) {
+  distances.clear();
+  const double c = std::cos(i_from_j.theta), sn = std::sin(i_from_j.theta);
+  const auto& points = target.sensorPoints();
+  for (const Eigen::Vector2f& q : source) {
+    const Eigen::Vector2f p(static_cast<float>(i_from_j.x + c * q.x() - sn * q.y()),
+                            static_cast<float>(i_from_j.y + sn * q.x() + c * q.y()));
+    target.nearestK(Eigen::Vector3f(p.x(), p.y(), 0.0f), 2, nearest);
+    double d = s.cap;
+    if (nearest.size() == 2)
+      d = pointToLine(p, points[nearest[0]].head<2>(), points[nearest[1]].head<2>(), s.max_gap);
+    else if (nearest.size() == 1)
+      d = (p - points[nearest[0]].head<2>()).norm();
+    distances.push_back(std::min(d, s.cap));
+  }
+  if (distances.empty()) return s.cap;
+  const std::size_t kept = std::max<std::size_t>(1, static_cast<std::size_t>(s.kept_fraction * static_cast<double>(distances.size())));
+  std::nth_element(distances.begin(), distances.begin() + static_cast<std::ptrdiff_t>(kept - 1), distances.end());
+  double sum = 0.0;
+  for (std::size_t k = 0; k < kept; ++k) sum += distances[k];
+  return sum / static_cast<double>(kept);
+}
+}  // namespace
+
+RevisitFit evaluateRevisitFit(const std::vector<std::vector<Eigen::Vector2f>>& scans,
+                              const std::vector<std::vector<Pose2D>>& sensor_poses, const RevisitFitSettings& settings) {
+  for (const auto& trajectory : sensor_poses)
+    if (trajectory.size() != scans.size()) throw std::invalid_argument("evaluateRevisitFit: one pose per scan in every trajectory");
+  std::vector<std::pair<std::size_t, std::size_t>> candidates;
+  for (std::size_t i = 0; i < scans.size(); ++i)
+    for (std::size_t j = i + settings.min_separation; j < scans.size(); ++j)
+      if (!scans[i].empty() && !scans[j].empty() && isRevisit(sensor_poses, i, j, settings)) candidates.emplace_back(i, j);
+  const std::size_t stride = std::max<std::size_t>(1, (candidates.size() + settings.max_pairs - 1) / std::max<std::size_t>(1, settings.max_pairs));
+  RevisitFit fit;
+  fit.residual.assign(sensor_poses.size(), 0.0);
+  fit.best.assign(sensor_poses.size(), 0);
+  std::unique_ptr<IndexedScan> target;
+  std::size_t target_scan = scans.size();
+  std::vector<double> distances, scores(sensor_poses.size());
+  std::vector<int> nearest;
+  for (std::size_t c = 0; c < candidates.size(); c += stride) {
+    const auto [i, j] = candidates[c];
+    if (i != target_scan) {  // candidates are ordered by i: one KD-tree per target scan
+      std::vector<Eigen::Vector3f> points;
+      for (const Eigen::Vector2f& p : scans[i]) points.emplace_back(p.x(), p.y(), 0.0f);
+      target = std::make_unique<IndexedScan>(std::move(points), Eigen::Isometry3d::Identity());
+      target_scan = i;
+    }
+    for (std::size_t k = 0; k < sensor_poses.size(); ++k) {
+      scores[k] = revisitScore(*target, scans[j], between(sensor_poses[k][i], sensor_poses[k][j]), settings, distances, nearest);
+      fit.residual[k] += scores[k];
+    }
+    ++fit.best[static_cast<std::size_t>(std::min_element(scores.begin(), scores.end()) - scores.begin())];
+    ++fit.pairs;
+  }
+  for (double& r : fit.residual) r = fit.pairs ? r / static_cast<double>(fit.pairs) : 0.0;
+  return fit;
 }
 
 DynamicMapMetrics evaluateDynamicMap(const std::vector<Eigen::Vector3f>& output, const std::vector<Eigen::Vector3f>& truth,

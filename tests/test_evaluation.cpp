@@ -1,5 +1,6 @@
 // Metrics on small hand-made cases with known answers; map and trajectory file formats.
 #include <cmath>
+#include <random>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -343,4 +344,67 @@ TEST(DynamicMapMetrics, TheCliReadsPcdsAndNeedsTheGroundTruthsIntensity) {
   const auto bad = runCli("eval dynamic-map " + dir.file("out.pcd") + " " + csv);
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("gt.csv: the ground-truth map has no intensity field"), std::string::npos) << bad.err;
+}
+
+namespace {
+/// `tum` with every pose moved by a fixed pseudo-random offset (up to +-`shift` m, +-`turn` rad).
+std::string jitteredTum(const std::string& tum, double shift, double turn) {
+  Trajectory t = readTum(tum);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (StampedPose& p : t) p.pose = compose(p.pose, {shift * u(rng), shift * u(rng), turn * u(rng)});
+  const std::string out = tum + ".jitter.tum";
+  writeTum(out, t);
+  return out;
+}
+}  // namespace
+
+TEST(RevisitFit, TheTrueTrajectoryFitsTheRevisitsBetterThanAJitteredOne) {
+  TempDir dir;
+  // the scene without people: the robot drives its corridor back and forth (revisits)
+  ASSERT_EQ(runCli("simulate --scene static --out " + dir.path()).exit_code, 0);
+  const std::string truth = dir.file("static.tum"), jittered = jitteredTum(truth, 0.03, 0.01);
+  const auto run = runCli("eval revisit-fit " + dir.file("static.log") + " " + truth + " " + jittered + " --json -");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto j = nlohmann::json::parse(run.out);
+  const std::size_t pairs = j["pairs"].get<std::size_t>();
+  ASSERT_GE(pairs, 100u);
+  const auto& t = j["trajectories"];
+  const double true_residual = t[0]["residual_m"].get<double>(), jittered_residual = t[1]["residual_m"].get<double>();
+  // the simulated ranges carry about 1 cm of noise: the truth scores near that, the jitter well above
+  EXPECT_LT(true_residual, 0.012);
+  EXPECT_GT(jittered_residual, 1.5 * true_residual);
+  EXPECT_GE(t[0]["best_pairs"].get<std::size_t>(), pairs * 9 / 10);
+  EXPECT_EQ(t[0]["best_pairs"].get<std::size_t>() + t[1]["best_pairs"].get<std::size_t>(), pairs);
+}
+
+TEST(RevisitFit, ATrajectoryShorterThanTheLogNamesItsFile) {
+  TempDir dir;
+  ASSERT_EQ(runCli("simulate --scene sample --scans 60 --out " + dir.path()).exit_code, 0);
+  dir.write("short.tum", "0 0 0 0 0 0 0 1\n");
+  const auto bad = runCli("eval revisit-fit " + dir.file("sample.log") + " " + dir.file("sample.tum") + " " + dir.file("short.tum"));
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("short.tum:1: the trajectory has 1 poses but the log has more scans"), std::string::npos) << bad.err;
+}
+
+TEST(RevisitFit, PointToLineScoreOfAKnownOffset) {
+  // scan i: a straight wall y = 1 sampled every 2 cm; scan j: the same wall seen from 5 cm lower
+  std::vector<Eigen::Vector2f> wall_i, wall_j;
+  for (int k = -50; k <= 50; ++k) {
+    wall_i.emplace_back(0.02f * k, 1.0f);
+    wall_j.emplace_back(0.02f * k + 0.01f, 1.05f);
+  }
+  std::vector<std::vector<Eigen::Vector2f>> scans(61, wall_i);
+  scans[60] = wall_j;
+  std::vector<Pose2D> exact(61), wrong(61);
+  exact[60] = {0.0, -0.05, 0.0};  // scan 60's sensor 5 cm lower: its wall lands on scan 0's
+  wrong[60] = {0.0, -0.02, 0.0};  // 3 cm off
+  RevisitFitSettings s;
+  s.max_pairs = 1000;
+  const RevisitFit fit = evaluateRevisitFit(scans, {exact, wrong}, s);
+  ASSERT_EQ(fit.pairs, 1u);  // (0, 60) only: the other pairs are fewer than 60 scans apart
+  EXPECT_NEAR(fit.residual[0], 0.0, 1e-5);
+  EXPECT_NEAR(fit.residual[1], 0.03, 1e-4);  // point-to-line: the along-wall 1 cm offset does not count
+  EXPECT_EQ(fit.best[0], 1u);
+  EXPECT_THROW(evaluateRevisitFit(scans, {std::vector<Pose2D>(3)}), std::invalid_argument);
 }

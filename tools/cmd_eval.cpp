@@ -1,4 +1,5 @@
-// `landscape eval labels|traj|map|dynamic-map PRED GT`: metrics against ground truth, as a table or JSON.
+// `landscape eval labels|traj|map|dynamic-map PRED GT`: metrics against ground truth, as a table or JSON;
+// `landscape eval revisit-fit LOG TUM...`: how well trajectories fit a log's revisits, without ground truth.
 #include <cstdio>
 #include <iostream>
 
@@ -9,6 +10,8 @@
 #include "landscape/cloud_io.h"
 #include "landscape/error.h"
 #include "landscape/evaluation.h"
+#include "landscape/log_reader.h"
+#include "landscape/scan_cloud.h"
 
 namespace landscape::cli {
 namespace {
@@ -20,6 +23,11 @@ struct EvalOptions {
   double tolerance = kMapTolerance;
   double max_dt = 0.02;
   double distance = kDynamicMapDistance;
+  // revisit-fit
+  std::string log;
+  std::vector<std::string> trajectories;
+  RevisitFitSettings revisit;
+  Format format = Format::Auto;
 };
 
 void emit(const EvalOptions& opt, const nlohmann::json& j, const std::vector<std::pair<std::string, std::string>>& rows) {
@@ -126,6 +134,58 @@ void runDynamicMap(const EvalOptions& opt) {
         {"distance (m)", num(opt.distance, 3)}});
 }
 
+/// Every scan's returns in its sensor frame, and each trajectory's sensor pose per scan (the
+/// trajectories give the robot base; the log gives the sensor's mounting on it).
+void readRevisitInputs(const EvalOptions& opt, std::vector<std::vector<Eigen::Vector2f>>& scans,
+                       std::vector<std::vector<Pose2D>>& sensor_poses) {
+  std::vector<Trajectory> trajectories;
+  for (const std::string& path : opt.trajectories) trajectories.push_back(readTum(path));
+  sensor_poses.assign(trajectories.size(), {});
+  auto log = openLog(opt.log, opt.format);
+  Scan scan;
+  Progress progress("eval revisit-fit: scan");
+  while (log->next(scan)) {
+    const std::size_t n = scans.size();
+    const Pose2D mounting = between(scan.odometry, scan.sensor);
+    for (std::size_t k = 0; k < trajectories.size(); ++k) {
+      if (n >= trajectories[k].size())
+        throw InputError(opt.trajectories[k], trajectories[k].size(), "the trajectory has " + std::to_string(trajectories[k].size()) +
+                                                                          " poses but the log has more scans (one pose per scan)");
+      sensor_poses[k].push_back(compose(trajectories[k][n].pose, mounting));
+    }
+    const auto& directions = beamDirections(scan);
+    std::vector<Eigen::Vector2f> points;
+    for (std::size_t b = 0; b < scan.size(); ++b)
+      if (scan.hasReturn(b)) points.push_back(scan.ranges[b] * directions[b]);
+    scans.push_back(std::move(points));
+    progress.update(scans.size());
+  }
+  progress.finish();
+  for (std::size_t k = 0; k < trajectories.size(); ++k)
+    if (trajectories[k].size() != scans.size())
+      throw InputError(opt.trajectories[k], trajectories[k].size(), "the trajectory has " + std::to_string(trajectories[k].size()) +
+                                                                        " poses for a log of " + std::to_string(scans.size()) + " scans (one pose per scan)");
+}
+
+void runRevisitFit(const EvalOptions& opt) {
+  std::vector<std::vector<Eigen::Vector2f>> scans;
+  std::vector<std::vector<Pose2D>> sensor_poses;
+  readRevisitInputs(opt, scans, sensor_poses);
+  const RevisitFit fit = evaluateRevisitFit(scans, sensor_poses, opt.revisit);
+  nlohmann::json per = nlohmann::json::array();
+  std::vector<std::pair<std::string, std::string>> rows = {{"revisit pairs", std::to_string(fit.pairs)}};
+  for (std::size_t k = 0; k < opt.trajectories.size(); ++k) {
+    per.push_back({{"trajectory", opt.trajectories[k]}, {"residual_m", fit.residual[k]}, {"best_pairs", fit.best[k]}});
+    rows.push_back({opt.trajectories[k], num(1000.0 * fit.residual[k], 2) + " mm, lowest in " + std::to_string(fit.best[k]) + " pairs"});
+  }
+  const RevisitFitSettings& s = opt.revisit;
+  const nlohmann::json j = {{"log", opt.log}, {"pairs", fit.pairs}, {"trajectories", per},
+                            {"settings", {{"distance_m", s.distance}, {"yaw_rad", s.yaw}, {"min_separation", s.min_separation},
+                                          {"max_pairs", s.max_pairs}, {"max_gap_m", s.max_gap}, {"cap_m", s.cap},
+                                          {"kept_fraction", s.kept_fraction}}}};
+  emit(opt, j, rows);
+}
+
 CLI::App* addPair(CLI::App* parent, const std::string& name, const std::string& help, EvalOptions& opt,
                   const std::string& what) {
   CLI::App* cmd = parent->add_subcommand(name, help);
@@ -159,6 +219,18 @@ void addEvalCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   dynamic->callback([opt] { runDynamicMap(*opt); });
+  CLI::App* revisit = eval->add_subcommand("revisit-fit", "how well trajectories lay a log's scans onto the scans they revisit (no ground truth; lower is better)");
+  revisit->add_option("log", opt->log, "laser log (CMU, CARMEN, DP-SLAM)")->required();
+  revisit->add_option("trajectories", opt->trajectories, "TUM trajectories of that log, one pose per scan (robot base)")->required();
+  revisit->add_option("--json", opt->json, "also write the metrics as JSON to this file ('-': stdout, no table)");
+  addFormatOption(*revisit, opt->format);
+  revisit->add_option("--distance", opt->revisit.distance, "m: a revisit's two poses at most this far apart in every trajectory")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  revisit->add_option("--yaw", opt->revisit.yaw, "rad: ... and at most this much turned")->capture_default_str()->check(CLI::PositiveNumber);
+  revisit->add_option("--min-separation", opt->revisit.min_separation, "scans between a revisit's two scans")->capture_default_str();
+  revisit->add_option("--pairs", opt->revisit.max_pairs, "pairs scored (evenly strided over the revisits)")->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  revisit->callback([opt] { runRevisitFit(*opt); });
 }
 
 }  // namespace landscape::cli

@@ -57,6 +57,38 @@ TrajectoryMetrics evaluateTrajectory(const Trajectory& predicted, const Trajecto
                                      const std::vector<double>& rpe_deltas = {1.0, 5.0},
                                      double max_time_difference = 0.02);
 
+// ---- trajectory consistency without ground truth: revisits ---------------------------------
+/// \brief Which scan pairs count as revisits, and how a pair's fit is scored.
+struct RevisitFitSettings {
+  double distance = 0.7;              ///< m: the two sensor poses at most this far apart ...
+  double yaw = 0.5;                   ///< rad: ... and at most this much turned, in every trajectory
+  std::size_t min_separation = 60;    ///< scans between the two (a revisit, not the next scan)
+  std::size_t max_pairs = 200;        ///< evenly strided subset of the qualifying pairs
+  double max_gap = 0.3;               ///< m: two neighbours farther apart are not one surface
+  double cap = 0.3;                   ///< m: a point's distance is truncated here (no overlap)
+  double kept_fraction = 0.7;         ///< the pair's score: mean of this smallest share
+};
+
+/// \brief The fit of revisit pairs under several trajectories of the same log, on the same pairs.
+struct RevisitFit {
+  std::size_t pairs = 0;               ///< pairs scored (revisits in every trajectory)
+  std::vector<double> residual;        ///< per trajectory: mean of the pairs' scores (m)
+  std::vector<std::size_t> best;       ///< per trajectory: pairs where its score is the lowest
+};
+
+/// \brief How well each trajectory lays a scan onto the scans it revisits, without ground truth.
+/// `scans[n]` are scan n's returns in its sensor frame; `sensor_poses[k][n]` is trajectory k's
+/// pose of that sensor. A pair (i, j), j >= i + min_separation, qualifies when the two poses are
+/// within `distance` and `yaw` in every trajectory. Its score under a trajectory places scan j
+/// into scan i's frame by T_i^-1 T_j and takes each point's point-to-line distance
+/// |(p - a) x (b - a)| / |b - a| to the line through its two nearest points a, b of scan i
+/// (|p - a| when they are more than `max_gap` apart), truncated at `cap`; the score is the mean
+/// of the smallest `kept_fraction` of these. A trajectory that fits the scans better scores lower.
+/// \throws std::invalid_argument when the trajectories and scans differ in length.
+RevisitFit evaluateRevisitFit(const std::vector<std::vector<Eigen::Vector2f>>& scans,
+                              const std::vector<std::vector<Pose2D>>& sensor_poses,
+                              const RevisitFitSettings& settings = {});
+
 // ---- maps ------------------------------------------------------------------------------------
 /// Default tolerance for a predicted wall to count as on a reference wall.
 constexpr double kMapTolerance = 0.15;  // m
