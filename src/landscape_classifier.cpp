@@ -369,6 +369,12 @@ struct RigidityModel {
   const Tracks& t;
   const ClassifierParams& p;
   std::vector<float> slide;  // [a * P + k]
+  // The same per node, node-major, for propensity(): a pair reads two contiguous runs instead
+  // of one cache line per scan. node[k * scans + a] = (q_k(a), slide_k(a)); seen[k * words + w]
+  // bit a % 64 of word w = a / 64: k has a correspondence in scan a.
+  std::vector<Eigen::Vector4f> node;
+  std::vector<std::uint64_t> seen;
+  std::size_t words = 0;
 
   RigidityModel(const Tracks& tracks, const ClassifierParams& params, const std::vector<int>& offsets)
       : t(tracks), p(params), slide(tracks.scans * tracks.size()) {
@@ -385,18 +391,36 @@ struct RigidityModel {
         slide[a * t.size() + k] = static_cast<float>(sampling / 2.0 + sep * (p.odometry_translation + r * p.odometry_rotation));
       }
     }
+    packNodes();
+  }
+
+  void packNodes() {
+    const std::size_t P = t.size(), S = t.scans;
+    words = (S + 63) / 64;
+    node.assign(P * S, Eigen::Vector4f::Zero());
+    seen.assign(P * words, 0);
+    for (std::size_t a = 0; a < S; ++a)
+      for (std::size_t k = 0; k < P; ++k) {
+        if (!t.has(a, k)) continue;
+        node[k * S + a] << t.q[a * P + k], slide[a * P + k];
+        seen[k * words + a / 64] |= std::uint64_t{1} << (a % 64);
+      }
   }
 
   float propensity(std::size_t i, std::size_t j) const {
-    const std::size_t P = t.size();
+    const std::size_t S = t.scans;
     const float d0 = (t.q0[i] - t.q0[j]).norm();
+    const float floor = static_cast<float>(p.consistency_floor);
+    const Eigen::Vector4f* ni = &node[i * S];
+    const Eigen::Vector4f* nj = &node[j * S];
     float worst = -std::numeric_limits<float>::infinity();
-    for (std::size_t a = 0; a < t.scans; ++a) {
-      if (!t.has(a, i) || !t.has(a, j)) continue;
-      const float e = std::abs(d0 - (t.q[a * P + i] - t.q[a * P + j]).norm());
-      const float b = static_cast<float>(p.consistency_floor) + slide[a * P + i] + slide[a * P + j];
-      worst = std::max(worst, e - b);
-    }
+    for (std::size_t w = 0; w < words; ++w)
+      for (std::uint64_t common = seen[i * words + w] & seen[j * words + w]; common != 0; common &= common - 1) {
+        const std::size_t a = w * 64 + static_cast<std::size_t>(__builtin_ctzll(common));
+        const float e = std::abs(d0 - (ni[a].head<3>() - nj[a].head<3>()).norm());
+        const float b = floor + ni[a].w() + nj[a].w();
+        worst = std::max(worst, e - b);
+      }
     if (worst == -std::numeric_limits<float>::infinity()) return 0.0f;  // no common scan: no evidence
     if (worst <= 0.0f) return 1.0f;
     const auto m = static_cast<float>(p.margin);
