@@ -1,5 +1,6 @@
 // The 3D LiDAR simulator: files in the DynamicMap and KITTI layouts, geometry, labels,
 // determinism; and the OctoMap removal baseline scored on it with the benchmark's metrics.
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -10,6 +11,7 @@
 #include "landscape/cloud_io.h"
 #include "landscape/error.h"
 #include "landscape/frame_reader.h"
+#include "landscape/occupancy_map.h"
 #include "landscape/simulation3d.h"
 #include "test_support.h"
 
@@ -200,19 +202,22 @@ TEST(Lidar3D, ABadKittiPosesFileOrAShortTrajectoryIsAnInputError) {
 TEST(Lidar3D, TheFilterKeepsTheStaticPointsAndTheCombinationRemovesMoreThanTheOctoMapBaseline) {
   TempDir dir;
   ASSERT_EQ(runCli("simulate lidar --scene street --frames 20 --rings 16 --columns 512 --out " + dir.file("seq")).exit_code, 0);
-  auto score = [&](const std::string& removal) {
-    const std::string out = dir.file("map-" + removal);
-    const auto m =
-        runCli("map " + dir.file("seq") + " --removal " + removal + " --rings 16 --columns 512 --resolution 0.1 --out " + out);
+  auto score = [&](const std::string& removal, const std::string& options = "") {
+    const std::string out = dir.file("map-" + removal + (options.empty() ? "" : "-options"));
+    const auto m = runCli("map " + dir.file("seq") + " --removal " + removal + " --rings 16 --columns 512 --resolution 0.1 --out " +
+                          out + " " + options);
     EXPECT_EQ(m.exit_code, 0) << m.err;
     const auto summary = nlohmann::json::parse(slurp(out + "/map.json"));
     EXPECT_EQ(summary["removal"], removal);
+    // the combined removal's pass-through probability unless --prob-miss says otherwise
+    const double prob_miss = removal == "combined" && options.empty() ? kCombinedProbMiss : options.empty() ? MapSettings{}.prob_miss : 0.4;
+    EXPECT_DOUBLE_EQ(summary["prob_miss"].get<double>(), prob_miss);
     const auto e = runCli("eval dynamic-map " + out + "/static_points.pcd " + dir.file("seq/gt_cloud.pcd") + " --json -");
     EXPECT_EQ(e.exit_code, 0) << e.err;
     return nlohmann::json::parse(e.out);
   };
   // measured: octomap SA 84.90 DA 52.85 AA 66.98; landscape SA 99.86 DA 46.66;
-  // combined SA 99.16 DA 58.05 AA 75.87
+  // combined SA 97.03 DA 71.13 AA 83.08 (--prob-miss 0.4: SA 99.16 DA 58.05 AA 75.87)
   const auto octomap = score("octomap"), landscape = score("landscape"), combined = score("combined");
   EXPECT_GT(octomap["dynamic_points"].get<int>(), 1000);
   EXPECT_GT(octomap["sa"].get<double>(), 80.0) << octomap;
@@ -221,6 +226,12 @@ TEST(Lidar3D, TheFilterKeepsTheStaticPointsAndTheCombinationRemovesMoreThanTheOc
   EXPECT_GT(landscape["da"].get<double>(), 35.0) << landscape;
   EXPECT_GT(combined["sa"].get<double>(), 97.0) << combined;
   EXPECT_GT(combined["aa"].get<double>(), octomap["aa"].get<double>() + 5.0) << combined;
+  // OctoMap's own pass-through probability clears fewer of the movers the filter could not track
+  const auto combined_04 = score("combined", "--prob-miss 0.4");
+  std::printf("combined SA %.2f DA %.2f AA %.2f; --prob-miss 0.4: SA %.2f DA %.2f AA %.2f\n", combined["sa"].get<double>(),
+              combined["da"].get<double>(), combined["aa"].get<double>(), combined_04["sa"].get<double>(),
+              combined_04["da"].get<double>(), combined_04["aa"].get<double>());
+  EXPECT_GT(combined["da"].get<double>(), combined_04["da"].get<double>()) << combined << combined_04;
 }
 
 // `landscape slam` on a 3D sequence whose frames carry drifting odometry (VIEWPOINT): the

@@ -35,6 +35,7 @@ struct MapCommandOptions {
   Removal removal = Removal::OctoMap;
   SequenceOptions sequence;
   MapOutputOptions map;
+  bool prob_miss_given = false;  // else --removal combined uses kCombinedProbMiss
 };
 
 /// The points of a frame in the map frame.
@@ -61,6 +62,7 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
   const bool classify = opt.removal != Removal::OctoMap;
   const SequenceClassifierParams sequence = opt.sequence.params();
   const bool ray_cast_removal = opt.removal != Removal::Landscape;
+  if (opt.removal == Removal::Combined && !opt.prob_miss_given) opt.map.map.prob_miss = kCombinedProbMiss;
   FrameReader first_pass(opt.input, format);
   StagedFolder out(opt.out);
   OccupancyMapBuilder builder(opt.map.map);
@@ -151,6 +153,8 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
                                   {"removed_points_thinned", removed.size()},
                                   {"resolution_m", tree.getResolution()},
                                   {"ray_voxel_m", opt.map.map.ray_voxel},
+                                  {"prob_hit", opt.map.map.prob_hit},
+                                  {"prob_miss", opt.map.map.prob_miss},
                                   {"leaves", tree.getNumLeafNodes()},
                                   {"classify_ms", classify_ms},
                                   {"insert_ms", insert_ms},
@@ -214,7 +218,12 @@ void addMapCommand(CLI::App& app) {
       ->default_str(removalName(opt->removal));
   addSequenceOptions(*cmd, opt->sequence);
   addMapOptions(*cmd, opt->map);
-  cmd->callback([opt] { runMap(*opt); });
+  CLI::Option* prob_miss = cmd->get_option("--prob-miss");
+  prob_miss->description(prob_miss->get_description() + " (--removal combined: " + CLI::detail::to_string(kCombinedProbMiss) + ")");
+  cmd->callback([opt, prob_miss] {
+    opt->prob_miss_given = prob_miss->count() > 0;
+    runMap(*opt);
+  });
 }
 
 }  // namespace landscape::cli

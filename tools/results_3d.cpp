@@ -155,6 +155,7 @@ int main(int argc, char** argv) {
   std::vector<ClassifiedFrame> ready;
   MapSettings map_settings;
   map_settings.resolution = 0.1;
+  map_settings.prob_miss = kCombinedProbMiss;  // as `landscape map --removal combined`
   OccupancyMapBuilder builder(map_settings);
   std::vector<MapPoint> map_points;
   auto score = [&] {

@@ -146,6 +146,16 @@ private:
 /// surface clear its cells (the far ground, a ceiling), but not the whole 3x3x3 block around them.
 constexpr int kKeepNeighbourhood = 1;
 
+/// P(occupied | beam through the cell) of the combined removal's OctoMap (`landscape map --removal
+/// combined` unless --prob-miss is given), against OctoMap's 0.4. The filter has already removed
+/// what it tracked as moving; the map is there to clear what it could not track (movers seen in
+/// part of the window). With 0.4 a cell hit once and passed through once stays occupied
+/// (log-odds +0.85 - 0.41); with 0.25 (-1.10) one pass-through frees it, closer to DUFOMap, for
+/// which one free observation suffices. The one-voxel dilation (kKeepNeighbourhood) keeps the
+/// surfaces that grazing rays erode. Simulated street and hall, seeds 1, 2, 3, 7 (docs/results-3d.md):
+/// AA 93.5-97.9 with 0.4, 95.2-98.5 with 0.25, SA at least 97.9; 0.2 gives the same.
+constexpr double kCombinedProbMiss = 0.25;
+
 /// Whether the cell holding `p` or one within `cells` of it along every axis is occupied.
 bool occupiedNear(const octomap::OcTree& tree, const Eigen::Vector3f& p, int cells = kKeepNeighbourhood);
 
