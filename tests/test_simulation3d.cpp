@@ -209,8 +209,9 @@ TEST(Lidar3D, TheFilterKeepsTheStaticPointsAndTheCombinationRemovesMoreThanTheOc
     EXPECT_EQ(m.exit_code, 0) << m.err;
     const auto summary = nlohmann::json::parse(slurp(out + "/map.json"));
     EXPECT_EQ(summary["removal"], removal);
-    // the combined removal's pass-through probability unless --prob-miss says otherwise
-    const double prob_miss = removal == "combined" && options.empty() ? kCombinedProbMiss : options.empty() ? MapSettings{}.prob_miss : 0.4;
+    // OctoMap's pass-through probability, the combined removal's own, or --prob-miss when given
+    double prob_miss = removal == "combined" ? kCombinedProbMiss : MapSettings{}.prob_miss;
+    if (!options.empty()) prob_miss = 0.4;  // the only option passed below
     EXPECT_DOUBLE_EQ(summary["prob_miss"].get<double>(), prob_miss);
     const auto e = runCli("eval dynamic-map " + out + "/static_points.pcd " + dir.file("seq/gt_cloud.pcd") + " --json -");
     EXPECT_EQ(e.exit_code, 0) << e.err;

@@ -219,7 +219,9 @@ void addMapCommand(CLI::App& app) {
   addSequenceOptions(*cmd, opt->sequence);
   addMapOptions(*cmd, opt->map);
   CLI::Option* prob_miss = cmd->get_option("--prob-miss");
-  prob_miss->description(prob_miss->get_description() + " (--removal combined: " + CLI::detail::to_string(kCombinedProbMiss) + ")");
+  char combined[64];
+  std::snprintf(combined, sizeof combined, " (--removal combined: %g)", kCombinedProbMiss);
+  prob_miss->description(prob_miss->get_description() + combined);
   cmd->callback([opt, prob_miss] {
     opt->prob_miss_given = prob_miss->count() > 0;
     runMap(*opt);

@@ -73,7 +73,7 @@ struct RevisitFitSettings {
 struct RevisitFit {
   std::size_t pairs = 0;               ///< pairs scored (revisits in every trajectory)
   std::vector<double> residual;        ///< per trajectory: mean of the pairs' scores (m)
-  std::vector<std::size_t> best;       ///< per trajectory: pairs where its score is the lowest
+  std::vector<std::size_t> best;       ///< per trajectory: pairs where its score is the lowest (ties: the earlier trajectory)
 };
 
 /// \brief How well each trajectory lays a scan onto the scans it revisits, without ground truth.
