@@ -368,44 +368,38 @@ Tracks findTracks(const IndexedScan& reference, const std::vector<const IndexedS
 struct RigidityModel {
   const Tracks& t;
   const ClassifierParams& p;
-  std::vector<float> slide;  // [a * P + k]
-  // The same per node, node-major, for propensity(): a pair reads two contiguous runs instead
-  // of one cache line per scan. node[k * scans + a] = (q_k(a), slide_k(a)); seen[k * words + w]
-  // bit a % 64 of word w = a / 64: k has a correspondence in scan a.
+  // Node-major, so that a pair in propensity() reads two contiguous runs instead of a cache line
+  // per scan: node[k * scans + a] = (q_k(a), slide_k(a)), q where k has a correspondence in scan
+  // a; seen[k * words + w] bit a % 64 of word w = a / 64: it has one.
   std::vector<Eigen::Vector4f> node;
   std::vector<std::uint64_t> seen;
   std::size_t words = 0;
 
   RigidityModel(const Tracks& tracks, const ClassifierParams& params, const std::vector<int>& offsets)
-      : t(tracks), p(params), slide(tracks.scans * tracks.size()) {
-    for (std::size_t a = 0; a < t.scans; ++a) {
+      : t(tracks), p(params), node(tracks.scans * tracks.size(), Eigen::Vector4f::Zero()),
+        seen(tracks.size() * ((tracks.scans + 63) / 64), 0), words((tracks.scans + 63) / 64) {
+    const std::size_t P = t.size(), S = t.scans;
+    for (std::size_t a = 0; a < S; ++a) {
       const double sep = std::abs(offsets[a]);
-      for (std::size_t k = 0; k < t.size(); ++k) {
+      for (std::size_t k = 0; k < P; ++k) {
         const double r = t.q0[k].norm();
         // a scan's own surface spacing (2D beams: up to ~88 degrees incidence on a straight
         // surface) as it is; else at most that of ~83 degrees (8 beam steps): an isolated point's
         // far neighbours say nothing about how its surface is sampled
         const double beam = r * p.angular_resolution;
-        const double spacing = t.spacing[a * t.size() + k];
+        const double spacing = t.spacing[a * P + k];
         const double sampling = t.surface_spacing[a] ? std::max(spacing, beam) : std::clamp(spacing, beam, 8.0 * beam + 0.02);
-        slide[a * t.size() + k] = static_cast<float>(sampling / 2.0 + sep * (p.odometry_translation + r * p.odometry_rotation));
-      }
-    }
-    packNodes();
-  }
-
-  void packNodes() {
-    const std::size_t P = t.size(), S = t.scans;
-    words = (S + 63) / 64;
-    node.assign(P * S, Eigen::Vector4f::Zero());
-    seen.assign(P * words, 0);
-    for (std::size_t a = 0; a < S; ++a)
-      for (std::size_t k = 0; k < P; ++k) {
+        Eigen::Vector4f& n = node[k * S + a];
+        n.w() = static_cast<float>(sampling / 2.0 + sep * (p.odometry_translation + r * p.odometry_rotation));
         if (!t.has(a, k)) continue;
-        node[k * S + a] << t.q[a * P + k], slide[a * P + k];
+        n.head<3>() = t.q[a * P + k];
         seen[k * words + a / 64] |= std::uint64_t{1} << (a % 64);
       }
+    }
   }
+
+  /// slide_k(a) of the formula above.
+  float slide(std::size_t a, std::size_t k) const { return node[k * t.scans + a].w(); }
 
   float propensity(std::size_t i, std::size_t j) const {
     const std::size_t S = t.scans;
@@ -433,7 +427,7 @@ struct RigidityModel {
     std::size_t n = 0;
     for (std::size_t a = 0; a < t.scans; ++a)
       for (std::size_t k : members) {
-        s += p.consistency_floor / 2.0 + slide[a * t.size() + k];
+        s += p.consistency_floor / 2.0 + slide(a, k);
         ++n;
       }
     return n ? s / static_cast<double>(n) : p.consistency_floor;
@@ -732,7 +726,7 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
       for (std::size_t a = 0; a < tracks.scans; ++a) {
         if (!tracks.has(a, k)) continue;
         const float residual = (core_alignment[a] * tracks.l0[k] - tracks.l[a * P + k]).norm();
-        const float bound = static_cast<float>(params.consistency_floor) + rigid.slide[a * P + k];
+        const float bound = static_cast<float>(params.consistency_floor) + rigid.slide(a, k);
         off += residual > bound + static_cast<float>(params.displacement_excess);
       }
       // Motion evidence of both kinds together: scans that see through the point's place, and

@@ -148,9 +148,7 @@ void readRevisitInputs(const EvalOptions& opt, std::vector<std::vector<Eigen::Ve
     const std::size_t n = scans.size();
     const Pose2D mounting = between(scan.odometry, scan.sensor);
     for (std::size_t k = 0; k < trajectories.size(); ++k) {
-      if (n >= trajectories[k].size())
-        throw InputError(opt.trajectories[k], trajectories[k].size(), "the trajectory has " + std::to_string(trajectories[k].size()) +
-                                                                          " poses but the log has more scans (one pose per scan)");
+      checkPosesPerScan(opt.trajectories[k], trajectories[k].size(), n + 1, false);
       sensor_poses[k].push_back(compose(trajectories[k][n].pose, mounting));
     }
     const auto& directions = beamDirections(scan);
@@ -161,10 +159,7 @@ void readRevisitInputs(const EvalOptions& opt, std::vector<std::vector<Eigen::Ve
     progress.update(scans.size());
   }
   progress.finish();
-  for (std::size_t k = 0; k < trajectories.size(); ++k)
-    if (trajectories[k].size() != scans.size())
-      throw InputError(opt.trajectories[k], trajectories[k].size(), "the trajectory has " + std::to_string(trajectories[k].size()) +
-                                                                        " poses for a log of " + std::to_string(scans.size()) + " scans (one pose per scan)");
+  for (std::size_t k = 0; k < trajectories.size(); ++k) checkPosesPerScan(opt.trajectories[k], trajectories[k].size(), scans.size(), true);
 }
 
 void runRevisitFit(const EvalOptions& opt) {

@@ -23,6 +23,12 @@ void addMapCommand(CLI::App& app);
 /// Adds `--format` (auto, cmu, carmen, ...) bound to `format`.
 void addFormatOption(CLI::App& command, Format& format);
 
+/// \brief A trajectory given for a log holds one pose per scan. `scans` is how many scans of the
+/// log are known so far; before the end of the log (`log_ended` false) a trajectory may not have
+/// fewer poses than that, at its end it must have exactly as many.
+/// \throws InputError naming the trajectory file.
+void checkPosesPerScan(const std::string& trajectory_path, std::size_t poses, std::size_t scans, bool log_ended);
+
 /// \brief Thrown at the next progress step after SIGINT or SIGTERM: the command unwinds, its
 /// staged outputs are removed, main() says so and exits 128 + signal.
 struct Interrupted : std::runtime_error {

@@ -22,6 +22,14 @@ void addFormatOption(CLI::App& command, Format& format) {
       ->check(CLI::IsMember(formatNames()));
 }
 
+void checkPosesPerScan(const std::string& trajectory_path, std::size_t poses, std::size_t scans, bool log_ended) {
+  if (!log_ended && poses < scans)
+    throw InputError(trajectory_path, poses, "the trajectory has " + std::to_string(poses) + " poses but the log has more scans (one pose per scan)");
+  if (log_ended && poses != scans)
+    throw InputError(trajectory_path, poses, "the trajectory has " + std::to_string(poses) + " poses for a log of " +
+                                                 std::to_string(scans) + " scans (one pose per scan)");
+}
+
 bool stderrIsTerminal() { return ::isatty(2) != 0; }
 
 namespace {

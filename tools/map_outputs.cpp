@@ -144,9 +144,7 @@ double insertLog(LogReader& log, const Trajectory& trajectory, const std::string
   std::size_t n = 0;
   double insert_ms = 0;
   while (log.next(scan)) {
-    if (n >= trajectory.size())
-      throw InputError(trajectory_path, trajectory.size(), "the trajectory has " + std::to_string(trajectory.size()) +
-                                                              " poses but the log has more scans (one pose per scan)");
+    checkPosesPerScan(trajectory_path, trajectory.size(), n + 1, false);
     if (labels && (!labels->next(labelled_scan, scan_labels) || labelled_scan != n || scan_labels.size() != scan.size()))
       throw InputError(labels_path, 0, "no row for every beam of scan " + std::to_string(n) + " (" + std::to_string(scan.size()) +
                                            " beams; rows list every scan in log order)");
@@ -156,9 +154,7 @@ double insertLog(LogReader& log, const Trajectory& trajectory, const std::string
     progress.update(++n);
   }
   progress.finish();
-  if (n != trajectory.size())
-    throw InputError(trajectory_path, trajectory.size(), "the trajectory has " + std::to_string(trajectory.size()) +
-                                                            " poses for a log of " + std::to_string(n) + " scans (one pose per scan)");
+  checkPosesPerScan(trajectory_path, trajectory.size(), n, true);
   if (labels && labels->next(labelled_scan, scan_labels))
     throw InputError(labels_path, 0, "rows for scan " + std::to_string(labelled_scan) + " but the log has " + std::to_string(n) + " scans");
   return insert_ms;
