@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "landscape/error.h"
+#include "landscape/line_source.h"
 #include "landscape/point_index.h"
 
 namespace landscape {
@@ -412,6 +413,99 @@ DynamicMapMetrics evaluateDynamicMap(const std::vector<Eigen::Vector3f>& output,
   m.da = m.dynamic_points ? 100.0 * static_cast<double>(m.removed_dynamic) / static_cast<double>(m.dynamic_points) : 100.0;
   m.aa = std::sqrt(m.sa * m.da);
   m.ha = m.sa + m.da > 0 ? 2.0 * m.sa * m.da / (m.sa + m.da) : 0.0;
+  return m;
+}
+
+// ---- relations (Kuemmerle et al. 2009) --------------------------------------------------------
+std::vector<Relation> readRelations(const std::string& path) {
+  LineSource source(path);
+  std::vector<std::string_view> fields;
+  std::string_view line;
+  std::vector<Relation> relations;
+  while (source.next(line)) {
+    splitFields(line, fields);
+    if (fields.empty() || fields[0][0] == '#') continue;
+    if (fields.size() != 8)
+      throw InputError(path, source.lineNumber(),
+                       "relation has " + std::to_string(fields.size()) + " fields, expected 8 (t1 t2 x y z roll pitch yaw)");
+    double v[8];
+    for (int i = 0; i < 8; ++i) v[i] = parseNumber(fields[static_cast<std::size_t>(i)], source, "relation value");
+    if (v[4] != 0.0 || v[5] != 0.0 || v[6] != 0.0)
+      throw InputError(path, source.lineNumber(), "relation is not planar (z, roll and pitch must be 0)");
+    if (std::abs(v[2]) > 1e6 || std::abs(v[3]) > 1e6 || std::abs(v[7]) > 1e3)
+      throw InputError(path, source.lineNumber(), "relation motion out of range");
+    relations.push_back({v[0], v[1], {v[2], v[3], v[7]}, source.lineNumber()});
+  }
+  return relations;
+}
+
+namespace {
+
+/// Index of the pose whose stamp is nearest t within tolerance, or -1.
+long nearestStamp(const std::vector<std::pair<double, std::size_t>>& sorted, double t, double tolerance) {
+  const auto it = std::lower_bound(sorted.begin(), sorted.end(), std::make_pair(t - tolerance, std::size_t{0}));
+  long best = -1;
+  double best_dt = tolerance;
+  for (auto j = it; j != sorted.end() && j->first <= t + tolerance; ++j) {
+    const double dt = std::abs(j->first - t);
+    if (dt <= best_dt) {
+      best_dt = dt;
+      best = static_cast<long>(j->second);
+    }
+  }
+  return best;
+}
+
+ErrorStatistics statistics(const std::vector<double>& v) {
+  ErrorStatistics s;
+  if (v.empty()) return s;
+  double sum = 0.0;
+  for (double a : v) {
+    sum += a;
+    s.max = std::max(s.max, a);
+  }
+  s.mean = sum / static_cast<double>(v.size());
+  double sq = 0.0;
+  for (double a : v) sq += (a - s.mean) * (a - s.mean);
+  s.std = std::sqrt(sq / static_cast<double>(v.size()));
+  return s;
+}
+
+}  // namespace
+
+RelationMetrics evaluateRelations(const Trajectory& trajectory, const std::vector<Relation>& relations,
+                                  double max_time_difference) {
+  std::vector<std::pair<double, std::size_t>> sorted;
+  sorted.reserve(trajectory.size());
+  for (std::size_t i = 0; i < trajectory.size(); ++i) sorted.emplace_back(trajectory[i].t, i);
+  std::sort(sorted.begin(), sorted.end());
+  RelationMetrics m;
+  std::vector<double> translation, rotation, translation_sq, rotation_sq;
+  for (const Relation& r : relations) {
+    const long a = nearestStamp(sorted, r.t1, max_time_difference);
+    const long b = nearestStamp(sorted, r.t2, max_time_difference);
+    if (a < 0 || b < 0) {
+      ++m.unmatched;
+      m.unmatched_lines.push_back(r.line);
+      continue;
+    }
+    ++m.matched;
+    // d = x(t1)^-1 (+) x(t2);  e = d*^-1 (+) d
+    const Pose2D d = between(trajectory[static_cast<std::size_t>(a)].pose, trajectory[static_cast<std::size_t>(b)].pose);
+    const Pose2D e = between(r.motion, d);
+    const double t = std::hypot(e.x, e.y);
+    const double yaw = std::abs(std::remainder(e.theta, 2.0 * M_PI)) * 180.0 / M_PI;
+    translation.push_back(t);
+    rotation.push_back(yaw);
+    translation_sq.push_back(t * t);
+    rotation_sq.push_back(yaw * yaw);
+  }
+  if (m.matched == 0)
+    throw std::invalid_argument("no relation matches the trajectory's stamps (within " + std::to_string(max_time_difference) + " s)");
+  m.translation = statistics(translation);
+  m.rotation_deg = statistics(rotation);
+  m.translation_squared = statistics(translation_sq);
+  m.rotation_squared_deg = statistics(rotation_sq);
   return m;
 }
 

@@ -408,3 +408,105 @@ TEST(RevisitFit, PointToLineScoreOfAKnownOffset) {
   EXPECT_EQ(fit.best[0], 1u);
   EXPECT_THROW(evaluateRevisitFit(scans, {std::vector<Pose2D>(3)}), std::invalid_argument);
 }
+
+// ---- the Freiburg benchmark's relations metric ------------------------------------------------
+namespace {
+/// A square path of 40 poses 0.1 s apart; relations between pose i and i + 3 from the truth.
+Trajectory squarePath() {
+  Trajectory t;
+  for (int i = 0; i < 40; ++i) t.push_back({100.0 + 0.1 * i, {0.2 * (i % 10), 0.3 * (i / 10), 0.05 * i}});
+  return t;
+}
+std::vector<Relation> relationsOf(const Trajectory& truth, int step) {
+  std::vector<Relation> r;
+  for (std::size_t i = 0; i + step < truth.size(); ++i)
+    r.push_back({truth[i].t, truth[i + step].t, between(truth[i].pose, truth[i + step].pose), i + 1});
+  return r;
+}
+}  // namespace
+
+TEST(RelationMetrics, TheTruthScoresZero) {
+  const Trajectory truth = squarePath();
+  const RelationMetrics m = evaluateRelations(truth, relationsOf(truth, 3));
+  EXPECT_EQ(m.matched, 37u);
+  EXPECT_EQ(m.unmatched, 0u);
+  EXPECT_NEAR(m.translation.mean, 0.0, 1e-12);
+  EXPECT_NEAR(m.rotation_deg.max, 0.0, 1e-9);
+}
+
+TEST(RelationMetrics, KnownTranslationAndRotationErrors) {
+  // The estimate of every relation's end is off by 3 cm along the end's own x axis and 1 deg:
+  // e = d*^-1 (+) d = (0.03, 0, 1 deg) for every relation whose end moved.
+  const Trajectory truth = squarePath();
+  Trajectory est = truth;
+  const Pose2D off{0.03, 0.0, M_PI / 180.0};
+  for (std::size_t i = 0; i < est.size(); ++i)
+    if (i % 2 == 1) est[i].pose = compose(truth[i].pose, off);
+  std::vector<Relation> rel;
+  for (std::size_t i = 0; i + 1 < truth.size(); i += 2)  // (even, odd): only the end is perturbed
+    rel.push_back({truth[i].t, truth[i + 1].t, between(truth[i].pose, truth[i + 1].pose), i + 1});
+  const RelationMetrics m = evaluateRelations(est, rel);
+  ASSERT_EQ(m.matched, 20u);
+  EXPECT_NEAR(m.translation.mean, 0.03, 1e-9);
+  EXPECT_NEAR(m.translation.std, 0.0, 1e-9);
+  EXPECT_NEAR(m.rotation_deg.mean, 1.0, 1e-9);
+  EXPECT_NEAR(m.translation_squared.mean, 0.0009, 1e-12);
+  EXPECT_NEAR(m.rotation_squared_deg.mean, 1.0, 1e-9);
+  // the error is measured in the frame of the true relation, independent of where the pair is
+  const RelationMetrics shifted = evaluateRelations(
+      [&] {
+        Trajectory moved = est;
+        for (auto& s : moved) s.pose = compose(Pose2D{5.0, -3.0, 1.0}, s.pose);
+        return moved;
+      }(),
+      rel);
+  EXPECT_NEAR(shifted.translation.mean, 0.03, 1e-9);
+}
+
+TEST(RelationMetrics, UnmatchedStampsAreCountedNotDropped) {
+  const Trajectory truth = squarePath();
+  std::vector<Relation> rel = relationsOf(truth, 3);
+  rel[4].t2 += 5e-4;  // beyond the 1e-4 s tolerance
+  rel[9].t1 += 5e-5;  // within it
+  const RelationMetrics m = evaluateRelations(truth, rel);
+  EXPECT_EQ(m.matched, 36u);
+  EXPECT_EQ(m.unmatched, 1u);
+  ASSERT_EQ(m.unmatched_lines.size(), 1u);
+  EXPECT_EQ(m.unmatched_lines[0], 5u);
+  for (auto& r : rel) r.t1 += 10.0;
+  EXPECT_THROW(evaluateRelations(truth, rel), std::invalid_argument);
+}
+
+TEST(RelationMetrics, StampsOutOfOrderStillMatchTheirPose) {
+  Trajectory truth = squarePath();
+  const std::vector<Relation> rel = relationsOf(truth, 2);
+  std::swap(truth[5], truth[6]);  // intel's stamps step back: poses carry their own stamp
+  const RelationMetrics m = evaluateRelations(truth, rel);
+  EXPECT_EQ(m.matched, rel.size());
+  EXPECT_NEAR(m.translation.max, 0.0, 1e-12);
+}
+
+TEST(RelationMetrics, TheCliReadsTheBenchmarksRelationsAndNamesBadLines) {
+  TempDir dir;
+  const Trajectory truth = squarePath();
+  writeTum(dir.file("t.tum"), truth);
+  std::string text = "# t1 t2 x y z roll pitch yaw\n";
+  char line[256];
+  for (const Relation& r : relationsOf(truth, 3)) {
+    std::snprintf(line, sizeof line, "%.6f %.6f %.6f %.6f 0 0 0 %.6f\n", r.t1, r.t2, r.motion.x, r.motion.y, r.motion.theta);
+    text += line;
+  }
+  dir.write("r.relations", text);
+  const auto ok = runCli("eval relations " + dir.file("t.tum") + " " + dir.file("r.relations") + " --json -");
+  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  const auto j = nlohmann::json::parse(ok.out);
+  EXPECT_EQ(j["matched"], 37);
+  EXPECT_LT(j["translation_m"]["mean"].get<double>(), 1e-5);
+  dir.write("bad.relations", text + "1 2 0 0 0.5 0 0 0\n");
+  const auto bad = runCli("eval relations " + dir.file("t.tum") + " " + dir.file("bad.relations"));
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("bad.relations:39"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("not planar"), std::string::npos) << bad.err;
+  // the real file parses whole
+  EXPECT_EQ(readRelations(sharedData("slam-benchmark/intel.relations")).size(), 2984u);
+}

@@ -22,6 +22,7 @@ struct EvalOptions {
   bool no_align = false, align = false;
   double tolerance = kMapTolerance;
   double max_dt = 0.02;
+  double relation_max_dt = kRelationTimeTolerance;
   double distance = kDynamicMapDistance;
   // revisit-fit
   std::string log;
@@ -134,6 +135,35 @@ void runDynamicMap(const EvalOptions& opt) {
         {"distance (m)", num(opt.distance, 3)}});
 }
 
+nlohmann::json statisticsJson(const ErrorStatistics& s) { return {{"mean", s.mean}, {"std", s.std}, {"max", s.max}}; }
+
+std::string meanStd(const ErrorStatistics& s, int precision) {
+  return num(s.mean, precision) + " +- " + num(s.std, precision) + " (max " + num(s.max, precision) + ")";
+}
+
+void runRelations(const EvalOptions& opt) {
+  const RelationMetrics m = evaluateRelations(readTum(opt.predicted), readRelations(opt.truth), opt.relation_max_dt);
+  if (m.unmatched > 0)
+    std::fprintf(stderr, "eval relations: %zu of %zu relations have no pose within %g s in %s (first at %s:%zu)\n", m.unmatched,
+                 m.matched + m.unmatched, opt.relation_max_dt, opt.predicted.c_str(), opt.truth.c_str(), m.unmatched_lines.front());
+  const nlohmann::json j = {{"trajectory", opt.predicted},
+                            {"relations", opt.truth},
+                            {"max_dt_s", opt.relation_max_dt},
+                            {"matched", m.matched},
+                            {"unmatched", m.unmatched},
+                            {"unmatched_lines", m.unmatched_lines},
+                            {"translation_m", statisticsJson(m.translation)},
+                            {"rotation_deg", statisticsJson(m.rotation_deg)},
+                            {"translation_squared_m2", statisticsJson(m.translation_squared)},
+                            {"rotation_squared_deg2", statisticsJson(m.rotation_squared_deg)}};
+  emit(opt, j,
+       {{"relations matched", std::to_string(m.matched) + " (" + std::to_string(m.unmatched) + " unmatched)"},
+        {"translation, abs (m)", meanStd(m.translation, 4)},
+        {"rotation, abs (deg)", meanStd(m.rotation_deg, 3)},
+        {"translation, sq (m^2)", meanStd(m.translation_squared, 5)},
+        {"rotation, sq (deg^2)", meanStd(m.rotation_squared_deg, 3)}});
+}
+
 /// Every scan's returns in its sensor frame, and each trajectory's sensor pose per scan (the
 /// trajectories give the robot base; the log gives the sensor's mounting on it).
 void readRevisitInputs(const EvalOptions& opt, std::vector<std::vector<Eigen::Vector2f>>& scans,
@@ -202,6 +232,15 @@ void addEvalCommand(CLI::App& app) {
   traj->add_flag("--no-align", opt->no_align, "no rigid SE(2) alignment before ATE");
   traj->add_option("--max-dt", opt->max_dt, "largest time difference of matched poses, s")->capture_default_str();
   traj->callback([opt] { runTrajectory(*opt); });
+  CLI::App* relations = eval->add_subcommand(
+      "relations", "the Freiburg SLAM benchmark's metric (Kuemmerle et al. 2009): a TUM trajectory against a .relations file");
+  relations->add_option("predicted", opt->predicted, "TUM trajectory (stamps: the laser lines' ipc_timestamp)")->required();
+  relations->add_option("truth", opt->truth, "relations file: t1 t2 x y z roll pitch yaw a line")->required();
+  relations->add_option("--json", opt->json, "also write the metrics as JSON to this file ('-': stdout, no table)");
+  relations->add_option("--max-dt", opt->relation_max_dt, "largest time difference of a relation's stamp and its pose, s")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  relations->callback([opt] { runRelations(*opt); });
   CLI::App* map = addPair(eval, "map", "occupied precision / recall and ghost fraction of a map", *opt,
                           "map (map_server YAML, or wean.dat[.gz])");
   map->add_option("--tolerance", opt->tolerance, "m a wall may be off and still match")->capture_default_str();

@@ -57,6 +57,43 @@ TrajectoryMetrics evaluateTrajectory(const Trajectory& predicted, const Trajecto
                                      const std::vector<double>& rpe_deltas = {1.0, 5.0},
                                      double max_time_difference = 0.02);
 
+// ---- the Freiburg SLAM benchmark's relations (Kuemmerle et al. 2009) --------------------------
+/// \brief One relation: the robot pose at t2 in the frame of the pose at t1, x(t1)^-1 (+) x(t2).
+struct Relation {
+  double t1 = 0, t2 = 0;
+  Pose2D motion;
+  std::size_t line = 0;  ///< line of the relations file
+};
+
+/// \brief Reads a relations file: `t1 t2 x y z roll pitch yaw` a line (z, roll, pitch must be 0);
+/// `#` starts a comment. \throws InputError naming the file and line.
+std::vector<Relation> readRelations(const std::string& path);
+
+/// Relation stamps match trajectory stamps within this (s): the relations carry the laser lines'
+/// ipc_timestamp to the microsecond.
+constexpr double kRelationTimeTolerance = 1e-4;
+
+/// \brief Mean, standard deviation and maximum of one error measure over the matched relations.
+struct ErrorStatistics {
+  double mean = 0, std = 0, max = 0;
+};
+
+/// \brief The Kuemmerle et al. 2009 metric: for every relation the estimate d = x(t1)^-1 (+) x(t2)
+/// and the error e = d*^-1 (+) d; absolute (|translation(e)| in m, |yaw(e)| in deg) and squared
+/// (their squares) errors, each as mean, standard deviation (population) and maximum.
+struct RelationMetrics {
+  std::size_t matched = 0, unmatched = 0;
+  std::vector<std::size_t> unmatched_lines;  ///< relations-file lines of the unmatched relations
+  ErrorStatistics translation, rotation_deg;                  ///< absolute
+  ErrorStatistics translation_squared, rotation_squared_deg;  ///< squared (m^2, deg^2)
+};
+
+/// \brief Scores a trajectory on relations: both stamps of a relation must match a pose within
+/// `max_time_difference` (the nearest one; stamps need not be sorted); relations that do not are
+/// counted in `unmatched`, never silently dropped. \throws std::invalid_argument when none match.
+RelationMetrics evaluateRelations(const Trajectory& trajectory, const std::vector<Relation>& relations,
+                                  double max_time_difference = kRelationTimeTolerance);
+
 // ---- trajectory consistency without ground truth: revisits ---------------------------------
 /// \brief Which scan pairs count as revisits, and how a pair's fit is scored.
 struct RevisitFitSettings {
