@@ -7,7 +7,7 @@ BUILD_TYPE ?= Release
 SAMPLE := data/sample/sample.log
 DEMO_OUT := $(BUILD)/demo
 
-.PHONY: all deps configure build test test-sanitize fuzz demo results clean
+.PHONY: all deps configure build test test-sanitize fuzz demo results results-real clean
 
 all: build
 
@@ -59,6 +59,11 @@ demo: build
 
 results: build
 	scripts/results
+
+# The real-data table (docs/results-real.md): Freiburg benchmark, carmen-corrected with drift
+# (three seeds), CMU logs and loop5; filter against --no-filter. About 45 minutes.
+results-real: build
+	scripts/results-real
 
 clean:
 	rm -rf $(BUILD)

@@ -203,11 +203,21 @@ Eigen::Isometry3f rigidFit(const std::vector<Eigen::Vector3f>& src, const std::v
 /// 2D scans (a few hundred points) use every point.
 constexpr std::size_t kAlignmentPoints = 2048;
 
+/// The window alignment also starts from the scans' matched poses where they differ from the
+/// odometry's, and keeps that start when it explains at least this much more of the reference
+/// (share of its points within 2 consistency_floor): where both fit, the odometry is the better
+/// local estimate (the simulated scenes); where it is wrong (fr079 at full rate, whose wheels
+/// report some runs backwards), it explains far less.
+constexpr double kMatchedStartMargin = 0.05;
+
+
 /// Corrects the odometry between the reference and a window scan by a few trimmed ICP steps:
 /// the returned transform maps reference points (odometry frame) to where the window scan sees
 /// them, so correspondences depend on the odometry only as a starting point.
-Eigen::Isometry3f alignToWindowScan(const std::vector<Eigen::Vector3f>& reference, const IndexedScan& scan, float gate) {
-  Eigen::Isometry3f C = Eigen::Isometry3f::Identity();
+Eigen::Isometry3f alignToWindowScan(const std::vector<Eigen::Vector3f>& reference, const IndexedScan& scan, float gate,
+                                    float inlier_distance, double* inlier_share,
+                                    const Eigen::Isometry3f& start = Eigen::Isometry3f::Identity()) {
+  Eigen::Isometry3f C = start;
   std::vector<std::pair<float, std::size_t>> residual;
   std::vector<int> match(reference.size());
   const std::size_t stride = (reference.size() + kAlignmentPoints - 1) / kAlignmentPoints;
@@ -227,6 +237,12 @@ Eigen::Isometry3f alignToWindowScan(const std::vector<Eigen::Vector3f>& referenc
       dst.push_back(scan.odometryPoints()[static_cast<std::size_t>(match[k])]);
     }
     C = rigidFit(src, dst);
+  }
+  if (inlier_share) {
+    // how much of the reference the aligned window scan explains (the static structure both see)
+    std::size_t in = 0, n = 0;
+    for (std::size_t k = 0; k < reference.size(); k += stride, ++n) in += scan.nearest(C * reference[k], inlier_distance) >= 0 ? 1 : 0;
+    *inlier_share = n ? static_cast<double>(in) / static_cast<double>(n) : 0.0;
   }
   return C;
 }
@@ -296,7 +312,8 @@ Sight sightOf(const IndexedScan& scan, const Eigen::Isometry3f& sensor_from_odom
 }
 
 Tracks findTracks(const IndexedScan& reference, const std::vector<const IndexedScan*>& window,
-                  const std::vector<int>& offsets, const ClassifierParams& params, const std::vector<int>& query) {
+                  const std::vector<int>& offsets, const std::vector<Eigen::Isometry3f>& corrections,
+                  const ClassifierParams& params, const std::vector<int>& query) {
   Tracks t;
   t.scans = window.size();
   if (query.empty()) {
@@ -323,10 +340,7 @@ Tracks findTracks(const IndexedScan& reference, const std::vector<const IndexedS
     t.q0[k] = reference.sensorPoints()[i];
     t.l0[k] = reference.odometryPoints()[i];
   }
-  t.correction.resize(t.scans);
-  for (std::size_t a = 0; a < t.scans; ++a)
-    t.correction[a] = params.align_window ? alignToWindowScan(reference.odometryPoints(), *window[a], gate)
-                                          : Eigen::Isometry3f::Identity();
+  t.correction = corrections;
   const auto& correction = t.correction;
   std::vector<float> sampling(P, 0.0f);
   if (reference.surfaceSpacing())
@@ -616,9 +630,53 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
                             const std::vector<int>& window_offsets, const ClassifierParams& params,
                             const std::vector<int>& query, SignedGraph* graph_out) {
   if (window_offsets.size() != window.size()) throw std::invalid_argument("one offset per window scan");
-  const Tracks tracks = findTracks(reference, window, window_offsets, params, query);
-  const std::size_t P = tracks.size();
+  // The window's evidence: the scans within reach of the reference's viewpoint whose alignment
+  // to the reference holds (odometry only seeds it; where the odometry is off by more than the
+  // alignment recovers, the scan explains little of the reference and says nothing).
+  std::vector<const IndexedScan*> near;
+  std::vector<int> near_offsets;
+  std::vector<Eigen::Isometry3f> corrections;
+  const auto gate = static_cast<float>(params.gate_radius);
+  const auto inlier_distance = static_cast<float>(2.0 * params.consistency_floor);
+  for (std::size_t a = 0; a < window.size(); ++a) {
+    const double apart = (window[a]->matchedPose().translation() - reference.matchedPose().translation()).norm();
+    if (params.window_reach > 0.0 && apart > params.window_reach) continue;
+    Eigen::Isometry3f correction = Eigen::Isometry3f::Identity();
+    if (params.align_window) {
+      double share = 1.0;
+      correction = alignToWindowScan(reference.odometryPoints(), *window[a], gate, inlier_distance, &share);
+      // the scans' matched poses as a second start: ref odometry frame -> its sensor -> matched
+      // frame -> scan a's sensor -> scan a's odometry frame; the start that explains more wins
+      const Eigen::Isometry3f seed = (window[a]->pose() * window[a]->matchedPose().inverse() * reference.matchedPose() *
+                                      reference.pose().inverse()).cast<float>();
+      const Eigen::AngleAxisf turn(seed.linear());
+      if (seed.translation().norm() > 0.01f || std::abs(turn.angle()) > 0.005f) {
+        double matched_share = 0.0;
+        const Eigen::Isometry3f matched =
+            alignToWindowScan(reference.odometryPoints(), *window[a], gate, inlier_distance, &matched_share, seed);
+        if (matched_share > share + kMatchedStartMargin) {
+          share = matched_share;
+          correction = matched;
+        }
+      }
+      if (share < params.min_alignment_share) continue;
+    }
+    near.push_back(window[a]);
+    near_offsets.push_back(window_offsets[a]);
+    corrections.push_back(correction);
+  }
   WindowResult result;
+  result.window_scans = near.size();
+  if (near.size() < params.min_window) {
+    const std::size_t P = query.empty() ? reference.size() : query.size();
+    result.labels.assign(P, Label::Static);
+    result.evidence.assign(P, Evidence::None);
+    result.reliable = false;
+    result.abstained = true;
+    return result;
+  }
+  const Tracks tracks = findTracks(reference, near, near_offsets, corrections, params, query);
+  const std::size_t P = tracks.size();
   result.labels.assign(P, Label::Static);
   result.evidence.assign(P, Evidence::None);
   if (P == 0) return result;
@@ -636,8 +694,8 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
   // only the selected propensity's model is built (both walk every track and scan)
   std::optional<RigidityModel> rigid_model;
   std::optional<HuaModel> hua_model;
-  if (rigidity) rigid_model.emplace(tracks, params, window_offsets);
-  else hua_model.emplace(tracks, params, window_offsets);
+  if (rigidity) rigid_model.emplace(tracks, params, near_offsets);
+  else hua_model.emplace(tracks, params, near_offsets);
   std::vector<float> sizes(nodes.size(), 1.0f);
   if (!rigidity)
     for (std::size_t n = 0; n < nodes.size(); ++n) sizes[n] = hua_model->size[nodes[n]];

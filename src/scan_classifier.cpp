@@ -3,6 +3,7 @@
 #include <chrono>
 #include <limits>
 
+#include "landscape/registration.h"
 #include "landscape/scan_cloud.h"
 
 namespace landscape {
@@ -114,10 +115,57 @@ ScanStreamClassifier::ScanStreamClassifier(const ClassifierParams& params, std::
 
 ScanStreamClassifier::~ScanStreamClassifier() = default;
 
+namespace {
+/// How far a scan match must disagree with the odometry step to replace it (m, rad): several
+/// times what the simulated scenes' worst odometry errs in one scan.
+constexpr double kChainTranslation = 0.05;
+constexpr double kChainRotation = 0.03;
+}  // namespace
+
+Pose2D ScanStreamClassifier::chainedPose(const Scan& scan, const std::vector<Eigen::Vector3f>& points) {
+  if (!params_.chain_scans) return scan.sensor;
+  Pose2D pose = scan.sensor;
+  if (have_previous_) {
+    // the odometry step between the two sensors, refined by point-to-line ICP of this scan onto
+    // the previous one (both in their sensor frames)
+    const Pose2D step = between(previous_scan_.sensor, scan.sensor);
+    Pose2D refined = step;
+    if (points.size() >= 20 && previous_points_.size() >= 20) {
+      RegistrationSettings st;
+      st.method = RegistrationMethod::Plane;
+      st.planar = true;
+      st.max_distance = params_.gate_radius;
+      st.neighbours = 8;
+      st.max_iterations = 30;
+      st.huber = 0.1;
+      const RegistrationResult r = registerClouds(points, previous_points_, st, toIsometry3d(step));
+      const Eigen::Isometry3d& T = r.T_target_source;
+      const Pose2D matched{T.translation().x(), T.translation().y(), std::atan2(T.linear()(1, 0), T.linear()(0, 0))};
+      // the odometry is the better local estimate where the two agree (the simulated scenes); the
+      // match replaces it only where it clearly says otherwise (fr079's backward runs)
+      const Pose2D disagreement = between(step, matched);
+      const bool differs = std::hypot(disagreement.x, disagreement.y) > kChainTranslation ||
+                           std::abs(disagreement.theta) > kChainRotation;
+      if (r.inlier_ratio >= 0.5 && differs) refined = matched;
+    }
+    pose = compose(previous_pose_, refined);
+  }
+  have_previous_ = true;
+  previous_scan_ = scan;
+  previous_pose_ = pose;
+  previous_points_ = points;
+  return pose;
+}
+
 void ScanStreamClassifier::push(const Scan& scan, std::vector<ClassifiedScan>& ready) {
   auto e = std::make_unique<Entry>();
   e->scan = scan;
+  std::vector<Eigen::Vector3f> points;
+  std::vector<int> beams;
+  scanPoints(scan, points, beams);
+  const Pose2D matched = chainedPose(scan, points);
   e->index = indexScan(scan, &e->beams);
+  if (params_.chain_scans) e->index->setMatchedPose(toIsometry3d(matched));
   entries_.push_back(std::move(e));
   while (next_ + after_ < entries_.size()) classify(next_++, ready);
   trim();

@@ -15,6 +15,10 @@ ClassifierParams sequenceClassifierDefaults() {
   // a sequence's poses are the map's (DynamicMap, KITTI): no window alignment (hall: the same
   // recall, half the time); --align-window for poses from odometry
   p.align_window = false;
+  // a car's LiDAR moves 1 m a frame and its frames overlap across tens of metres
+  p.window_reach = 0.0;
+  // voxel nodes (0.3 m) lie farther apart than the 2D inlier distance: no alignment check
+  p.min_alignment_share = 0.0;
   return p;
 }
 

@@ -4,8 +4,11 @@
 #include <chrono>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <Eigen/Eigenvalues>
+
+#include "landscape/point_index.h"
 
 namespace landscape {
 namespace {
@@ -40,6 +43,20 @@ Eigen::Matrix3d closureInformation(const RegistrationResult& r, const Pose2D& ro
   const double strongest = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(I.topLeftCorner<2, 2>()).eigenvalues()(1);
   if (!(strongest > 0)) return information(sigma_t, sigma_t);
   return I * (1.0 / (sigma_t * sigma_t * strongest)) + 1e-2 * Eigen::Matrix3d::Identity();
+}
+
+/// Share of `points` (sensor frame, within max_range) that land within `distance` of `map` when
+/// moved by T.
+double overlapShare(const std::vector<Eigen::Vector3f>& points, const IndexedScan& map, const Eigen::Isometry3d& T,
+                    double distance, double max_range) {
+  const Eigen::Isometry3f Tf = T.cast<float>();
+  std::size_t in = 0, n = 0;
+  for (const auto& p : points) {
+    if (p.norm() > max_range) continue;
+    ++n;
+    in += map.nearest(Tf * p, static_cast<float>(distance)) >= 0 ? 1 : 0;
+  }
+  return n ? static_cast<double>(in) / static_cast<double>(n) : 0.0;
 }
 
 std::vector<Eigen::Vector3f> transformed(const std::vector<Eigen::Vector3f>& pts, const Pose2D& pose) {
@@ -93,19 +110,22 @@ RegistrationResult Slam2D::matchScan(const std::vector<Eigen::Vector3f>& points,
 
 void Slam2D::add(const ClassifiedScan& c) {
   // the static points of the scan, in its sensor frame
-  std::vector<Eigen::Vector3f> points;
+  std::vector<Eigen::Vector3f> points, all;
   for (std::size_t i = 0; i < c.scan.size(); ++i) {
     const Label l = c.beam_labels[i];
-    if (l == Label::Invalid || (params_.filter && l == Label::Dynamic)) continue;
+    if (l == Label::Invalid) continue;
     const double a = c.scan.angle(i), r = c.scan.ranges[i];
-    points.emplace_back(static_cast<float>(r * std::cos(a)), static_cast<float>(r * std::sin(a)), 0.0f);
+    const Eigen::Vector3f p(static_cast<float>(r * std::cos(a)), static_cast<float>(r * std::sin(a)), 0.0f);
+    all.push_back(p);
+    if (!(params_.filter && l == Label::Dynamic)) points.push_back(p);
   }
+  if (all.size() == points.size()) all.clear();
   const Pose2D mount = between(c.scan.odometry, c.scan.sensor);
   ++summary_.scans;
   if (!started_) {
     started_ = true;
     estimate_ = {};
-    keyframes_.push_back({graph_.addPose(estimate_), points, mount, 0.0, c.scan.odometry});
+    keyframes_.push_back({graph_.addPose(estimate_), points, mount, 0.0, c.scan.odometry, summary_.scans - 1, all});
     submap_stale_ = true;
     last_keyframe_estimate_ = estimate_;
     last_odometry_ = c.scan.odometry;
@@ -145,7 +165,7 @@ void Slam2D::add(const ClassifiedScan& c) {
     graph_.addEdge({previous.node, node, between(graph_.poses()[static_cast<std::size_t>(previous.node)], estimate_),
                     matched ? information(0.02, 0.01) : information(0.1, 0.05), false});
     if (params_.odometry_constraint) graph_.addEdge(odometryEdge(previous.node, node, between(previous.odometry, c.scan.odometry)));
-    keyframes_.push_back({node, points, mount, path_, c.scan.odometry});
+    keyframes_.push_back({node, points, mount, path_, c.scan.odometry, summary_.scans - 1, all});
     submap_stale_ = true;
     last_keyframe_estimate_ = estimate_;
     closeLoops(keyframes_.size() - 1);
@@ -165,6 +185,12 @@ Slam2D::OdometrySigma Slam2D::odometrySigma(const Pose2D& motion) const {
 PoseEdge Slam2D::odometryEdge(int from, int to, const Pose2D& motion) const {
   const OdometrySigma sigma = odometrySigma(motion);
   return {from, to, motion, information(sigma.translation, sigma.rotation), false};
+}
+
+double Slam2D::overlap(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& map,
+                       const Eigen::Isometry3d& T) const {
+  const IndexedScan index(map, Eigen::Isometry3d::Identity());
+  return overlapShare(points, index, T, params_.loop_overlap_distance, params_.loop_max_range);
 }
 
 double Slam2D::maxLoopFitness() {
@@ -243,9 +269,14 @@ bool Slam2D::tryLoop(std::size_t k, std::size_t candidate) {
   const bool agrees = std::hypot(refined.x, refined.y) <= params_.loop_max_refinement && std::abs(refined.theta) <= 2 * params_.loop_max_refinement;
   const bool accepted = agrees && r.residual_fitness <= maxLoopFitness() && r.inlier_ratio >= params_.loop_min_inlier_ratio;
   if (!accepted) return false;
+  // verified on every return, the ones the filter removed too: a closure that only the kept
+  // points support (a crowd, or the filter's false removals, left a few of them) is not taken
+  if (overlap(kf.all.empty() ? kf.points : kf.all, local, r.T_target_source) < params_.loop_min_overlap) return false;
   const int node_j = keyframes_[candidate].node;
   graph_.addEdge({node_j, kf.node, between(graph_.poses()[static_cast<std::size_t>(node_j)], closed),
                   closureInformation(r, closed, params_.loop_sigma), true});
+  const Pose2D moved = between(here, closed);
+  summary_.closures.push_back({keyframes_[candidate].scan, kf.scan, std::hypot(moved.x, moved.y), std::abs(moved.theta), true});
   return true;
 }
 
@@ -275,6 +306,7 @@ void Slam2D::closeLoops(std::size_t k) {
     }
     graph_.disableEdge(e);
     ++summary_.loops_inconsistent;
+    summary_.closures[summary_.closures.size() - (graph_.edges().size() - e)].kept = false;
     dropped = true;
   }
   if (dropped) {

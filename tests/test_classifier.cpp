@@ -229,12 +229,14 @@ TEST(Classifier, ExactSolverOnATinyWindowMatchesDescent) {
     pose.translation().x() = robot_x;
     return std::make_unique<IndexedScan>(pts, pose);
   };
-  auto ref = make(0.0f, 0.0), w1 = make(0.25f, 0.1), w2 = make(0.5f, 0.2);
+  // four window scans: the classifier abstains with fewer than min_window (4)
+  auto ref = make(0.0f, 0.0), w1 = make(0.25f, 0.1), w2 = make(0.5f, 0.2), w3 = make(0.75f, 0.3), w4 = make(1.0f, 0.4);
   ClassifierParams p;
   p.object_extent = 0.0;
   for (Solver s : {Solver::Exact, Solver::Descent, Solver::Spectral}) {
     p.solver = s;
-    const WindowResult r = classifyWindow(*ref, {w1.get(), w2.get()}, {1, 2}, p);
+    const WindowResult r = classifyWindow(*ref, {w1.get(), w2.get(), w3.get(), w4.get()}, {1, 2, 3, 4}, p);
+    EXPECT_FALSE(r.abstained);
     for (int i = 0; i < 12; ++i)
       EXPECT_EQ(r.labels[static_cast<std::size_t>(i)], Label::Static) << solverName(s) << " " << i;
     for (int i = 12; i < 15; ++i)
@@ -279,4 +281,82 @@ TEST(Classifier, FlagsAWindowWithNoRigidGroup) {
       *still[0], {still[1].get(), still[2].get(), still[3].get(), still[4].get()}, {1, 2, 3, 4}, p);
   EXPECT_TRUE(q.reliable);
   EXPECT_EQ(std::count(q.labels.begin(), q.labels.end(), Label::Dynamic), 0);
+}
+
+// ---- the window's evidence: reach, alignment, abstention ---------------------------------------
+namespace {
+/// Two perpendicular walls and a 3-point walker crossing at 1.25 m/s (0.25 m a scan), seen from a
+/// robot at x = robot_x; the scan's odometry pose puts the robot at odometry_x.
+std::unique_ptr<IndexedScan> wallsAndWalker(float walker_y, double robot_x, double odometry_x) {
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < 30; ++i) pts.emplace_back(4.0f - static_cast<float>(robot_x), -1.5f + 0.1f * i, 0.0f);
+  for (int i = 0; i < 30; ++i) pts.emplace_back(0.5f + 0.1f * i - static_cast<float>(robot_x), 2.5f, 0.0f);
+  for (int i = 0; i < 3; ++i) pts.emplace_back(2.0f + 0.05f * i - static_cast<float>(robot_x), walker_y, 0.0f);
+  Eigen::Isometry3d odometry = Eigen::Isometry3d::Identity(), truth = Eigen::Isometry3d::Identity();
+  odometry.translation().x() = odometry_x;
+  truth.translation().x() = robot_x;
+  auto scan = std::make_unique<IndexedScan>(pts, odometry);
+  scan->setMatchedPose(truth);
+  return scan;
+}
+}  // namespace
+
+TEST(ClassifierEvidence, ScansBeyondTheReachGiveNoEvidenceAndTheWindowAbstains) {
+  // the robot drives 1 m a scan (a sparse log): every window scan is beyond window_reach (1.5 m)
+  // but the first, so the window holds one scan and abstains: every point static
+  std::vector<std::unique_ptr<IndexedScan>> scans;
+  for (int a = 0; a <= 6; ++a) scans.push_back(wallsAndWalker(-1.0f + 0.25f * a, -1.0 * a, -1.0 * a));
+  std::vector<const IndexedScan*> window;
+  std::vector<int> offsets;
+  for (int a = 1; a <= 6; ++a) {
+    window.push_back(scans[static_cast<std::size_t>(a)].get());
+    offsets.push_back(a);
+  }
+  ClassifierParams p;
+  const WindowResult far = classifyWindow(*scans[0], window, offsets, p);
+  EXPECT_TRUE(far.abstained);
+  EXPECT_FALSE(far.reliable);
+  EXPECT_EQ(far.window_scans, 1u);
+  for (Label l : far.labels) EXPECT_EQ(l, Label::Static);
+  // the same robot at 0.1 m a scan: all six within reach, the walker found
+  scans.clear();
+  for (int a = 0; a <= 6; ++a) scans.push_back(wallsAndWalker(-1.0f + 0.25f * a, -0.1 * a, -0.1 * a));
+  for (int a = 1; a <= 6; ++a) window[static_cast<std::size_t>(a - 1)] = scans[static_cast<std::size_t>(a)].get();
+  const WindowResult near = classifyWindow(*scans[0], window, offsets, p);
+  EXPECT_FALSE(near.abstained);
+  EXPECT_EQ(near.window_scans, 6u);
+  for (std::size_t i = 0; i < 60; ++i) EXPECT_EQ(near.labels[i], Label::Static) << i;
+  for (std::size_t i = 60; i < 63; ++i) EXPECT_EQ(near.labels[i], Label::Dynamic) << i;
+}
+
+TEST(ClassifierEvidence, AWrongOdometryIsOvercomeByTheMatchedPoses) {
+  // The robot backs up 0.1 m a scan while its odometry says it drives forward 0.1 m (fr079's
+  // wheels in places): from scan 3 on the odometry is off by more than the alignment's gate.
+  auto scene = [](bool matched) {
+    std::vector<std::unique_ptr<IndexedScan>> scans;
+    for (int a = 0; a <= 6; ++a) {
+      auto s = wallsAndWalker(-1.0f + 0.25f * a, -0.1 * a, 0.1 * a);
+      if (!matched) s->setMatchedPose(s->pose());  // no second estimate: the odometry only
+      scans.push_back(std::move(s));
+    }
+    std::vector<const IndexedScan*> window;
+    std::vector<int> offsets;
+    for (int a = 1; a <= 6; ++a) {
+      window.push_back(scans[static_cast<std::size_t>(a)].get());
+      offsets.push_back(a);
+    }
+    return classifyWindow(*scans[0], window, offsets, ClassifierParams{});
+  };
+  const WindowResult with = scene(true);
+  EXPECT_FALSE(with.abstained);
+  EXPECT_EQ(with.window_scans, 6u);
+  for (std::size_t i = 0; i < 60; ++i) EXPECT_EQ(with.labels[i], Label::Static) << i;
+  for (std::size_t i = 60; i < 63; ++i) EXPECT_EQ(with.labels[i], Label::Dynamic) << i;
+  // the odometry alone: the scans 0.6 m and more off slide along the wall parallel to the error
+  // (it still explains a third of the reference, above min_alignment_share), the other wall's
+  // points lose their correspondences and come out dynamic: what the matched start prevents
+  const WindowResult without = scene(false);
+  std::size_t walls_dynamic = 0;
+  for (std::size_t i = 0; i < 60; ++i) walls_dynamic += without.labels[i] == Label::Dynamic;
+  EXPECT_GT(walls_dynamic, 10u);
 }

@@ -46,7 +46,7 @@ TEST(CustomPointType, FiltersWithPclNoPrecompile) {
   landscape::LandscapeFilter<RadarPoint> filter(true);
   filter.setInputCloud(now);
   // it walked 0.25 m a scan (1.25 m/s at 5 Hz), clearly beyond the ~0.2 m correspondence bound
-  filter.setWindow({make(0.25f), make(0.5f), make(0.75f)});
+  filter.setWindow({make(0.25f), make(0.5f), make(0.75f), make(1.0f)});
   filter.setGateRadius(1.0);
   pcl::PointCloud<RadarPoint> kept;
   filter.filter(kept);

@@ -1,5 +1,7 @@
 // `landscape classify LOG --out labels.csv`: static / dynamic / invalid for every beam.
 #include <algorithm>
+#include <array>
+#include <map>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -104,13 +106,31 @@ void runClassify(ClassifyOptions& opt) {
   std::vector<Picture> pictures;
   std::vector<double> ms;
   std::vector<std::size_t> unreliable;
+  std::size_t abstained = 0, abstained_beams = 0;
   std::size_t valid = 0, dynamic = 0, scans = 0;
+  std::map<std::string, std::size_t> dynamic_by_evidence;
+  std::array<std::size_t, 5> dynamic_by_range{}, valid_by_range{};  // 0-5, 5-10, 10-20, 20-40, 40+ m
+  auto rangeBin = [](float r) { return r < 5 ? 0 : r < 10 ? 1 : r < 20 ? 2 : r < 40 ? 3 : 4; };
   Progress progress("classify: scan");
   classifyStream(*reader, classifier, [&](const ClassifiedScan& c) {
     for (std::size_t b = 0; b < c.beam_labels.size(); ++b) {
       labels << c.scan.index << ',' << b << ',' << labelName(c.beam_labels[b]) << '\n';
       valid += c.beam_labels[b] != Label::Invalid;
       dynamic += c.beam_labels[b] == Label::Dynamic;
+    }
+    for (std::size_t k = 0, b = 0; b < c.beam_labels.size(); ++b) {
+      if (c.beam_labels[b] == Label::Invalid) continue;
+      const int bin = rangeBin(c.scan.ranges[b]);
+      ++valid_by_range[static_cast<std::size_t>(bin)];
+      if (c.beam_labels[b] == Label::Dynamic) {
+        ++dynamic_by_range[static_cast<std::size_t>(bin)];
+        if (k < c.window.evidence.size()) ++dynamic_by_evidence[evidenceName(c.window.evidence[k])];
+      }
+      ++k;
+    }
+    if (c.window.abstained) {
+      ++abstained;
+      abstained_beams += c.window.labels.size();
     }
     ms.push_back(c.milliseconds);
     if (!c.window.reliable) unreliable.push_back(c.scan.index);
@@ -140,6 +160,11 @@ void runClassify(ClassifyOptions& opt) {
       {"valid_beams", valid},
       {"dynamic_beams", dynamic},
       {"dynamic_fraction", valid ? static_cast<double>(dynamic) / static_cast<double>(valid) : 0.0},
+      {"dynamic_by_evidence", dynamic_by_evidence},
+      {"dynamic_by_range",
+       {{"bins_m", {"0-5", "5-10", "10-20", "20-40", "40+"}}, {"dynamic", dynamic_by_range}, {"valid", valid_by_range}}},
+      {"abstained_windows", abstained},
+      {"abstained_beams", abstained_beams},
       {"unreliable_windows", unreliable.size()},
       {"unreliable_scans", unreliable},
       {"ms_per_scan",
@@ -164,8 +189,8 @@ void runClassify(ClassifyOptions& opt) {
   std::printf("classified %zu scans (%s + %s + %s, window %zu%s): dynamic %.2f %% of %zu valid beams\n",
               scans, opt.propensity.c_str(), opt.energy.c_str(), opt.solver.c_str(), opt.window,
               opt.online ? " online" : "", 100.0 * summary["dynamic_fraction"].get<double>(), valid);
-  std::printf("%.3f ms per scan (median %.3f), %zu unreliable windows; labels in %s\n", mean_ms, median(ms),
-              unreliable.size(), opt.out.c_str());
+  std::printf("%.3f ms per scan (median %.3f), %zu unreliable windows, %zu abstained (fewer than %zu scans within %.2f m); labels in %s\n",
+              mean_ms, median(ms), unreliable.size(), abstained, opt.params.min_window, opt.params.window_reach, opt.out.c_str());
 }
 
 }  // namespace
@@ -188,6 +213,10 @@ void addClassifyCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--solver", opt->solver, "descent, spectral or exact")
       ->check(CLI::IsMember({"descent", "spectral", "exact"}))
+      ->capture_default_str();
+  cmd->add_option("--window-reach", p.window_reach, "m: window scans whose sensor is farther from the reference's are left out (0: no limit)")
+      ->capture_default_str();
+  cmd->add_option("--min-window", p.min_window, "fewer window scans within reach: the window abstains (every point static)")
       ->capture_default_str();
   cmd->add_option("--gate", p.gate_radius, "correspondence gate radius, m")->capture_default_str();
   cmd->add_option("--consistency-floor", p.consistency_floor, "rigidity bound floor (range noise), m")

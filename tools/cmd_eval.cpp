@@ -20,6 +20,7 @@ struct EvalOptions {
   std::string predicted, truth;
   std::string json;  // file, or "-" for stdout instead of the table
   bool no_align = false, align = false;
+  bool by_index = false;
   double tolerance = kMapTolerance;
   double max_dt = 0.02;
   double relation_max_dt = kRelationTimeTolerance;
@@ -65,7 +66,16 @@ void runLabels(const EvalOptions& opt) {
 }
 
 void runTrajectory(const EvalOptions& opt) {
-  const TrajectoryMetrics m = evaluateTrajectory(readTum(opt.predicted), readTum(opt.truth), !opt.no_align, {1.0, 5.0}, opt.max_dt);
+  Trajectory predicted = readTum(opt.predicted), truth = readTum(opt.truth);
+  if (opt.by_index) {
+    // pose i against pose i (logs whose stamps are all equal, such as freiburg-campus' FLASER lines)
+    if (predicted.size() != truth.size())
+      throw InputError(opt.predicted, 0,
+                       "--by-index needs one pose per pose of " + opt.truth + " (" + std::to_string(predicted.size()) + " against " +
+                           std::to_string(truth.size()) + ")");
+    for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i].t = truth[i].t = static_cast<double>(i);
+  }
+  const TrajectoryMetrics m = evaluateTrajectory(predicted, truth, !opt.no_align, {1.0, 5.0}, opt.by_index ? 0.5 : opt.max_dt);
   nlohmann::json rpe = nlohmann::json::array();
   std::vector<std::pair<std::string, std::string>> rows = {
       {"matched poses", std::to_string(m.matched) + " (" + std::to_string(m.unmatched) + " unmatched)"},
@@ -231,6 +241,7 @@ void addEvalCommand(CLI::App& app) {
   CLI::App* traj = addPair(eval, "traj", "ATE and RPE (1 m, 5 m) of a TUM trajectory", *opt, "TUM trajectory");
   traj->add_flag("--no-align", opt->no_align, "no rigid SE(2) alignment before ATE");
   traj->add_option("--max-dt", opt->max_dt, "largest time difference of matched poses, s")->capture_default_str();
+  traj->add_flag("--by-index", opt->by_index, "match pose i with pose i instead of by time stamp (both files one pose per scan)");
   traj->callback([opt] { runTrajectory(*opt); });
   CLI::App* relations = eval->add_subcommand(
       "relations", "the Freiburg SLAM benchmark's metric (Kuemmerle et al. 2009): a TUM trajectory against a .relations file");

@@ -120,6 +120,15 @@ void runSequenceSlam(SlamOptions& opt, Format format) {
               opt.map.ot ? "map.ot," : "");
 }
 
+/// Each closure that passed registration: its two scans, how far it moved the later keyframe (m,
+/// rad), and whether the optimised graph kept it.
+nlohmann::json closuresJson(const std::vector<LoopClosureRecord>& closures) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& c : closures)
+    out.push_back({{"from_scan", c.from_scan}, {"to_scan", c.to_scan}, {"shift_m", c.shift}, {"turn_rad", c.turn}, {"kept", c.kept}});
+  return out;
+}
+
 void runSlam(SlamOptions& opt) {
   const Format format = opt.format == Format::Auto ? detectFormat(opt.input) : opt.format;
   if (isSequence(format)) return runSequenceSlam(opt, format);
@@ -138,18 +147,37 @@ void runSlam(SlamOptions& opt) {
   Slam2D slam(opt.slam);
   Trajectory odometry;
   double classify_ms = 0, first_t = 0, last_t = 0;
-  std::size_t scans = 0;
+  std::size_t scans = 0, abstained = 0, valid_beams = 0, dynamic_beams = 0;
   Progress progress("slam: scan");
-  classifyStream(*reader, classifier, [&](const ClassifiedScan& c) {
+  auto on_scan = [&](const ClassifiedScan& c) {
     for (std::size_t b = 0; b < c.beam_labels.size(); ++b)
       labels << c.scan.index << ',' << b << ',' << labelName(c.beam_labels[b]) << '\n';
     classify_ms += c.milliseconds;
+    abstained += c.window.abstained ? 1 : 0;
+    for (Label l : c.beam_labels) {
+      valid_beams += l != Label::Invalid;
+      dynamic_beams += l == Label::Dynamic;
+    }
     odometry.push_back({c.scan.timestamp, c.scan.odometry});
     if (!opt.odometry_only) slam.add(c);
     if (scans == 0) first_t = c.scan.timestamp;
     last_t = c.scan.timestamp;
     progress.update(++scans);
-  });
+  };
+  if (opt.no_filter) {
+    // every return static: no classification to run
+    Scan scan;
+    ClassifiedScan c;
+    while (reader->next(scan)) {
+      c.scan = scan;
+      c.beam_labels.assign(scan.size(), Label::Invalid);
+      for (std::size_t b = 0; b < scan.size(); ++b)
+        if (scan.hasReturn(b)) c.beam_labels[b] = Label::Static;
+      on_scan(c);
+    }
+  } else {
+    classifyStream(*reader, classifier, on_scan);
+  }
   progress.finish();
   labels.flush();
   if (!labels) throw OutputError(out.finalPath("labels.csv"), "write failed (disk full?)");
@@ -176,9 +204,20 @@ void runSlam(SlamOptions& opt) {
       {"scans", scans},
       {"filter", !opt.no_filter},
       {"odometry_only", opt.odometry_only},
+      {"classifier",
+       {{"valid_beams", valid_beams},
+        {"dynamic_beams", dynamic_beams},
+        {"dynamic_fraction", valid_beams ? static_cast<double>(dynamic_beams) / static_cast<double>(valid_beams) : 0.0},
+        {"abstained_windows", abstained},
+        {"window_reach_m", opt.classifier.window_reach},
+        {"min_window", opt.classifier.min_window}}},
       {"keyframes", s.keyframes},
       {"matches_rejected", s.matches_rejected},
-      {"loop_closures", {{"accepted", s.loops_accepted}, {"rejected", s.loops_rejected}, {"inconsistent", s.loops_inconsistent}}},
+      {"loop_closures",
+       {{"accepted", s.loops_accepted},
+        {"rejected", s.loops_rejected},
+        {"inconsistent", s.loops_inconsistent},
+        {"closures", closuresJson(s.closures)}}},
       {"time_ms",
        {{"classify", classify_ms},
         {"match", s.match_ms},
@@ -193,6 +232,10 @@ void runSlam(SlamOptions& opt) {
   out.commit();
   std::printf("slam: %zu scans, %zu keyframes, %zu loop closures (%zu rejected by registration, %zu inconsistent), %zu scan matches rejected\n",
               scans, s.keyframes, s.loops_accepted, s.loops_rejected, s.loops_inconsistent, s.matches_rejected);
+  if (!opt.no_filter)
+    std::printf("filter: %.2f %% of %zu returns dynamic; abstained in %zu of %zu windows (fewer than %zu scans within %.2f m)\n",
+                valid_beams ? 100.0 * static_cast<double>(dynamic_beams) / static_cast<double>(valid_beams) : 0.0, valid_beams,
+                abstained, scans, opt.classifier.min_window, opt.classifier.window_reach);
   std::printf(
       "%.2f s for %.1f s of data (%.0fx real time); wrote %s/{trajectory.tum,labels.csv,summary.json,map.bt,map.pgm,map.yaml,map.png,static_points.pcd}\n",
       seconds, duration, seconds > 0 ? duration / seconds : 0.0, opt.out.c_str());
@@ -209,7 +252,13 @@ void addSlamCommand(CLI::App& app) {
   cmd->add_option("--window", opt->window, "classification window, scans")->capture_default_str();
   addSequenceOptions(*cmd, opt->sequence);
   cmd->add_flag("--no-filter", opt->no_filter,
-                "every point static: the same pipeline without the classifier's help");
+                "every point static: the same pipeline without the classifier (not run; labels.csv says static)");
+  cmd->add_option("--window-reach", opt->classifier.window_reach,
+                  "2D: window scans whose sensor is farther from the reference's are left out, m (0: no limit)")
+      ->capture_default_str();
+  cmd->add_option("--min-window", opt->classifier.min_window,
+                  "2D: fewer window scans within reach and the classifier abstains (every point static)")
+      ->capture_default_str();
   cmd->add_flag("--odometry-only", opt->odometry_only, "write the raw odometry trajectory");
   cmd->add_option("--keyframe-distance", opt->slam.keyframe_distance, "m between keyframes")
       ->capture_default_str();

@@ -44,6 +44,19 @@ struct ClassifierParams {
   Propensity propensity = Propensity::Rigidity;
   Energy energy = Energy::AxelrodBennett;
   Solver solver = Solver::Spectral;
+  // ---- the window's evidence: scans far from the reference see other surfaces (another side of a
+  //      corner, another slice of sloped ground, through foliage), which the bounds below do not
+  //      model; a window with too few near scans gives no evidence, and the filter abstains.
+  double window_reach = 1.5;     ///< m: window scans whose sensor is farther from the reference's are left out (0: no limit)
+  std::size_t min_window = 4;    ///< fewer window scans than this within reach: every point static (abstained)
+  /// A window scan whose alignment to the reference leaves less than this share of the reference
+  /// points within 2 consistency_floor of its points is left out (its odometry was off by more
+  /// than the alignment recovers). 0: every scan kept.
+  double min_alignment_share = 0.2;
+  /// Streams of 2D scans (ScanStreamClassifier): the window's poses chain the odometry steps
+  /// refined by matching each scan onto the previous one, so that a wrong odometry (fr079's runs
+  /// its wheels report backwards) does not misalign the window.
+  bool chain_scans = true;
   /// Correspondence gate: nearest neighbour in the odometry frame within this radius (m).
   double gate_radius = 0.5;
   // ---- rigidity noise bound: b_ij(a) = consistency_floor + slide_i(a) + slide_j(a) with
@@ -104,6 +117,8 @@ struct WindowResult {
   double rigid_residual = 0.0;      ///< RMS residual (m) of the static group's rigid fit, worst scan
   double energy = 0.0;              ///< energy of the final partition
   bool sparse = false;              ///< the sparse graph was used
+  std::size_t window_scans = 0;     ///< window scans within window_reach (the evidence used)
+  bool abstained = false;           ///< fewer than min_window scans within reach: every point static
 };
 
 struct SignedGraph;

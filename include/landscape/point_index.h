@@ -26,6 +26,13 @@ public:
   const std::vector<Eigen::Vector3f>& sensorPoints() const { return sensor_; }
   const std::vector<Eigen::Vector3f>& odometryPoints() const { return odometry_; }
   const Eigen::Isometry3d& pose() const { return pose_; }
+  /// A second estimate of the sensor pose, from scan matching (the pose when none was set): the
+  /// classifier's window alignment also starts from it and keeps the start that fits better.
+  const Eigen::Isometry3d& matchedPose() const { return has_matched_pose_ ? matched_pose_ : pose_; }
+  void setMatchedPose(const Eigen::Isometry3d& pose) {
+    matched_pose_ = pose;
+    has_matched_pose_ = true;
+  }
   std::size_t size() const { return sensor_.size(); }
 
   /// Index of the nearest point (odometry frame) within `radius`, or -1.
@@ -67,6 +74,8 @@ private:
   struct Tree;
   std::vector<Eigen::Vector3f> sensor_, odometry_;
   Eigen::Isometry3d pose_;
+  Eigen::Isometry3d matched_pose_ = Eigen::Isometry3d::Identity();
+  bool has_matched_pose_ = false;
   std::unique_ptr<Tree> tree_;
   mutable std::vector<float> spacing_;
   bool surface_spacing_ = false;

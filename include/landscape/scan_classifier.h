@@ -43,12 +43,20 @@ public:
 private:
   struct Entry;
   void classify(std::size_t position, std::vector<ClassifiedScan>& ready);
+  /// The sensor pose the window uses for `scan`: the previous scan's, moved by the odometry step
+  /// refined by matching the scan onto the previous one (where the match holds).
+  Pose2D chainedPose(const Scan& scan, const std::vector<Eigen::Vector3f>& points);
   void trim();
 
   ClassifierParams params_;
   std::size_t window_, before_, after_;
   std::deque<std::unique_ptr<Entry>> entries_;  // scans still needed
   std::size_t next_ = 0;                        // index in entries_ of the next scan to classify
+  // the previous scan, for chainedPose
+  bool have_previous_ = false;
+  Scan previous_scan_;
+  Pose2D previous_pose_;
+  std::vector<Eigen::Vector3f> previous_points_;
 };
 
 /// Streams every scan of `reader` through `classifier` (finishing at the end of the log) and

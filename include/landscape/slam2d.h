@@ -51,6 +51,12 @@ struct SlamParams {
   double loop_max_fitness = 0.003;    ///< m^2 mean squared point-to-line residual (RegistrationResult::residual_fitness) an accepted closure may have, ...
   double loop_fitness_factor = 2.0;   ///< ... or this times the median of the scan matches so far (the sensor's scale)
   double loop_min_inlier_ratio = 0.75;
+  /// A closure must also hold on every return of the keyframe, the filter's removals included: at
+  /// least this share of them (within loop_max_range) lands within loop_overlap_distance of the
+  /// map around the candidate. fr079 (full rate): the closures of --no-filter reach 0.55-1.0; a
+  /// wrong one in a crowd that 92 kept points of 326 supported, 0.39.
+  double loop_min_overlap = 0.5;
+  double loop_overlap_distance = 0.1;  ///< m
   double loop_max_correction = 0.3;   ///< m: the loop search window is +- this, plus loop_drift of the path between ...
   double loop_max_window = 4.0;       ///< ... but at most this
   double loop_angular_window = 0.2;   ///< rad: the search covers +- this, plus loop_angular_drift per m of path ...
@@ -76,10 +82,19 @@ struct SlamParams {
   double odometry_rotation = 0.05;     ///< rad per sqrt(m + rad)
 };
 
+/// \brief One accepted loop closure: the scans at its two ends and how far it moved the later
+/// keyframe from where the graph had it when the closure was found.
+struct LoopClosureRecord {
+  std::size_t from_scan = 0, to_scan = 0;
+  double shift = 0.0, turn = 0.0;  ///< m, rad
+  bool kept = true;                ///< false: dropped as inconsistent after optimisation
+};
+
 struct SlamSummary {
   std::size_t scans = 0, keyframes = 0, matches_rejected = 0;
   std::size_t loops_accepted = 0, loops_rejected = 0, loops_inconsistent = 0;
   double classify_ms = 0, match_ms = 0, loop_ms = 0, optimise_ms = 0;
+  std::vector<LoopClosureRecord> closures;  ///< every closure that passed registration, in order
 };
 
 /// \brief Feed classified scans in order; finish() closes loops, optimises and returns the
@@ -98,6 +113,8 @@ private:
     Pose2D mount;                        // sensor in the robot frame
     double path;                         // m travelled when taken
     Pose2D odometry;                     // the robot's odometry pose when taken
+    std::size_t scan;                    // index of the scan it was taken at
+    std::vector<Eigen::Vector3f> all;    // every return (the dynamic ones too) when the filter removed some
   };
   struct ScanRef {
     double t;
@@ -119,6 +136,9 @@ private:
   /// accepted closure if that is more recent.
   double driftPath(std::size_t k, std::size_t j) const;
   double maxLoopFitness();
+  /// loop_min_overlap's share of `points` (sensor frame) moved by T onto `map`.
+  double overlap(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& map,
+                 const Eigen::Isometry3d& T) const;
   struct OdometrySigma {
     double translation, rotation;
   };
