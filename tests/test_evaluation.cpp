@@ -510,3 +510,25 @@ TEST(RelationMetrics, TheCliReadsTheBenchmarksRelationsAndNamesBadLines) {
   // the real file parses whole
   EXPECT_EQ(readRelations(sharedData("slam-benchmark/intel.relations")).size(), 2984u);
 }
+
+TEST(EvalCli, ByIndexMatchesPoseIWithPoseIWhenStampsAreUnusable) {
+  // freiburg-campus' FLASER lines all carry the stamp 0: by time every pose matches the first
+  TempDir dir;
+  Trajectory truth, shifted;
+  for (int i = 0; i < 50; ++i) {
+    truth.push_back({0.0, {0.1 * i, 0.02 * i * i, 0.0}});
+    shifted.push_back({0.0, {0.1 * i, 0.02 * i * i + (i % 2 ? 0.05 : -0.05), 0.0}});
+  }
+  writeTum(dir.file("truth.tum"), truth);
+  writeTum(dir.file("est.tum"), shifted);
+  const auto r = runCli("eval traj " + dir.file("est.tum") + " " + dir.file("truth.tum") + " --by-index --no-align --json -");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["matched"], 50);
+  EXPECT_NEAR(j["ate_rmse_m"].get<double>(), 0.05, 1e-6);
+  shifted.pop_back();
+  writeTum(dir.file("short.tum"), shifted);
+  const auto bad = runCli("eval traj " + dir.file("short.tum") + " " + dir.file("truth.tum") + " --by-index");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("49 against 50"), std::string::npos) << bad.err;
+}

@@ -147,6 +147,31 @@ TYPED_TEST(LandscapeFilterTest, EmptyInputAndNoWindow) {
   EXPECT_FALSE(filter.isReliable());
 }
 
+TYPED_TEST(LandscapeFilterTest, AbstainsWithoutEnoughNearWindowClouds) {
+  auto w = simulatedWindow<TypeParam>(7);
+  LandscapeFilter<TypeParam> filter(true);
+  filter.setInputCloud(w.cloud);
+  filter.setWindow(w.window);
+  pcl::PointCloud<TypeParam> out;
+  filter.filter(out);
+  ASSERT_FALSE(filter.isAbstained());
+  ASSERT_GT(filter.getRemovedIndices()->size(), 0u);  // the crowd's movers
+  // three window clouds: fewer than min_window (4), nothing is removed
+  filter.setWindow({w.window[0], w.window[1], w.window[2]});
+  filter.filter(out);
+  EXPECT_TRUE(filter.isAbstained());
+  EXPECT_EQ(out.size(), w.cloud->size());
+  EXPECT_TRUE(filter.getRemovedIndices()->empty());
+  // the whole window, but a reach shorter than the robot's 0.09 m a scan: no cloud is near enough
+  ClassifierParams p = filter.getParams();
+  p.window_reach = 0.05;
+  filter.setParams(p);
+  filter.setWindow(w.window);
+  filter.filter(out);
+  EXPECT_TRUE(filter.isAbstained());
+  EXPECT_EQ(out.size(), w.cloud->size());
+}
+
 TYPED_TEST(LandscapeFilterTest, NaNPointsAreNeverReturned) {
   auto w = simulatedWindow<TypeParam>(8);
   auto cloud = std::make_shared<pcl::PointCloud<TypeParam>>(*w.cloud);

@@ -106,6 +106,33 @@ TEST(SlamCli, WritesTrajectoryLabelsAndSummaryForTheSample) {
   EXPECT_EQ(readTum(dir.file("odo/trajectory.tum")).size(), 300u);
 }
 
+TEST(SlamCli, NoFilterSkipsTheClassifierAndReportsWhatTheFilterDid) {
+  landscape::test::TempDir dir;
+  const auto sample = landscape::test::sourcePath("data/sample/sample");
+  const auto f = landscape::test::runCli("slam " + sample + ".log --no-png --out " + dir.file("f"));
+  ASSERT_EQ(f.exit_code, 0) << f.err;
+  const auto n = landscape::test::runCli("slam " + sample + ".log --no-png --no-filter --out " + dir.file("n"));
+  ASSERT_EQ(n.exit_code, 0) << n.err;
+  auto summary = [&](const std::string& name) {
+    std::ifstream js(dir.file(name + "/summary.json"));
+    return nlohmann::json::parse(js);
+  };
+  const auto jf = summary("f"), jn = summary("n");
+  // the filter's run: the people it removed, the windows it abstained in, the closures it kept
+  EXPECT_GT(jf["classifier"]["dynamic_beams"].get<int>(), 0);
+  EXPECT_EQ(jf["classifier"]["abstained_windows"], 0);  // 0.09 m a scan: every window within reach
+  EXPECT_EQ(jf["loop_closures"]["closures"].size(),
+            jf["loop_closures"]["accepted"].get<std::size_t>() + jf["loop_closures"]["inconsistent"].get<std::size_t>());
+  // --no-filter: no classification, every return static in labels.csv
+  EXPECT_EQ(jn["time_ms"]["classify"].get<double>(), 0.0);
+  EXPECT_EQ(jn["classifier"]["dynamic_beams"], 0);
+  EXPECT_EQ(jn["classifier"]["valid_beams"], jf["classifier"]["valid_beams"]);
+  std::ifstream labels(dir.file("n/labels.csv"));
+  std::string text((std::istreambuf_iterator<char>(labels)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text.find("dynamic"), std::string::npos);
+  EXPECT_NE(text.find(",static"), std::string::npos);
+}
+
 TEST(SlamCli, TheCorrelativeFrontEndTracksTheSampleToo) {
   landscape::test::TempDir dir;
   const auto sample = landscape::test::sourcePath("data/sample/sample");

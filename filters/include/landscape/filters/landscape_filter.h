@@ -44,6 +44,11 @@ namespace landscape {
   * filter.filter (dynamic_points);                            // the dynamic points instead
   * \endcode
   *
+  * The filter abstains (keeps every point, isAbstained()) when fewer than
+  * ClassifierParams::min_window (4) window clouds have their sensor within
+  * ClassifierParams::window_reach (1.5 m; 0: no limit) of the input's and align to it: clouds
+  * taken far apart see other surfaces, and their disagreement is no evidence of motion.
+  *
   * setIndices restricts the points that are classified and returned; correspondences are
   * still searched in the whole of every window cloud.
   *
@@ -174,6 +179,9 @@ public:
   const std::vector<Evidence>& getEvidence() const { return evidence_; }
   /** \brief False when the last window had no clearly rigid group (e.g. a crowd filled the view). */
   bool isReliable() const { return result_.reliable; }
+  /** \brief True when the last window gave no evidence (fewer than min_window clouds within
+    * window_reach that align to the input): every point was kept. */
+  bool isAbstained() const { return result_.abstained; }
 
 protected:
   /** \brief Filtered results are indexed by an indices array.
