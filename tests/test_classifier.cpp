@@ -299,6 +299,17 @@ std::unique_ptr<IndexedScan> wallsAndWalker(float walker_y, double robot_x, doub
   scan->setMatchedPose(truth);
   return scan;
 }
+
+/// Classifies scans[0] against scans[1..], offsets 1, 2, ...
+WindowResult classifyFirst(const std::vector<std::unique_ptr<IndexedScan>>& scans, const ClassifierParams& p = {}) {
+  std::vector<const IndexedScan*> window;
+  std::vector<int> offsets;
+  for (std::size_t a = 1; a < scans.size(); ++a) {
+    window.push_back(scans[a].get());
+    offsets.push_back(static_cast<int>(a));
+  }
+  return classifyWindow(*scans[0], window, offsets, p);
+}
 }  // namespace
 
 TEST(ClassifierEvidence, ScansBeyondTheReachGiveNoEvidenceAndTheWindowAbstains) {
@@ -306,14 +317,7 @@ TEST(ClassifierEvidence, ScansBeyondTheReachGiveNoEvidenceAndTheWindowAbstains) 
   // but the first, so the window holds one scan and abstains: every point static
   std::vector<std::unique_ptr<IndexedScan>> scans;
   for (int a = 0; a <= 6; ++a) scans.push_back(wallsAndWalker(-1.0f + 0.25f * a, -1.0 * a, -1.0 * a));
-  std::vector<const IndexedScan*> window;
-  std::vector<int> offsets;
-  for (int a = 1; a <= 6; ++a) {
-    window.push_back(scans[static_cast<std::size_t>(a)].get());
-    offsets.push_back(a);
-  }
-  ClassifierParams p;
-  const WindowResult far = classifyWindow(*scans[0], window, offsets, p);
+  const WindowResult far = classifyFirst(scans);
   EXPECT_TRUE(far.abstained);
   EXPECT_FALSE(far.reliable);
   EXPECT_EQ(far.window_scans, 1u);
@@ -321,8 +325,7 @@ TEST(ClassifierEvidence, ScansBeyondTheReachGiveNoEvidenceAndTheWindowAbstains) 
   // the same robot at 0.1 m a scan: all six within reach, the walker found
   scans.clear();
   for (int a = 0; a <= 6; ++a) scans.push_back(wallsAndWalker(-1.0f + 0.25f * a, -0.1 * a, -0.1 * a));
-  for (int a = 1; a <= 6; ++a) window[static_cast<std::size_t>(a - 1)] = scans[static_cast<std::size_t>(a)].get();
-  const WindowResult near = classifyWindow(*scans[0], window, offsets, p);
+  const WindowResult near = classifyFirst(scans);
   EXPECT_FALSE(near.abstained);
   EXPECT_EQ(near.window_scans, 6u);
   for (std::size_t i = 0; i < 60; ++i) EXPECT_EQ(near.labels[i], Label::Static) << i;
@@ -339,13 +342,7 @@ TEST(ClassifierEvidence, AWrongOdometryIsOvercomeByTheMatchedPoses) {
       if (!matched) s->setMatchedPose(s->pose());  // no second estimate: the odometry only
       scans.push_back(std::move(s));
     }
-    std::vector<const IndexedScan*> window;
-    std::vector<int> offsets;
-    for (int a = 1; a <= 6; ++a) {
-      window.push_back(scans[static_cast<std::size_t>(a)].get());
-      offsets.push_back(a);
-    }
-    return classifyWindow(*scans[0], window, offsets, ClassifierParams{});
+    return classifyFirst(scans);
   };
   const WindowResult with = scene(true);
   EXPECT_FALSE(with.abstained);
