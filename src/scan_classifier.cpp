@@ -123,12 +123,11 @@ constexpr double kChainRotation = 0.03;
 }  // namespace
 
 Pose2D ScanStreamClassifier::chainedPose(const Scan& scan, const std::vector<Eigen::Vector3f>& points) {
-  if (!params_.chain_scans) return scan.sensor;
   Pose2D pose = scan.sensor;
   if (have_previous_) {
     // the odometry step between the two sensors, refined by point-to-line ICP of this scan onto
     // the previous one (both in their sensor frames)
-    const Pose2D step = between(previous_scan_.sensor, scan.sensor);
+    const Pose2D step = between(previous_sensor_, scan.sensor);
     Pose2D refined = step;
     if (points.size() >= 20 && previous_points_.size() >= 20) {
       RegistrationSettings st;
@@ -151,7 +150,7 @@ Pose2D ScanStreamClassifier::chainedPose(const Scan& scan, const std::vector<Eig
     pose = compose(previous_pose_, refined);
   }
   have_previous_ = true;
-  previous_scan_ = scan;
+  previous_sensor_ = scan.sensor;
   previous_pose_ = pose;
   previous_points_ = points;
   return pose;
@@ -160,12 +159,8 @@ Pose2D ScanStreamClassifier::chainedPose(const Scan& scan, const std::vector<Eig
 void ScanStreamClassifier::push(const Scan& scan, std::vector<ClassifiedScan>& ready) {
   auto e = std::make_unique<Entry>();
   e->scan = scan;
-  std::vector<Eigen::Vector3f> points;
-  std::vector<int> beams;
-  scanPoints(scan, points, beams);
-  const Pose2D matched = chainedPose(scan, points);
   e->index = indexScan(scan, &e->beams);
-  if (params_.chain_scans) e->index->setMatchedPose(toIsometry3d(matched));
+  if (params_.chain_scans) e->index->setMatchedPose(toIsometry3d(chainedPose(scan, e->index->sensorPoints())));
   entries_.push_back(std::move(e));
   while (next_ + after_ < entries_.size()) classify(next_++, ready);
   trim();

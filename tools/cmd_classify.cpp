@@ -214,10 +214,7 @@ void addClassifyCommand(CLI::App& app) {
   cmd->add_option("--solver", opt->solver, "descent, spectral or exact")
       ->check(CLI::IsMember({"descent", "spectral", "exact"}))
       ->capture_default_str();
-  cmd->add_option("--window-reach", p.window_reach, "m: window scans whose sensor is farther from the reference's are left out (0: no limit)")
-      ->capture_default_str();
-  cmd->add_option("--min-window", p.min_window, "fewer window scans within reach: the window abstains (every point static)")
-      ->capture_default_str();
+  addWindowEvidenceOptions(*cmd, p);
   cmd->add_option("--gate", p.gate_radius, "correspondence gate radius, m")->capture_default_str();
   cmd->add_option("--consistency-floor", p.consistency_floor, "rigidity bound floor (range noise), m")
       ->capture_default_str();

@@ -253,12 +253,7 @@ void addSlamCommand(CLI::App& app) {
   addSequenceOptions(*cmd, opt->sequence);
   cmd->add_flag("--no-filter", opt->no_filter,
                 "every point static: the same pipeline without the classifier (not run; labels.csv says static)");
-  cmd->add_option("--window-reach", opt->classifier.window_reach,
-                  "2D: window scans whose sensor is farther from the reference's are left out, m (0: no limit)")
-      ->capture_default_str();
-  cmd->add_option("--min-window", opt->classifier.min_window,
-                  "2D: fewer window scans within reach and the classifier abstains (every point static)")
-      ->capture_default_str();
+  addWindowEvidenceOptions(*cmd, opt->classifier);
   cmd->add_flag("--odometry-only", opt->odometry_only, "write the raw odometry trajectory");
   cmd->add_option("--keyframe-distance", opt->slam.keyframe_distance, "m between keyframes")
       ->capture_default_str();

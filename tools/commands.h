@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "landscape/format.h"
+#include "landscape/landscape_classifier.h"
 
 namespace landscape::cli {
 
@@ -22,6 +23,9 @@ void addMapCommand(CLI::App& app);
 
 /// Adds `--format` (auto, cmu, carmen, ...) bound to `format`.
 void addFormatOption(CLI::App& command, Format& format);
+
+/// Adds `--window-reach` and `--min-window` (when the 2D classifier abstains) bound to `params`.
+void addWindowEvidenceOptions(CLI::App& command, ClassifierParams& params);
 
 /// \brief A trajectory given for a log holds one pose per scan. `scans` is how many scans of the
 /// log are known so far; before the end of the log (`log_ended` false) a trajectory may not have

@@ -22,6 +22,17 @@ void addFormatOption(CLI::App& command, Format& format) {
       ->check(CLI::IsMember(formatNames()));
 }
 
+void addWindowEvidenceOptions(CLI::App& command, ClassifierParams& params) {
+  command
+      .add_option("--window-reach", params.window_reach,
+                  "m: window scans whose sensor is farther from the reference's are left out (0: no limit)")
+      ->capture_default_str();
+  command
+      .add_option("--min-window", params.min_window,
+                  "fewer window scans within reach (and aligned): the window abstains, every point static")
+      ->capture_default_str();
+}
+
 void checkPosesPerScan(const std::string& trajectory_path, std::size_t poses, std::size_t scans, bool log_ended) {
   if (!log_ended && poses < scans)
     throw InputError(trajectory_path, poses, "the trajectory has " + std::to_string(poses) + " poses but the log has more scans (one pose per scan)");

@@ -54,8 +54,8 @@ private:
   std::size_t next_ = 0;                        // index in entries_ of the next scan to classify
   // the previous scan, for chainedPose
   bool have_previous_ = false;
-  Scan previous_scan_;
-  Pose2D previous_pose_;
+  Pose2D previous_sensor_;  // its odometry sensor pose
+  Pose2D previous_pose_;    // its chained pose
   std::vector<Eigen::Vector3f> previous_points_;
 };
 
