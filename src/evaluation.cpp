@@ -427,9 +427,11 @@ std::vector<Relation> readRelations(const std::string& path) {
     if (fields.empty() || fields[0][0] == '#') continue;
     if (fields.size() != 8)
       throw InputError(path, source.lineNumber(),
-                       "relation has " + std::to_string(fields.size()) + " fields, expected 8 (t1 t2 x y z roll pitch yaw)");
+                       "relation has " + std::to_string(fields.size()) +
+                           " fields, expected 8 (t1 t2 x y z roll pitch yaw)");
     double v[8];
-    for (int i = 0; i < 8; ++i) v[i] = parseNumber(fields[static_cast<std::size_t>(i)], source, "relation value");
+    for (int i = 0; i < 8; ++i)
+      v[i] = parseNumber(fields[static_cast<std::size_t>(i)], source, "relation value");
     if (v[4] != 0.0 || v[5] != 0.0 || v[6] != 0.0)
       throw InputError(path, source.lineNumber(), "relation is not planar (z, roll and pitch must be 0)");
     if (std::abs(v[2]) > 1e6 || std::abs(v[3]) > 1e6 || std::abs(v[7]) > 1e3)
@@ -443,7 +445,8 @@ namespace {
 
 /// Index of the pose whose stamp is nearest t within tolerance, or -1.
 long nearestStamp(const std::vector<std::pair<double, std::size_t>>& sorted, double t, double tolerance) {
-  const auto it = std::lower_bound(sorted.begin(), sorted.end(), std::make_pair(t - tolerance, std::size_t{0}));
+  const auto it =
+      std::lower_bound(sorted.begin(), sorted.end(), std::make_pair(t - tolerance, std::size_t{0}));
   long best = -1;
   double best_dt = tolerance;
   for (auto j = it; j != sorted.end() && j->first <= t + tolerance; ++j) {
@@ -491,7 +494,8 @@ RelationMetrics evaluateRelations(const Trajectory& trajectory, const std::vecto
     }
     ++m.matched;
     // d = x(t1)^-1 (+) x(t2);  e = d*^-1 (+) d
-    const Pose2D d = between(trajectory[static_cast<std::size_t>(a)].pose, trajectory[static_cast<std::size_t>(b)].pose);
+    const Pose2D d =
+        between(trajectory[static_cast<std::size_t>(a)].pose, trajectory[static_cast<std::size_t>(b)].pose);
     const Pose2D e = between(r.motion, d);
     const double t = std::hypot(e.x, e.y);
     const double yaw = std::abs(std::remainder(e.theta, 2.0 * M_PI)) * 180.0 / M_PI;
@@ -501,7 +505,8 @@ RelationMetrics evaluateRelations(const Trajectory& trajectory, const std::vecto
     rotation_sq.push_back(yaw * yaw);
   }
   if (m.matched == 0)
-    throw std::invalid_argument("no relation matches the trajectory's stamps (within " + std::to_string(max_time_difference) + " s)");
+    throw std::invalid_argument("no relation matches the trajectory's stamps (within " +
+                                std::to_string(max_time_difference) + " s)");
   m.translation = statistics(translation);
   m.rotation_deg = statistics(rotation);
   m.translation_squared = statistics(translation_sq);

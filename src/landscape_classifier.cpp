@@ -210,12 +210,11 @@ constexpr std::size_t kAlignmentPoints = 2048;
 /// report some runs backwards), it explains far less.
 constexpr double kMatchedStartMargin = 0.05;
 
-
 /// Corrects the odometry between the reference and a window scan by a few trimmed ICP steps:
 /// the returned transform maps reference points (odometry frame) to where the window scan sees
 /// them, so correspondences depend on the odometry only as a starting point.
-Eigen::Isometry3f alignToWindowScan(const std::vector<Eigen::Vector3f>& reference, const IndexedScan& scan, float gate,
-                                    float inlier_distance, double* inlier_share,
+Eigen::Isometry3f alignToWindowScan(const std::vector<Eigen::Vector3f>& reference, const IndexedScan& scan,
+                                    float gate, float inlier_distance, double* inlier_share,
                                     const Eigen::Isometry3f& start = Eigen::Isometry3f::Identity()) {
   Eigen::Isometry3f C = start;
   std::vector<std::pair<float, std::size_t>> residual;
@@ -241,7 +240,8 @@ Eigen::Isometry3f alignToWindowScan(const std::vector<Eigen::Vector3f>& referenc
   if (inlier_share) {
     // how much of the reference the aligned window scan explains (the static structure both see)
     std::size_t in = 0, n = 0;
-    for (std::size_t k = 0; k < reference.size(); k += stride, ++n) in += scan.nearest(C * reference[k], inlier_distance) >= 0 ? 1 : 0;
+    for (std::size_t k = 0; k < reference.size(); k += stride, ++n)
+      in += scan.nearest(C * reference[k], inlier_distance) >= 0 ? 1 : 0;
     *inlier_share = n ? static_cast<double>(in) / static_cast<double>(n) : 0.0;
   }
   return C;
@@ -639,7 +639,8 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
   const auto gate = static_cast<float>(params.gate_radius);
   const auto inlier_distance = static_cast<float>(2.0 * params.consistency_floor);
   for (std::size_t a = 0; a < window.size(); ++a) {
-    const double apart = (window[a]->matchedPose().translation() - reference.matchedPose().translation()).norm();
+    const double apart =
+        (window[a]->matchedPose().translation() - reference.matchedPose().translation()).norm();
     if (params.window_reach > 0.0 && apart > params.window_reach) continue;
     Eigen::Isometry3f correction = Eigen::Isometry3f::Identity();
     if (params.align_window) {
@@ -647,13 +648,14 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
       correction = alignToWindowScan(reference.odometryPoints(), *window[a], gate, inlier_distance, &share);
       // the scans' matched poses as a second start: ref odometry frame -> its sensor -> matched
       // frame -> scan a's sensor -> scan a's odometry frame; the start that explains more wins
-      const Eigen::Isometry3f seed = (window[a]->pose() * window[a]->matchedPose().inverse() * reference.matchedPose() *
-                                      reference.pose().inverse()).cast<float>();
+      const Eigen::Isometry3f seed = (window[a]->pose() * window[a]->matchedPose().inverse() *
+                                      reference.matchedPose() * reference.pose().inverse())
+                                         .cast<float>();
       const Eigen::AngleAxisf turn(seed.linear());
       if (seed.translation().norm() > 0.01f || std::abs(turn.angle()) > 0.005f) {
         double matched_share = 0.0;
-        const Eigen::Isometry3f matched =
-            alignToWindowScan(reference.odometryPoints(), *window[a], gate, inlier_distance, &matched_share, seed);
+        const Eigen::Isometry3f matched = alignToWindowScan(reference.odometryPoints(), *window[a], gate,
+                                                            inlier_distance, &matched_share, seed);
         if (matched_share > share + kMatchedStartMargin) {
           share = matched_share;
           correction = matched;
@@ -694,8 +696,10 @@ WindowResult classifyWindow(const IndexedScan& reference, const std::vector<cons
   // only the selected propensity's model is built (both walk every track and scan)
   std::optional<RigidityModel> rigid_model;
   std::optional<HuaModel> hua_model;
-  if (rigidity) rigid_model.emplace(tracks, params, near_offsets);
-  else hua_model.emplace(tracks, params, near_offsets);
+  if (rigidity)
+    rigid_model.emplace(tracks, params, near_offsets);
+  else
+    hua_model.emplace(tracks, params, near_offsets);
   std::vector<float> sizes(nodes.size(), 1.0f);
   if (!rigidity)
     for (std::size_t n = 0; n < nodes.size(); ++n) sizes[n] = hua_model->size[nodes[n]];

@@ -139,7 +139,8 @@ Pose2D ScanStreamClassifier::chainedPose(const Scan& scan, const std::vector<Eig
       st.huber = 0.1;
       const RegistrationResult r = registerClouds(points, previous_points_, st, toIsometry3d(step));
       const Eigen::Isometry3d& T = r.T_target_source;
-      const Pose2D matched{T.translation().x(), T.translation().y(), std::atan2(T.linear()(1, 0), T.linear()(0, 0))};
+      const Pose2D matched{T.translation().x(), T.translation().y(),
+                           std::atan2(T.linear()(1, 0), T.linear()(0, 0))};
       // the odometry is the better local estimate where the two agree (the simulated scenes); the
       // match replaces it only where it clearly says otherwise (fr079's backward runs)
       const Pose2D disagreement = between(step, matched);
@@ -160,7 +161,8 @@ void ScanStreamClassifier::push(const Scan& scan, std::vector<ClassifiedScan>& r
   auto e = std::make_unique<Entry>();
   e->scan = scan;
   e->index = indexScan(scan, &e->beams);
-  if (params_.chain_scans) e->index->setMatchedPose(toIsometry3d(chainedPose(scan, e->index->sensorPoints())));
+  if (params_.chain_scans)
+    e->index->setMatchedPose(toIsometry3d(chainedPose(scan, e->index->sensorPoints())));
   entries_.push_back(std::move(e));
   while (next_ + after_ < entries_.size()) classify(next_++, ready);
   trim();

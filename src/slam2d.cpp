@@ -1,12 +1,11 @@
 // 2D SLAM on the static points (see slam2d.h).
 #include "landscape/slam2d.h"
 
-#include <chrono>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
-
-#include <Eigen/Eigenvalues>
 
 #include "landscape/point_index.h"
 
@@ -47,8 +46,8 @@ Eigen::Matrix3d closureInformation(const RegistrationResult& r, const Pose2D& ro
 
 /// Share of `points` (sensor frame, within max_range) that land within `distance` of `map` when
 /// moved by T.
-double overlapShare(const std::vector<Eigen::Vector3f>& points, const IndexedScan& map, const Eigen::Isometry3d& T,
-                    double distance, double max_range) {
+double overlapShare(const std::vector<Eigen::Vector3f>& points, const IndexedScan& map,
+                    const Eigen::Isometry3d& T, double distance, double max_range) {
   const Eigen::Isometry3f Tf = T.cast<float>();
   std::size_t in = 0, n = 0;
   for (const auto& p : points) {
@@ -125,7 +124,8 @@ void Slam2D::add(const ClassifiedScan& c) {
   if (!started_) {
     started_ = true;
     estimate_ = {};
-    keyframes_.push_back({graph_.addPose(estimate_), points, mount, 0.0, c.scan.odometry, summary_.scans - 1, all});
+    keyframes_.push_back(
+        {graph_.addPose(estimate_), points, mount, 0.0, c.scan.odometry, summary_.scans - 1, all});
     submap_stale_ = true;
     last_keyframe_estimate_ = estimate_;
     last_odometry_ = c.scan.odometry;
@@ -271,12 +271,14 @@ bool Slam2D::tryLoop(std::size_t k, std::size_t candidate) {
   if (!accepted) return false;
   // verified on every return, the ones the filter removed too: a closure that only the kept
   // points support (a crowd, or the filter's false removals, left a few of them) is not taken
-  if (overlap(kf.all.empty() ? kf.points : kf.all, local, r.T_target_source) < params_.loop_min_overlap) return false;
+  if (overlap(kf.all.empty() ? kf.points : kf.all, local, r.T_target_source) < params_.loop_min_overlap)
+    return false;
   const int node_j = keyframes_[candidate].node;
   graph_.addEdge({node_j, kf.node, between(graph_.poses()[static_cast<std::size_t>(node_j)], closed),
                   closureInformation(r, closed, params_.loop_sigma), true});
   const Pose2D moved = between(here, closed);
-  summary_.closures.push_back({keyframes_[candidate].scan, kf.scan, std::hypot(moved.x, moved.y), std::abs(moved.theta), true});
+  summary_.closures.push_back(
+      {keyframes_[candidate].scan, kf.scan, std::hypot(moved.x, moved.y), std::abs(moved.theta), true});
   return true;
 }
 

@@ -230,7 +230,8 @@ TEST(Classifier, ExactSolverOnATinyWindowMatchesDescent) {
     return std::make_unique<IndexedScan>(pts, pose);
   };
   // four window scans: the classifier abstains with fewer than min_window (4)
-  auto ref = make(0.0f, 0.0), w1 = make(0.25f, 0.1), w2 = make(0.5f, 0.2), w3 = make(0.75f, 0.3), w4 = make(1.0f, 0.4);
+  auto ref = make(0.0f, 0.0), w1 = make(0.25f, 0.1), w2 = make(0.5f, 0.2), w3 = make(0.75f, 0.3),
+       w4 = make(1.0f, 0.4);
   ClassifierParams p;
   p.object_extent = 0.0;
   for (Solver s : {Solver::Exact, Solver::Descent, Solver::Spectral}) {
@@ -291,7 +292,8 @@ std::unique_ptr<IndexedScan> wallsAndWalker(float walker_y, double robot_x, doub
   std::vector<Eigen::Vector3f> pts;
   for (int i = 0; i < 30; ++i) pts.emplace_back(4.0f - static_cast<float>(robot_x), -1.5f + 0.1f * i, 0.0f);
   for (int i = 0; i < 30; ++i) pts.emplace_back(0.5f + 0.1f * i - static_cast<float>(robot_x), 2.5f, 0.0f);
-  for (int i = 0; i < 3; ++i) pts.emplace_back(2.0f + 0.05f * i - static_cast<float>(robot_x), walker_y, 0.0f);
+  for (int i = 0; i < 3; ++i)
+    pts.emplace_back(2.0f + 0.05f * i - static_cast<float>(robot_x), walker_y, 0.0f);
   Eigen::Isometry3d odometry = Eigen::Isometry3d::Identity(), truth = Eigen::Isometry3d::Identity();
   odometry.translation().x() = odometry_x;
   truth.translation().x() = robot_x;
@@ -301,7 +303,8 @@ std::unique_ptr<IndexedScan> wallsAndWalker(float walker_y, double robot_x, doub
 }
 
 /// Classifies scans[0] against scans[1..], offsets 1, 2, ...
-WindowResult classifyFirst(const std::vector<std::unique_ptr<IndexedScan>>& scans, const ClassifierParams& p = {}) {
+WindowResult classifyFirst(const std::vector<std::unique_ptr<IndexedScan>>& scans,
+                           const ClassifierParams& p = {}) {
   std::vector<const IndexedScan*> window;
   std::vector<int> offsets;
   for (std::size_t a = 1; a < scans.size(); ++a) {

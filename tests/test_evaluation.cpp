@@ -493,7 +493,8 @@ TEST(RelationMetrics, TheCliReadsTheBenchmarksRelationsAndNamesBadLines) {
   std::string text = "# t1 t2 x y z roll pitch yaw\n";
   char line[256];
   for (const Relation& r : relationsOf(truth, 3)) {
-    std::snprintf(line, sizeof line, "%.6f %.6f %.6f %.6f 0 0 0 %.6f\n", r.t1, r.t2, r.motion.x, r.motion.y, r.motion.theta);
+    std::snprintf(line, sizeof line, "%.6f %.6f %.6f %.6f 0 0 0 %.6f\n", r.t1, r.t2, r.motion.x, r.motion.y,
+                  r.motion.theta);
     text += line;
   }
   dir.write("r.relations", text);
@@ -521,7 +522,8 @@ TEST(EvalCli, ByIndexMatchesPoseIWithPoseIWhenStampsAreUnusable) {
   }
   writeTum(dir.file("truth.tum"), truth);
   writeTum(dir.file("est.tum"), shifted);
-  const auto r = runCli("eval traj " + dir.file("est.tum") + " " + dir.file("truth.tum") + " --by-index --no-align --json -");
+  const auto r = runCli("eval traj " + dir.file("est.tum") + " " + dir.file("truth.tum") +
+                        " --by-index --no-align --json -");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["matched"], 50);

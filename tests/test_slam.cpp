@@ -111,7 +111,8 @@ TEST(SlamCli, NoFilterSkipsTheClassifierAndReportsWhatTheFilterDid) {
   const auto sample = landscape::test::sourcePath("data/sample/sample");
   const auto f = landscape::test::runCli("slam " + sample + ".log --no-png --out " + dir.file("f"));
   ASSERT_EQ(f.exit_code, 0) << f.err;
-  const auto n = landscape::test::runCli("slam " + sample + ".log --no-png --no-filter --out " + dir.file("n"));
+  const auto n =
+      landscape::test::runCli("slam " + sample + ".log --no-png --no-filter --out " + dir.file("n"));
   ASSERT_EQ(n.exit_code, 0) << n.err;
   auto summary = [&](const std::string& name) {
     std::ifstream js(dir.file(name + "/summary.json"));
@@ -122,7 +123,8 @@ TEST(SlamCli, NoFilterSkipsTheClassifierAndReportsWhatTheFilterDid) {
   EXPECT_GT(jf["classifier"]["dynamic_beams"].get<int>(), 0);
   EXPECT_EQ(jf["classifier"]["abstained_windows"], 0);  // 0.09 m a scan: every window within reach
   EXPECT_EQ(jf["loop_closures"]["closures"].size(),
-            jf["loop_closures"]["accepted"].get<std::size_t>() + jf["loop_closures"]["inconsistent"].get<std::size_t>());
+            jf["loop_closures"]["accepted"].get<std::size_t>() +
+                jf["loop_closures"]["inconsistent"].get<std::size_t>());
   // --no-filter: no classification, every return static in labels.csv
   EXPECT_EQ(jn["time_ms"]["classify"].get<double>(), 0.0);
   EXPECT_EQ(jn["classifier"]["dynamic_beams"], 0);

@@ -1,11 +1,11 @@
 // `landscape classify LOG --out labels.csv`: static / dynamic / invalid for every beam.
 #include <algorithm>
 #include <array>
-#include <map>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <numeric>
 
@@ -162,7 +162,9 @@ void runClassify(ClassifyOptions& opt) {
       {"dynamic_fraction", valid ? static_cast<double>(dynamic) / static_cast<double>(valid) : 0.0},
       {"dynamic_by_evidence", dynamic_by_evidence},
       {"dynamic_by_range",
-       {{"bins_m", {"0-5", "5-10", "10-20", "20-40", "40+"}}, {"dynamic", dynamic_by_range}, {"valid", valid_by_range}}},
+       {{"bins_m", {"0-5", "5-10", "10-20", "20-40", "40+"}},
+        {"dynamic", dynamic_by_range},
+        {"valid", valid_by_range}}},
       {"abstained_windows", abstained},
       {"abstained_beams", abstained_beams},
       {"unreliable_windows", unreliable.size()},
@@ -189,8 +191,11 @@ void runClassify(ClassifyOptions& opt) {
   std::printf("classified %zu scans (%s + %s + %s, window %zu%s): dynamic %.2f %% of %zu valid beams\n",
               scans, opt.propensity.c_str(), opt.energy.c_str(), opt.solver.c_str(), opt.window,
               opt.online ? " online" : "", 100.0 * summary["dynamic_fraction"].get<double>(), valid);
-  std::printf("%.3f ms per scan (median %.3f), %zu unreliable windows, %zu abstained (fewer than %zu scans within %.2f m); labels in %s\n",
-              mean_ms, median(ms), unreliable.size(), abstained, opt.params.min_window, opt.params.window_reach, opt.out.c_str());
+  std::printf(
+      "%.3f ms per scan (median %.3f), %zu unreliable windows, %zu abstained (fewer than %zu scans within "
+      "%.2f m); labels in %s\n",
+      mean_ms, median(ms), unreliable.size(), abstained, opt.params.min_window, opt.params.window_reach,
+      opt.out.c_str());
 }
 
 }  // namespace

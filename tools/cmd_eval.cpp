@@ -71,11 +71,13 @@ void runTrajectory(const EvalOptions& opt) {
     // pose i against pose i (logs whose stamps are all equal, such as freiburg-campus' FLASER lines)
     if (predicted.size() != truth.size())
       throw InputError(opt.predicted, 0,
-                       "--by-index needs one pose per pose of " + opt.truth + " (" + std::to_string(predicted.size()) + " against " +
-                           std::to_string(truth.size()) + ")");
+                       "--by-index needs one pose per pose of " + opt.truth + " (" +
+                           std::to_string(predicted.size()) + " against " + std::to_string(truth.size()) +
+                           ")");
     for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i].t = truth[i].t = static_cast<double>(i);
   }
-  const TrajectoryMetrics m = evaluateTrajectory(predicted, truth, !opt.no_align, {1.0, 5.0}, opt.by_index ? 0.5 : opt.max_dt);
+  const TrajectoryMetrics m =
+      evaluateTrajectory(predicted, truth, !opt.no_align, {1.0, 5.0}, opt.by_index ? 0.5 : opt.max_dt);
   nlohmann::json rpe = nlohmann::json::array();
   std::vector<std::pair<std::string, std::string>> rows = {
       {"matched poses", std::to_string(m.matched) + " (" + std::to_string(m.unmatched) + " unmatched)"},
@@ -145,17 +147,22 @@ void runDynamicMap(const EvalOptions& opt) {
         {"distance (m)", num(opt.distance, 3)}});
 }
 
-nlohmann::json statisticsJson(const ErrorStatistics& s) { return {{"mean", s.mean}, {"std", s.std}, {"max", s.max}}; }
+nlohmann::json statisticsJson(const ErrorStatistics& s) {
+  return {{"mean", s.mean}, {"std", s.std}, {"max", s.max}};
+}
 
 std::string meanStd(const ErrorStatistics& s, int precision) {
   return num(s.mean, precision) + " +- " + num(s.std, precision) + " (max " + num(s.max, precision) + ")";
 }
 
 void runRelations(const EvalOptions& opt) {
-  const RelationMetrics m = evaluateRelations(readTum(opt.predicted), readRelations(opt.truth), opt.relation_max_dt);
+  const RelationMetrics m =
+      evaluateRelations(readTum(opt.predicted), readRelations(opt.truth), opt.relation_max_dt);
   if (m.unmatched > 0)
-    std::fprintf(stderr, "eval relations: %zu of %zu relations have no pose within %g s in %s (first at %s:%zu)\n", m.unmatched,
-                 m.matched + m.unmatched, opt.relation_max_dt, opt.predicted.c_str(), opt.truth.c_str(), m.unmatched_lines.front());
+    std::fprintf(stderr,
+                 "eval relations: %zu of %zu relations have no pose within %g s in %s (first at %s:%zu)\n",
+                 m.unmatched, m.matched + m.unmatched, opt.relation_max_dt, opt.predicted.c_str(),
+                 opt.truth.c_str(), m.unmatched_lines.front());
   const nlohmann::json j = {{"trajectory", opt.predicted},
                             {"relations", opt.truth},
                             {"max_dt_s", opt.relation_max_dt},
@@ -241,14 +248,21 @@ void addEvalCommand(CLI::App& app) {
   CLI::App* traj = addPair(eval, "traj", "ATE and RPE (1 m, 5 m) of a TUM trajectory", *opt, "TUM trajectory");
   traj->add_flag("--no-align", opt->no_align, "no rigid SE(2) alignment before ATE");
   traj->add_option("--max-dt", opt->max_dt, "largest time difference of matched poses, s")->capture_default_str();
-  traj->add_flag("--by-index", opt->by_index, "match pose i with pose i instead of by time stamp (both files one pose per scan)");
+  traj->add_flag("--by-index", opt->by_index,
+                 "match pose i with pose i instead of by time stamp (both files one pose per scan)");
   traj->callback([opt] { runTrajectory(*opt); });
-  CLI::App* relations = eval->add_subcommand(
-      "relations", "the Freiburg SLAM benchmark's metric (Kuemmerle et al. 2009): a TUM trajectory against a .relations file");
-  relations->add_option("predicted", opt->predicted, "TUM trajectory (stamps: the laser lines' ipc_timestamp)")->required();
+  CLI::App* relations = eval->add_subcommand("relations",
+                                             "the Freiburg SLAM benchmark's metric (Kuemmerle et al. 2009): "
+                                             "a TUM trajectory against a .relations file");
+  relations
+      ->add_option("predicted", opt->predicted, "TUM trajectory (stamps: the laser lines' ipc_timestamp)")
+      ->required();
   relations->add_option("truth", opt->truth, "relations file: t1 t2 x y z roll pitch yaw a line")->required();
-  relations->add_option("--json", opt->json, "also write the metrics as JSON to this file ('-': stdout, no table)");
-  relations->add_option("--max-dt", opt->relation_max_dt, "largest time difference of a relation's stamp and its pose, s")
+  relations->add_option("--json", opt->json,
+                        "also write the metrics as JSON to this file ('-': stdout, no table)");
+  relations
+      ->add_option("--max-dt", opt->relation_max_dt,
+                   "largest time difference of a relation's stamp and its pose, s")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   relations->callback([opt] { runRelations(*opt); });

@@ -125,7 +125,11 @@ void runSequenceSlam(SlamOptions& opt, Format format) {
 nlohmann::json closuresJson(const std::vector<LoopClosureRecord>& closures) {
   nlohmann::json out = nlohmann::json::array();
   for (const auto& c : closures)
-    out.push_back({{"from_scan", c.from_scan}, {"to_scan", c.to_scan}, {"shift_m", c.shift}, {"turn_rad", c.turn}, {"kept", c.kept}});
+    out.push_back({{"from_scan", c.from_scan},
+                   {"to_scan", c.to_scan},
+                   {"shift_m", c.shift},
+                   {"turn_rad", c.turn},
+                   {"kept", c.kept}});
   return out;
 }
 
@@ -207,7 +211,8 @@ void runSlam(SlamOptions& opt) {
       {"classifier",
        {{"valid_beams", valid_beams},
         {"dynamic_beams", dynamic_beams},
-        {"dynamic_fraction", valid_beams ? static_cast<double>(dynamic_beams) / static_cast<double>(valid_beams) : 0.0},
+        {"dynamic_fraction",
+         valid_beams ? static_cast<double>(dynamic_beams) / static_cast<double>(valid_beams) : 0.0},
         {"abstained_windows", abstained},
         {"window_reach_m", opt.classifier.window_reach},
         {"min_window", opt.classifier.min_window}}},
@@ -233,9 +238,11 @@ void runSlam(SlamOptions& opt) {
   std::printf("slam: %zu scans, %zu keyframes, %zu loop closures (%zu rejected by registration, %zu inconsistent), %zu scan matches rejected\n",
               scans, s.keyframes, s.loops_accepted, s.loops_rejected, s.loops_inconsistent, s.matches_rejected);
   if (!opt.no_filter)
-    std::printf("filter: %.2f %% of %zu returns dynamic; abstained in %zu of %zu windows (fewer than %zu scans within %.2f m)\n",
-                valid_beams ? 100.0 * static_cast<double>(dynamic_beams) / static_cast<double>(valid_beams) : 0.0, valid_beams,
-                abstained, scans, opt.classifier.min_window, opt.classifier.window_reach);
+    std::printf(
+        "filter: %.2f %% of %zu returns dynamic; abstained in %zu of %zu windows (fewer than %zu scans "
+        "within %.2f m)\n",
+        valid_beams ? 100.0 * static_cast<double>(dynamic_beams) / static_cast<double>(valid_beams) : 0.0,
+        valid_beams, abstained, scans, opt.classifier.min_window, opt.classifier.window_reach);
   std::printf(
       "%.2f s for %.1f s of data (%.0fx real time); wrote %s/{trajectory.tum,labels.csv,summary.json,map.bt,map.pgm,map.yaml,map.png,static_points.pcd}\n",
       seconds, duration, seconds > 0 ? duration / seconds : 0.0, opt.out.c_str());
@@ -251,8 +258,9 @@ void addSlamCommand(CLI::App& app) {
   addFormatOption(*cmd, opt->format);
   cmd->add_option("--window", opt->window, "classification window, scans")->capture_default_str();
   addSequenceOptions(*cmd, opt->sequence);
-  cmd->add_flag("--no-filter", opt->no_filter,
-                "every point static: the same pipeline without the classifier (not run; labels.csv says static)");
+  cmd->add_flag(
+      "--no-filter", opt->no_filter,
+      "every point static: the same pipeline without the classifier (not run; labels.csv says static)");
   addWindowEvidenceOptions(*cmd, opt->classifier);
   cmd->add_flag("--odometry-only", opt->odometry_only, "write the raw odometry trajectory");
   cmd->add_option("--keyframe-distance", opt->slam.keyframe_distance, "m between keyframes")

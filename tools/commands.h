@@ -2,10 +2,9 @@
 // The `landscape` subcommands. Each add*Command registers one subcommand with its options and
 // a callback; errors leave as landscape::InputError / OutputError and become exit code 2.
 
+#include <CLI/CLI.hpp>
 #include <stdexcept>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "landscape/format.h"
 #include "landscape/landscape_classifier.h"

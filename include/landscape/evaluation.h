@@ -83,8 +83,8 @@ struct ErrorStatistics {
 /// (their squares) errors, each as mean, standard deviation (population) and maximum.
 struct RelationMetrics {
   std::size_t matched = 0, unmatched = 0;
-  std::vector<std::size_t> unmatched_lines;  ///< relations-file lines of the unmatched relations
-  ErrorStatistics translation, rotation_deg;                  ///< absolute
+  std::vector<std::size_t> unmatched_lines;   ///< relations-file lines of the unmatched relations
+  ErrorStatistics translation, rotation_deg;  ///< absolute
   ErrorStatistics translation_squared, rotation_squared_deg;  ///< squared (m^2, deg^2)
 };
 

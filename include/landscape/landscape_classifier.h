@@ -47,8 +47,9 @@ struct ClassifierParams {
   // ---- the window's evidence: scans far from the reference see other surfaces (another side of a
   //      corner, another slice of sloped ground, through foliage), which the bounds below do not
   //      model; a window with too few near scans gives no evidence, and the filter abstains.
-  double window_reach = 1.5;     ///< m: window scans whose sensor is farther from the reference's are left out (0: no limit)
-  std::size_t min_window = 4;    ///< fewer window scans than this within reach: every point static (abstained)
+  double window_reach =
+      1.5;  ///< m: window scans whose sensor is farther from the reference's are left out (0: no limit)
+  std::size_t min_window = 4;  ///< fewer window scans than this within reach: every point static (abstained)
   /// A window scan whose alignment to the reference leaves less than this share of the reference
   /// points within 2 consistency_floor of its points is left out (its odometry was off by more
   /// than the alignment recovers). 0: every scan kept.

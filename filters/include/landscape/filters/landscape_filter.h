@@ -15,48 +15,48 @@
 namespace landscape {
 
 /** \brief LandscapeFilter keeps the static points of a cloud and removes the dynamic ones,
-  * deciding from a window of other clouds of the same sensor.
-  *
-  * \details Every point is matched to its nearest neighbour in each window cloud (in the common
-  * frame given by the clouds' sensor poses, within a gate radius). Pairs of points are then
-  * compared: static points keep their mutual distances in every cloud's own sensor frame
-  * (rigidity propensity), so a two-group partition of the signed graph of pair propensities
-  * (the energy of the landscape theory of aggregation) separates the static structure from
-  * the movers. Beams that now pass through a point's former place, and correspondences off
-  * the static structure's rigid motion, mark it as moved. The published variant (Hua et al.,
-  * J. Cent. South Univ. 23 (2016) 2587-2594, after Axelrod & Bennett, Brit. J. Pol. Sci. 23
-  * (1993) 211-233) is available with setPropensity (Propensity::Hua2016).
-  *
-  * Every cloud (input and window) holds its points in its own sensor frame, and its
-  * `sensor_origin_` / `sensor_orientation_` give that sensor frame's pose in the common frame
-  * (what landscape::scanToCloud writes, and what a PCD's VIEWPOINT carries). For a planar
-  * scanner, setBeamGeometry enables the free-space (see-through) evidence.
-  *
-  * \code
-  * landscape::LandscapeFilter<pcl::PointXYZ> filter (true);  // true: collect removed indices
-  * filter.setInputCloud (scan);                              // the cloud to filter
-  * filter.setWindow ({previous_1, previous_2, previous_3});  // earlier clouds, nearest first
-  * filter.setGateRadius (0.5);
-  * pcl::PointCloud<pcl::PointXYZ> static_points;
-  * filter.filter (static_points);                             // the static points
-  * const pcl::IndicesConstPtr moving = filter.getRemovedIndices ();
-  * filter.setNegative (true);
-  * filter.filter (dynamic_points);                            // the dynamic points instead
-  * \endcode
-  *
-  * The filter abstains (keeps every point, isAbstained()) when fewer than
-  * ClassifierParams::min_window (4) window clouds have their sensor within
-  * ClassifierParams::window_reach (1.5 m; 0: no limit) of the input's and align to it: clouds
-  * taken far apart see other surfaces, and their disagreement is no evidence of motion.
-  *
-  * setIndices restricts the points that are classified and returned; correspondences are
-  * still searched in the whole of every window cloud.
-  *
-  * NaN policy: points with a non-finite coordinate are never returned, in either mode; they
-  * are listed in getRemovedIndices().
-  *
-  * \ingroup filters
-  */
+ * deciding from a window of other clouds of the same sensor.
+ *
+ * \details Every point is matched to its nearest neighbour in each window cloud (in the common
+ * frame given by the clouds' sensor poses, within a gate radius). Pairs of points are then
+ * compared: static points keep their mutual distances in every cloud's own sensor frame
+ * (rigidity propensity), so a two-group partition of the signed graph of pair propensities
+ * (the energy of the landscape theory of aggregation) separates the static structure from
+ * the movers. Beams that now pass through a point's former place, and correspondences off
+ * the static structure's rigid motion, mark it as moved. The published variant (Hua et al.,
+ * J. Cent. South Univ. 23 (2016) 2587-2594, after Axelrod & Bennett, Brit. J. Pol. Sci. 23
+ * (1993) 211-233) is available with setPropensity (Propensity::Hua2016).
+ *
+ * Every cloud (input and window) holds its points in its own sensor frame, and its
+ * `sensor_origin_` / `sensor_orientation_` give that sensor frame's pose in the common frame
+ * (what landscape::scanToCloud writes, and what a PCD's VIEWPOINT carries). For a planar
+ * scanner, setBeamGeometry enables the free-space (see-through) evidence.
+ *
+ * \code
+ * landscape::LandscapeFilter<pcl::PointXYZ> filter (true);  // true: collect removed indices
+ * filter.setInputCloud (scan);                              // the cloud to filter
+ * filter.setWindow ({previous_1, previous_2, previous_3});  // earlier clouds, nearest first
+ * filter.setGateRadius (0.5);
+ * pcl::PointCloud<pcl::PointXYZ> static_points;
+ * filter.filter (static_points);                             // the static points
+ * const pcl::IndicesConstPtr moving = filter.getRemovedIndices ();
+ * filter.setNegative (true);
+ * filter.filter (dynamic_points);                            // the dynamic points instead
+ * \endcode
+ *
+ * The filter abstains (keeps every point, isAbstained()) when fewer than
+ * ClassifierParams::min_window (4) window clouds have their sensor within
+ * ClassifierParams::window_reach (1.5 m; 0: no limit) of the input's and align to it: clouds
+ * taken far apart see other surfaces, and their disagreement is no evidence of motion.
+ *
+ * setIndices restricts the points that are classified and returned; correspondences are
+ * still searched in the whole of every window cloud.
+ *
+ * NaN policy: points with a non-finite coordinate are never returned, in either mode; they
+ * are listed in getRemovedIndices().
+ *
+ * \ingroup filters
+ */
 template <typename PointT>
 class LandscapeFilter : public pcl::FilterIndices<PointT> {
 protected:
@@ -180,10 +180,10 @@ public:
   /** \brief False when the last window had no clearly rigid group (e.g. a crowd filled the view). */
   bool isReliable() const { return result_.reliable; }
   /** \brief True when the last window gave no evidence (fewer than min_window clouds within
-    * window_reach that align to the input): every point was kept. */
+   * window_reach that align to the input): every point was kept. */
   bool isAbstained() const { return result_.abstained; }
 
-protected:
+ protected:
   /** \brief Filtered results are indexed by an indices array.
     * \param[out] indices The resultant indices. */
   void applyFilter(pcl::Indices& indices) override;
