@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "landscape/point_index.h"
 
@@ -81,6 +82,7 @@ const std::vector<Eigen::Vector3f>& Slam2D::submap() {
   }
   submap_ = voxelDownsample(pts, params_.submap_voxel);
   submap_field_.reset();
+  submap_index_.reset();
   if (params_.correlative_front_end && !submap_.empty()) {
     CorrelativeSettings cs;
     cs.resolution = params_.front_resolution;
@@ -130,6 +132,7 @@ void Slam2D::add(const ClassifiedScan& c) {
     last_keyframe_estimate_ = estimate_;
     last_odometry_ = c.scan.odometry;
     scans_.push_back({c.scan.timestamp, 0, {}});
+    recent_.assign(1, {c.scan.odometry, estimate_});
     return;
   }
   const Pose2D step = between(last_odometry_, c.scan.odometry);
@@ -142,11 +145,9 @@ void Slam2D::add(const ClassifiedScan& c) {
   if (points.size() >= 20) {
     const RegistrationResult r = matchScan(points, compose(predicted, mount));
     const Pose2D robot = compose(planar(r.T_target_source), inverse(mount));
-    const Pose2D disagreement = between(predicted, robot);
-    const OdometrySigma sigma = odometrySigma(step);
     matched = r.inlier_ratio >= params_.min_inlier_ratio &&
-              std::hypot(disagreement.x, disagreement.y) <= std::max(params_.motion_check_translation, params_.motion_check_sigmas * sigma.translation) &&
-              std::abs(disagreement.theta) <= std::max(params_.motion_check_rotation, params_.motion_check_sigmas * sigma.rotation);
+              (agreesWithOdometry(robot, c.scan.odometry) ||
+               explainsBetter(points, r.T_target_source, compose(predicted, mount)));
     if (matched) {
       estimate_ = robot;
       match_fitness_.push_back(r.residual_fitness);
@@ -157,6 +158,9 @@ void Slam2D::add(const ClassifiedScan& c) {
     ++summary_.matches_rejected;
   }
   summary_.match_ms += msSince(t0);
+  recent_.push_back({c.scan.odometry, estimate_});
+  if (recent_.size() > static_cast<std::size_t>(std::max(1, params_.motion_check_span)))
+    recent_.erase(recent_.begin());
   // a new keyframe when the robot has moved enough
   const Pose2D since = between(last_keyframe_estimate_, estimate_);
   if (std::hypot(since.x, since.y) >= params_.keyframe_distance || std::abs(since.theta) >= params_.keyframe_angle) {
@@ -169,7 +173,10 @@ void Slam2D::add(const ClassifiedScan& c) {
     submap_stale_ = true;
     last_keyframe_estimate_ = estimate_;
     closeLoops(keyframes_.size() - 1);
-    estimate_ = graph_.poses()[static_cast<std::size_t>(node)];  // after a closure the estimate moved with the graph
+    // after a closure the estimate moved with the graph, and the recent poses with it
+    const Pose2D moved = compose(graph_.poses()[static_cast<std::size_t>(node)], inverse(estimate_));
+    for (Recent& r : recent_) r.estimate = compose(moved, r.estimate);
+    estimate_ = graph_.poses()[static_cast<std::size_t>(node)];
     last_keyframe_estimate_ = estimate_;
   }
   const std::size_t kf = keyframes_.size() - 1;
@@ -180,6 +187,35 @@ Slam2D::OdometrySigma Slam2D::odometrySigma(const Pose2D& motion) const {
   const double d = std::hypot(motion.x, motion.y);
   return {std::max(0.005, params_.odometry_translation * std::sqrt(d)),
           std::max(0.002, params_.odometry_rotation * std::sqrt(d + std::abs(motion.theta)))};
+}
+
+bool Slam2D::agreesWithOdometry(const Pose2D& robot, const Pose2D& odometry) const {
+  // over one step (the odometry may be wrong over many, fr079 scans 1405-1433) or over the span
+  // (it may be wrong for one step, aces scan 1840)
+  const auto agrees = [&](const Recent& from) {
+    const Pose2D motion = between(from.odometry, odometry);
+    const Pose2D disagreement = between(compose(from.estimate, motion), robot);
+    const OdometrySigma sigma = odometrySigma(motion);
+    return std::hypot(disagreement.x, disagreement.y) <=
+               std::max(params_.motion_check_translation, params_.motion_check_sigmas * sigma.translation) &&
+           std::abs(disagreement.theta) <=
+               std::max(params_.motion_check_rotation, params_.motion_check_sigmas * sigma.rotation);
+  };
+  return agrees(recent_.back()) || agrees(recent_.front());
+}
+
+bool Slam2D::explainsBetter(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& match,
+                            const Pose2D& predicted_sensor) {
+  if (params_.motion_check_margin < 0) return false;
+  if (!submap_index_) submap_index_ = std::make_unique<IndexedScan>(submap(), Eigen::Isometry3d::Identity());
+  const double inf = std::numeric_limits<double>::infinity();
+  const double at_match = overlapShare(points, *submap_index_, match, params_.motion_check_distance, inf);
+  const double at_prediction =
+      overlapShare(points, *submap_index_, iso(predicted_sensor), params_.motion_check_distance, inf);
+  ++summary_.motion_checks_failed;
+  const bool better = at_match >= at_prediction + params_.motion_check_margin;
+  summary_.motion_checks_overruled += better ? 1 : 0;
+  return better;
 }
 
 PoseEdge Slam2D::odometryEdge(int from, int to, const Pose2D& motion) const {

@@ -1,24 +1,25 @@
 // The SE(2) pose graph, and landscape slam end to end on the bundled sample.
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 
 #include <chrono>
 #include <cmath>
-#include <iterator>
-#include <thread>
 #include <fstream>
-#include <random>
-
-#include <gtest/gtest.h>
+#include <iterator>
 #include <nlohmann/json.hpp>
+#include <random>
+#include <thread>
 
 #include "landscape/correlative_matcher.h"
 #include "landscape/evaluation.h"
+#include "landscape/log_reader.h"
 #include "landscape/occupancy_grid.h"
 #include "landscape/pose_graph.h"
 #include "landscape/registration.h"
+#include "landscape/slam2d.h"
 #include "landscape/trajectory.h"
 #include "test_support.h"
 
@@ -313,4 +314,67 @@ TEST(SlamCli, TheSameInputGivesByteIdenticalOutputs) {
     EXPECT_FALSE(a.empty()) << f;
     EXPECT_TRUE(a == b) << f << " differs between two runs";
   }
+}
+
+// ---- the front end's motion check on real logs ---------------------------------------------
+namespace {
+
+/// Slam2D (every return static) over scans [first, last] of a Freiburg benchmark log, scored on
+/// the relations that lie within them.
+RelationMetrics slamSlice(const std::string& log, std::size_t first, std::size_t last,
+                          const SlamParams& params) {
+  const auto reader = openLog(landscape::test::sharedData("slam-benchmark/" + log + ".clf.gz"));
+  reader->setWarningHandler([](const std::string&) {});
+  Slam2D slam(params);
+  Scan scan;
+  ClassifiedScan c;
+  for (std::size_t i = 0; i <= last && reader->next(scan); ++i) {
+    if (i < first) continue;
+    c.scan = scan;
+    c.beam_labels.assign(scan.size(), Label::Invalid);
+    for (std::size_t b = 0; b < scan.size(); ++b)
+      if (scan.hasReturn(b)) c.beam_labels[b] = Label::Static;
+    slam.add(c);
+  }
+  const Trajectory t = slam.finish();
+  EXPECT_EQ(t.size(), last - first + 1);
+  std::vector<Relation> inside;
+  for (const Relation& r : readRelations(landscape::test::sharedData("slam-benchmark/" + log + ".relations")))
+    if (r.t1 >= t.front().t && r.t2 <= t.back().t) inside.push_back(r);
+  const RelationMetrics m = evaluateRelations(t, inside);
+  EXPECT_GT(m.matched, 10u);
+  EXPECT_EQ(m.unmatched, 0u);
+  return m;
+}
+
+SlamParams oneStepMotionCheck() {
+  SlamParams p;
+  p.motion_check_span = 1;
+  p.motion_check_margin = -1;
+  return p;
+}
+
+}  // namespace
+
+TEST(SlamFrontEnd, AnOdometryWrongForOneStepDoesNotBendACorner) {
+  // aces, scans 1836-1842: a 50 deg turn whose odometry is off by 9 deg at scan 1840 alone. The
+  // one-step check trusted that step and drew the corner 9 deg short; over five scans the
+  // odometry agrees with the match.
+  const RelationMetrics one_step = slamSlice("aces", 0, 1900, oneStepMotionCheck());
+  EXPECT_GT(one_step.rotation_deg.max, 6.0);
+  const RelationMetrics m = slamSlice("aces", 0, 1900, SlamParams{});
+  EXPECT_LT(m.rotation_deg.max, 3.0);
+  EXPECT_LT(m.translation.mean, 0.05);
+}
+
+TEST(SlamFrontEnd, AMatchThatExplainsTheScanBeatsAWrongOdometry) {
+  // fr079, scans 1405-1433: the robot backs up while its odometry says it drives forward. The
+  // matches fit the submap (almost every point within 5 cm) where the odometry's poses do not.
+  SlamParams no_margin;
+  no_margin.motion_check_margin = -1;
+  const RelationMetrics trusted_odometry = slamSlice("fr079", 1380, 1460, no_margin);
+  EXPECT_GT(trusted_odometry.translation.max, 0.3);
+  const RelationMetrics m = slamSlice("fr079", 1380, 1460, SlamParams{});
+  EXPECT_LT(m.translation.max, 0.1);
+  EXPECT_LT(m.rotation_deg.max, 2.0);
 }

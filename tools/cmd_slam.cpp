@@ -218,6 +218,7 @@ void runSlam(SlamOptions& opt) {
         {"min_window", opt.classifier.min_window}}},
       {"keyframes", s.keyframes},
       {"matches_rejected", s.matches_rejected},
+      {"motion_check", {{"failed", s.motion_checks_failed}, {"overruled", s.motion_checks_overruled}}},
       {"loop_closures",
        {{"accepted", s.loops_accepted},
         {"rejected", s.loops_rejected},
@@ -304,6 +305,14 @@ void addSlamCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--motion-check-rotation", opt->slam.motion_check_rotation, "... and this (rad)")
       ->capture_default_str();
+  cmd->add_option(
+         "--motion-check-margin", opt->slam.motion_check_margin,
+         "... unless the match explains this much larger a share of the scan than the odometry (< 0: never)")
+      ->capture_default_str();
+  cmd->add_option("--motion-check-span", opt->slam.motion_check_span,
+                  "the motion check compares with the odometry over this many scans back (1: one step)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   addMapOptions(*cmd, opt->map);
   cmd->callback([opt] { runSlam(*opt); });
 }

@@ -5,9 +5,10 @@
 #include <memory>
 #include <vector>
 
+#include "landscape/correlative_matcher.h"
+#include "landscape/point_index.h"
 #include "landscape/pose_graph.h"
 #include "landscape/registration.h"
-#include "landscape/correlative_matcher.h"
 #include "landscape/scan_classifier.h"
 #include "landscape/trajectory.h"
 
@@ -44,6 +45,16 @@ struct SlamParams {
   double motion_check_sigmas = 3.0;
   double motion_check_translation = 0.25;  ///< m, floor
   double motion_check_rotation = 0.15;     ///< rad, floor
+  /// The check compares the match with the odometry over this many scans back, from the pose
+  /// estimated there: a log's odometry can be right over a second yet wrong by a step (aces,
+  /// scan 1840: the odometry said -7.2 deg, the match -16.0, the truth over scans 1836-1842
+  /// -49.9 deg; the one-step check kept the odometry and drew the corner 9 deg short).
+  int motion_check_span = 5;
+  /// A match the check doubts is kept when it explains clearly more of the scan than the odometry
+  /// does: this much larger a share of its points within motion_check_distance of the submap
+  /// (in a corridor, where a match can slide, both explain about as much and odometry wins).
+  double motion_check_margin = 0.2;
+  double motion_check_distance = 0.05;  ///< m
   /// m, plus loop_drift of the path since the candidate. 4 m reaches loop5's ends (the robot stops
   /// 4.6 m short of its start); 2.5 m did not, and 4 m leaves the simulated scenes within 1 mm.
   double loop_search_radius = 4.0;
@@ -92,6 +103,9 @@ struct LoopClosureRecord {
 
 struct SlamSummary {
   std::size_t scans = 0, keyframes = 0, matches_rejected = 0;
+  /// Scan matches the odometry disagreed with, and those of them kept because they explained
+  /// the scan clearly better (SlamParams::motion_check_margin).
+  std::size_t motion_checks_failed = 0, motion_checks_overruled = 0;
   std::size_t loops_accepted = 0, loops_rejected = 0, loops_inconsistent = 0;
   double classify_ms = 0, match_ms = 0, loop_ms = 0, optimise_ms = 0;
   std::vector<LoopClosureRecord> closures;  ///< every closure that passed registration, in order
@@ -143,6 +157,11 @@ private:
     double translation, rotation;
   };
   OdometrySigma odometrySigma(const Pose2D& motion) const;
+  /// Whether a match placing the robot at `robot` agrees with the odometry (see motion_check_span).
+  bool agreesWithOdometry(const Pose2D& robot, const Pose2D& odometry) const;
+  /// Whether the scan fits the submap clearly better at the match than at the odometry's prediction.
+  bool explainsBetter(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& match,
+                      const Pose2D& predicted_sensor);
   PoseEdge odometryEdge(int from, int to, const Pose2D& motion) const;
 
   SlamParams params_;
@@ -152,10 +171,15 @@ private:
   std::vector<ScanRef> scans_;
   std::vector<Eigen::Vector3f> submap_;
   std::unique_ptr<CorrelativeMatcher> submap_field_;
+  std::unique_ptr<IndexedScan> submap_index_;  // built when the motion check needs it
   bool submap_stale_ = true;
   Pose2D last_odometry_, estimate_, last_keyframe_estimate_;
   double path_ = 0.0;
   std::vector<double> match_fitness_;  // of the accepted scan matches
+  struct Recent {
+    Pose2D odometry, estimate;
+  };
+  std::vector<Recent> recent_;  // the last motion_check_span scans, oldest first
   bool started_ = false;
 };
 
