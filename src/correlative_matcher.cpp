@@ -108,6 +108,11 @@ std::vector<CorrelativeMatcher::Rotated> CorrelativeMatcher::rotations(const std
       const double x = c * p.x() - s * p.y() + start.x, y = s * p.x() + c * p.y() + start.y;
       r.cells.emplace_back(static_cast<int>(std::floor((x - origin_x_) / res)), static_cast<int>(std::floor((y - origin_y_) / res)));
     }
+    r.min_cell = r.max_cell = r.cells.front();
+    for (const auto& c : r.cells) {
+      r.min_cell = r.min_cell.cwiseMin(c);
+      r.max_cell = r.max_cell.cwiseMax(c);
+    }
     out.push_back(std::move(r));
   }
   return out;
@@ -129,7 +134,17 @@ double CorrelativeMatcher::prior(int h, int ox, int oy, double dtheta) const {
 
 double CorrelativeMatcher::score(const Rotated& r, int h, int ox, int oy) const {
   double sum = 0.0;
-  for (const auto& c : r.cells) sum += at(h, c.x() + ox, c.y() + oy);
+  const int pad = (1 << h) - 1, w = width_ + pad;
+  const bool inside = r.min_cell.x() + ox + pad >= 0 && r.min_cell.y() + oy + pad >= 0 &&
+                      r.max_cell.x() + ox < width_ && r.max_cell.y() + oy < height_;
+  if (inside) {
+    // every cell on the level: no bounds to check (the same sum as at() gives)
+    const float* level =
+        pyramid_[static_cast<std::size_t>(h)].data() + (oy + pad) * static_cast<std::ptrdiff_t>(w) + ox + pad;
+    for (const auto& c : r.cells) sum += level[c.y() * static_cast<std::ptrdiff_t>(w) + c.x()];
+  } else {
+    for (const auto& c : r.cells) sum += at(h, c.x() + ox, c.y() + oy);
+  }
   return sum / static_cast<double>(r.cells.size()) * prior(h, ox, oy, r.dtheta);
 }
 

@@ -132,7 +132,7 @@ void Slam2D::add(const ClassifiedScan& c) {
     last_keyframe_estimate_ = estimate_;
     last_odometry_ = c.scan.odometry;
     scans_.push_back({c.scan.timestamp, 0, {}});
-    recent_.assign(1, {c.scan.odometry, estimate_});
+    recent_.assign(1, {c.scan.odometry, estimate_, path_});
     return;
   }
   const Pose2D step = between(last_odometry_, c.scan.odometry);
@@ -158,7 +158,7 @@ void Slam2D::add(const ClassifiedScan& c) {
     ++summary_.matches_rejected;
   }
   summary_.match_ms += msSince(t0);
-  recent_.push_back({c.scan.odometry, estimate_});
+  recent_.push_back({c.scan.odometry, estimate_, path_});
   if (recent_.size() > static_cast<std::size_t>(std::max(1, params_.motion_check_span)))
     recent_.erase(recent_.begin());
   // a new keyframe when the robot has moved enough
@@ -191,17 +191,21 @@ Slam2D::OdometrySigma Slam2D::odometrySigma(const Pose2D& motion) const {
 
 bool Slam2D::agreesWithOdometry(const Pose2D& robot, const Pose2D& odometry) const {
   // over one step (the odometry may be wrong over many, fr079 scans 1405-1433) or over the span
-  // (it may be wrong for one step, aces scan 1840)
+  // (it may be wrong for one step, aces scan 1840), both within the one step's bounds
+  const OdometrySigma sigma = odometrySigma(between(recent_.back().odometry, odometry));
+  const double max_shift =
+      std::max(params_.motion_check_translation, params_.motion_check_sigmas * sigma.translation);
+  const double max_turn =
+      std::max(params_.motion_check_rotation, params_.motion_check_sigmas * sigma.rotation);
   const auto agrees = [&](const Recent& from) {
-    const Pose2D motion = between(from.odometry, odometry);
-    const Pose2D disagreement = between(compose(from.estimate, motion), robot);
-    const OdometrySigma sigma = odometrySigma(motion);
-    return std::hypot(disagreement.x, disagreement.y) <=
-               std::max(params_.motion_check_translation, params_.motion_check_sigmas * sigma.translation) &&
-           std::abs(disagreement.theta) <=
-               std::max(params_.motion_check_rotation, params_.motion_check_sigmas * sigma.rotation);
+    const Pose2D disagreement = between(compose(from.estimate, between(from.odometry, odometry)), robot);
+    return std::hypot(disagreement.x, disagreement.y) <= max_shift &&
+           std::abs(disagreement.theta) <= max_turn;
   };
-  return agrees(recent_.back()) || agrees(recent_.front());
+  const auto first = std::find_if(recent_.begin(), recent_.end(), [&](const Recent& r) {
+    return path_ - r.path <= params_.motion_check_span_path;
+  });
+  return agrees(recent_.back()) || (first != recent_.end() && agrees(*first));
 }
 
 bool Slam2D::explainsBetter(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& match,

@@ -378,3 +378,28 @@ TEST(SlamFrontEnd, AMatchThatExplainsTheScanBeatsAWrongOdometry) {
   EXPECT_LT(m.translation.max, 0.1);
   EXPECT_LT(m.rotation_deg.max, 2.0);
 }
+
+TEST(SlamFrontEnd, OnASparseLogTheSpanAdmitsNoDrift) {
+  // orebro (carmen-corrected, 1 m a scan) with medium odometry drift: five scans are 5 m of path,
+  // whose drift the span must not admit (it did: ATE 0.21 -> 0.64 m)
+  landscape::test::TempDir dir;
+  const std::string log = landscape::test::sharedData("carmen-corrected/orebro-corrected.log.gz");
+  ASSERT_EQ(landscape::test::runCli("slam " + log + " --odometry-only --no-png --out " + dir.file("truth"))
+                .exit_code,
+            0);
+  const auto noisy = landscape::test::runCli(
+      "simulate noise " + log + " --odometry-noise medium --seed 1 --out " + dir.file("noisy.log"));
+  ASSERT_EQ(noisy.exit_code, 0) << noisy.err;
+  auto ate = [&](const std::string& options) {
+    const auto r = landscape::test::runCli("slam " + dir.file("noisy.log") + " --no-png " + options +
+                                           " --out " + dir.file("run"));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    Trajectory predicted = readTum(dir.file("run/trajectory.tum")),
+               truth = readTum(dir.file("truth/trajectory.tum"));
+    EXPECT_EQ(predicted.size(), truth.size());
+    for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i].t = truth[i].t = static_cast<double>(i);
+    return evaluateTrajectory(predicted, truth, true).ate_rmse;
+  };
+  EXPECT_GT(ate("--motion-check-span-path 100"), 0.4);
+  EXPECT_LT(ate(""), 0.25);
+}

@@ -310,9 +310,13 @@ void addSlamCommand(CLI::App& app) {
          "... unless the match explains this much larger a share of the scan than the odometry (< 0: never)")
       ->capture_default_str();
   cmd->add_option("--motion-check-span", opt->slam.motion_check_span,
-                  "the motion check compares with the odometry over this many scans back (1: one step)")
+                  "the motion check compares with the odometry over this many scans back (1: one step) ...")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--motion-check-span-path", opt->slam.motion_check_span_path,
+                  "... and at most this path (m)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   addMapOptions(*cmd, opt->map);
   cmd->callback([opt] { runSlam(*opt); });
 }

@@ -57,6 +57,7 @@ private:
   struct Rotated {
     double dtheta;
     std::vector<Eigen::Vector2i> cells;  // the scan's points at this rotation, as cells of the field
+    Eigen::Vector2i min_cell{0, 0}, max_cell{-1, -1};  // their bounding box
   };
   std::vector<Rotated> rotations(const std::vector<Eigen::Vector3f>& scan, const Pose2D& start) const;
   /// Mean over the points of level h of the pyramid at cell offset (ox, oy).

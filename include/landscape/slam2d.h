@@ -50,6 +50,9 @@ struct SlamParams {
   /// scan 1840: the odometry said -7.2 deg, the match -16.0, the truth over scans 1836-1842
   /// -49.9 deg; the one-step check kept the odometry and drew the corner 9 deg short).
   int motion_check_span = 5;
+  /// ... and at most this path (m): the span is for jitter that cancels within a second, not for
+  /// the drift of a longer path (sparse logs, 1 m a scan: over five scans orebro 0.21 -> 0.64 m).
+  double motion_check_span_path = 0.5;
   /// A match the check doubts is kept when it explains clearly more of the scan than the odometry
   /// does: this much larger a share of its points within motion_check_distance of the submap
   /// (in a corridor, where a match can slide, both explain about as much and odometry wins).
@@ -178,6 +181,7 @@ private:
   std::vector<double> match_fitness_;  // of the accepted scan matches
   struct Recent {
     Pose2D odometry, estimate;
+    double path;  // path_ then
   };
   std::vector<Recent> recent_;  // the last motion_check_span scans, oldest first
   bool started_ = false;
