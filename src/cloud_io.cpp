@@ -1,20 +1,21 @@
 #include "landscape/cloud_io.h"
 
-#include <algorithm>
-#include <cctype>
-#include <cmath>
-#include <cstring>
-#include <filesystem>
-#include <iterator>
-#include <cstdlib>
-#include <sstream>
-#include <map>
-#include <fstream>
-
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <sstream>
 
 #include "landscape/atomic_output.h"
 #include "landscape/error.h"
@@ -86,6 +87,117 @@ void checkPcdAsciiBody(const std::string& path, std::istream& in, std::size_t nu
                          line.compare(first, 3, "nan") == 0 || line.compare(first, 3, "NaN") == 0 ||
                          line.compare(first, 3, "inf") == 0 || line.compare(first, 3, "Inf") == 0;
     if (!numeric) throw InputError(path, number, "ASCII data line does not start with a number");
+  }
+}
+
+/// LZF (PCL's binary_compressed) expands a token of at most 3 bytes to at most 264: a payload
+/// can stand for at most this many times its size.
+constexpr double kMaxLzfExpansion = 88.0;
+
+/// The two sizes that open a binary_compressed payload (uint32 compressed, uint32 uncompressed,
+/// little endian) against the header and the file: PCL allocates the uncompressed size it reads
+/// (0xFFFFFFF0 in a 64 KB file asked for 4 GB and then 8 GB, issue #21).
+void checkPcdCompressed(const std::string& path, std::ifstream& in, std::streamoff header_end,
+                        std::streamoff payload, std::size_t expected_bytes) {
+  if (payload < 8) throw InputError(path, 0, "compressed data missing (truncated file?)");
+  unsigned char sizes[8];
+  in.clear();
+  in.seekg(header_end);
+  in.read(reinterpret_cast<char*>(sizes), 8);
+  if (!in) throw InputError(path, 0, "compressed data missing (truncated file?)");
+  auto le32 = [&](int o) {
+    return static_cast<std::uint32_t>(sizes[o]) | static_cast<std::uint32_t>(sizes[o + 1]) << 8 |
+           static_cast<std::uint32_t>(sizes[o + 2]) << 16 | static_cast<std::uint32_t>(sizes[o + 3]) << 24;
+  };
+  const std::uint32_t compressed = le32(0), uncompressed = le32(4);
+  if (static_cast<std::streamoff>(compressed) > payload - 8)
+    throw InputError(path, 0,
+                     "compressed size " + std::to_string(compressed) +
+                         " bytes is more than the file holds (" + std::to_string(payload - 8) + ")");
+  if (uncompressed != expected_bytes)
+    throw InputError(path, 0,
+                     "uncompressed size " + std::to_string(uncompressed) +
+                         " bytes differs from POINTS x point size (" + std::to_string(expected_bytes) + ")");
+  if (static_cast<double>(uncompressed) > kMaxLzfExpansion * static_cast<double>(compressed) + 16.0)
+    throw InputError(path, 0,
+                     "uncompressed size " + std::to_string(uncompressed) + " bytes cannot come from " +
+                         std::to_string(compressed) + " compressed bytes (LZF expands at most 88x)");
+}
+
+/// Checks a PLY header before PCL's reader sees the file: PCL aborts (an assertion, exit 134) on
+/// an element count of 2^32 or more and allocates what the header says (issue #21). Every
+/// element's count is bounded by what the rest of the file can hold: an ASCII entry takes at
+/// least two bytes a property ("0 "), a binary one its scalar properties' sizes (a list at least
+/// its count's size).
+void checkPlyHeader(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "cannot open");
+  std::string line;
+  std::size_t number = 0;
+  bool ascii = true, ended = false;
+  struct Element {
+    std::string name;
+    unsigned long long count = 0;
+    std::size_t min_bytes = 0, line = 0;
+  };
+  std::vector<Element> elements;
+  static const std::map<std::string, std::size_t> sizes = {
+      {"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},  {"short", 2}, {"ushort", 2},
+      {"int16", 2}, {"uint16", 2},  {"int", 4},    {"uint", 4},   {"int32", 4}, {"uint32", 4},
+      {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
+  while (std::getline(in, line)) {
+    ++number;
+    if (number > 1000)
+      throw InputError(path, number, "no end_header in the first 1000 lines (not a PLY file?)");
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    if (number == 1) {
+      if (key != "ply") throw InputError(path, 1, "does not start with 'ply'");
+      continue;
+    }
+    if (key == "format") {
+      std::string f;
+      words >> f;
+      if (f != "ascii" && f != "binary_little_endian" && f != "binary_big_endian")
+        throw InputError(path, number, "unknown PLY format '" + f.substr(0, 40) + "'");
+      ascii = f == "ascii";
+    } else if (key == "element") {
+      Element e;
+      std::string count;
+      words >> e.name >> count;
+      char* end = nullptr;
+      e.count = std::strtoull(count.c_str(), &end, 10);
+      if (count.empty() || *end != '\0' || count[0] == '-' || e.count >= (1ull << 31))
+        throw InputError(path, number, "bad element count '" + count.substr(0, 40) + "' (at most 2^31 - 1)");
+      e.line = number;
+      elements.push_back(e);
+    } else if (key == "property") {
+      if (elements.empty()) throw InputError(path, number, "property before any element");
+      std::string type;
+      words >> type;
+      if (type == "list") words >> type;  // the count's type
+      const auto size = sizes.find(type);
+      if (size == sizes.end())
+        throw InputError(path, number, "unknown PLY property type '" + type.substr(0, 40) + "'");
+      elements.back().min_bytes += ascii ? 2 : size->second;
+    } else if (key == "end_header") {
+      ended = true;
+      break;
+    }
+  }
+  if (!ended) throw InputError(path, number, "no end_header line (truncated file?)");
+  const std::streamoff header_end = in.tellg();
+  in.seekg(0, std::ios::end);
+  const double payload = static_cast<double>(in.tellg() - header_end);
+  double needed = 0;
+  for (const Element& e : elements) {
+    needed += static_cast<double>(e.count) * static_cast<double>(std::max<std::size_t>(e.min_bytes, 1));
+    if (needed > payload + 1)  // + 1: the last ASCII line may lack its newline
+      throw InputError(path, e.line,
+                       "element " + e.name.substr(0, 40) + " of " + std::to_string(e.count) +
+                           " entries needs more bytes than the file holds (truncated file?)");
   }
 }
 
@@ -161,8 +273,8 @@ void checkPcdHeader(const std::string& path) {
   const std::streamoff payload = in.tellg() - header_end;
   if (data == "binary" && static_cast<double>(payload) < static_cast<double>(points) * static_cast<double>(point_bytes))
     throw InputError(path, number, "binary data shorter than POINTS x point size (truncated file?)");
-  if (data == "binary_compressed" && points > 0 && payload < 8)
-    throw InputError(path, number, "compressed data missing (truncated file?)");
+  if (data == "binary_compressed" && points > 0)
+    checkPcdCompressed(path, in, header_end, payload, points * point_bytes);
 }
 
 /// PCD and PLY: read through PCL's own readers into a blob, then into BeamPoint.
@@ -170,6 +282,7 @@ Cloud loadWithPcl(const std::string& path, Format format, bool* has_intensity) {
   std::error_code ec;
   if (std::filesystem::file_size(path, ec) == 0 && !ec) throw InputError(path, 0, "empty file");
   if (format == Format::Pcd) checkPcdHeader(path);
+  if (format == Format::Ply) checkPlyHeader(path);
   pcl::PCLPointCloud2 blob;
   Eigen::Vector4f origin = Eigen::Vector4f::Zero();
   Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();

@@ -1,10 +1,12 @@
 // Single-cloud readers (PCD, PLY, CSV, KITTI), format detection, DynamicMap folders.
-#include <filesystem>
-
 #include <gtest/gtest.h>
-#include <pcl/io/pcd_io.h>
 #include <pcl/common/point_tests.h>
+#include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "landscape/cloud_io.h"
 #include "landscape/error.h"
@@ -223,4 +225,45 @@ TEST(CloudIoFuzzFindings, ABlankNonEmptyHeaderLineIsAnInputErrorNamingTheLine) {
   const PcdError path_error = pcdError(path);
   ASSERT_TRUE(path_error.thrown) << "accepted a blank header line";
   EXPECT_EQ(path_error.line, 3u) << path_error.message;
+}
+
+// Issue #21, case 1: a binary_compressed PCD whose uncompressed size reads 0xFFFFFFF0 made PCL
+// allocate 4 GB, then 8 GB. The two sizes are checked against the header and the file first.
+TEST(CloudIoProbeFindings, ACompressedPcdCannotAskForMoreThanItsHeaderAndFileHold) {
+  TempDir dir;
+  std::ifstream in(sharedData("pcl-test/car6.pcd"), std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t sizes = bytes.find("binary_compressed\n") + 18;
+  ASSERT_NE(bytes.find("binary_compressed\n"), std::string::npos);
+  std::string huge = bytes;
+  huge.replace(sizes + 4, 4, std::string("\xF0\xFF\xFF\xFF", 4));
+  const PcdError e = pcdError(dir.write("huge.pcd", huge));
+  ASSERT_TRUE(e.thrown);
+  EXPECT_NE(e.message.find("uncompressed size 4294967280"), std::string::npos) << e.message;
+  std::string long_claim = bytes;  // compressed size past the end of the file
+  long_claim.replace(sizes, 4, std::string("\x00\x00\x00\x10", 4));
+  EXPECT_THROW(loadCloud(dir.write("long.pcd", long_claim), Format::Pcd), InputError);
+  EXPECT_GT(loadCloud(dir.write("good.pcd", bytes), Format::Pcd).size(), 1000u);  // the original still reads
+}
+
+// Issue #21, case 2: a PLY vertex count of 2^32 aborted inside PCL (exit 134).
+TEST(CloudIoProbeFindings, APlyElementCountBeyondTheFileIsAnInputErrorNamingTheLine) {
+  TempDir dir;
+  const std::string body = "property float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n";
+  for (const char* count : {"4294967296", "18446744073709551615", "4000000", "-1"}) {
+    const std::string path =
+        dir.write("b.ply", std::string("ply\nformat ascii 1.0\nelement vertex ") + count + "\n" + body);
+    try {
+      loadCloud(path, Format::Ply);
+      ADD_FAILURE() << count << " accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(":3:"), std::string::npos) << e.what();
+    }
+  }
+  const std::string one = dir.write("one.ply", "ply\nformat ascii 1.0\nelement vertex 1\n" + body);
+  EXPECT_EQ(loadCloud(one, Format::Ply).size(), 1u);
+  const auto r = landscape::test::runCli(
+      "info " +
+      dir.write("c.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 4294967296\n" + body));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
 }
