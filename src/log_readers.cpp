@@ -199,8 +199,27 @@ protected:
 private:
   bool parseParam() {
     if (fields_.size() < 3) fail("PARAM record has " + std::to_string(fields_.size()) + " fields, expected at least 3");
-    params_[std::string(fields_[1])] = std::string(fields_[2]);
+    const std::string name(fields_[1]), value(fields_[2]);
+    checkNumericParam(name, value);
+    params_[name] = value;
     return false;
+  }
+
+  /// The PARAMs the reader uses must be numbers it can use: a NaN laser offset passed and broke
+  /// every stage after the reader (issue #21: slam died in std::vector, classify found nothing,
+  /// convert wrote VIEWPOINT nan).
+  void checkNumericParam(const std::string& name, const std::string& value) const {
+    const bool offset = name == "robot_frontlaser_offset" || name == "robot_rearlaser_offset";
+    const bool range = name == "robot_front_laser_max" || name == "robot_rear_laser_max";
+    if (!offset && !range) return;
+    char* end = nullptr;
+    const double v = std::strtod(value.c_str(), &end);
+    if (end == value.c_str() || *end != '\0' || !std::isfinite(v))
+      fail("PARAM " + name + " is '" + value.substr(0, 40) + "', not a finite number");
+    if (offset && std::abs(v) > kMaxLaserOffset)
+      fail("PARAM " + name + " " + value.substr(0, 40) + " m is out of range (at most 10 m)");
+    if (range && !(v >= 0 && v <= kMaxLaserRange))
+      fail("PARAM " + name + " " + value.substr(0, 40) + " m is out of range (0 to 10000 m)");
   }
 
   double paramOr(const std::string& name, double fallback) const {

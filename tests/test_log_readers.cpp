@@ -173,6 +173,33 @@ TEST(CarmenReader, AppliesTheFrontLaserOffsetParam) {
   EXPECT_NEAR(scan.sensor.y, expected.y, 1e-9);
 }
 
+// Issue #21, case 3: a NaN laser offset passed the reader; slam then died inside std::vector,
+// classify found no dynamic beam and convert wrote VIEWPOINT nan.
+TEST(CarmenReader, ALaserParamThatIsNoUsableNumberIsAnInputErrorNamingTheLine) {
+  TempDir dir;
+  const std::string scan = "FLASER 3 1 1 1 0 0 0 0 0 0 1.0 host 1.0\n";
+  for (const char* bad :
+       {"PARAM robot_frontlaser_offset nan nohost 0", "PARAM robot_rearlaser_offset inf nohost 0",
+        "PARAM robot_frontlaser_offset 1e30 nohost 0", "PARAM robot_frontlaser_offset 0.1x nohost 0",
+        "PARAM robot_front_laser_max -5 nohost 0", "PARAM robot_front_laser_max nan nohost 0"}) {
+    const std::string path = dir.write("p.log", "# a comment\n" + std::string(bad) + "\n" + scan);
+    try {
+      readAll(path);
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.line(), 2u) << bad;
+      EXPECT_NE(std::string(e.what()).find("PARAM robot_"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(readAll(dir.write("ok.log", "PARAM robot_frontlaser_offset -0.04 nohost 0\n" + scan)).scans, 1u);
+  EXPECT_EQ(readAll(dir.write("other.log", "PARAM robot_name nan nohost 0\n" + scan)).scans,
+            1u);  // not one the reader uses
+  const auto r = landscape::test::runCli(
+      "slam " + dir.write("n.log", "PARAM robot_frontlaser_offset nan nohost 0\n" + scan) + " --out " +
+      dir.file("out"));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+}
+
 TEST(CarmenReader, ReadsRobotLaserWithItsOwnAnglesAndPose) {
   TempDir dir;
   // ROBOTLASER1 type start fov res max acc mode n r.. m e.. lx ly lth rx ry rth tv rv fs ss ta ts host lts

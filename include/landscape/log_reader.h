@@ -57,6 +57,9 @@ constexpr double kMaxTimestampRegression = 5.0;  // s
 
 /// Largest |x| or |y| of a pose a reader accepts (m); a larger one is an input error.
 constexpr double kMaxCoordinate = 1e6;
+/// Largest laser offset from the robot centre a reader accepts (m), and largest laser range (m).
+constexpr double kMaxLaserOffset = 10.0;
+constexpr double kMaxLaserRange = 10000.0;
 
 constexpr double kCmuLaserOffset = 0.25;
 constexpr double kDpslamLaserOffset = 0.40;
