@@ -7,7 +7,7 @@ BUILD_TYPE ?= Release
 SAMPLE := data/sample/sample.log
 DEMO_OUT := $(BUILD)/demo
 
-.PHONY: all deps configure build test test-sanitize fuzz demo results results-real clean
+.PHONY: all deps configure build test test-sanitize fuzz demo results results-real scaling clean
 
 all: build
 
@@ -64,6 +64,10 @@ results: build
 # (three seeds), CMU logs and loop5; filter against --no-filter. About 45 minutes.
 results-real: build
 	scripts/results-real
+
+# Cost against log length (docs/scaling.md): slam on intel-corrected x1, x3, x10. About 25 minutes.
+scaling: build
+	scripts/scaling > docs/scaling.md.tmp && mv docs/scaling.md.tmp docs/scaling.md
 
 clean:
 	rm -rf $(BUILD)

@@ -335,11 +335,19 @@ void Slam2D::closeLoops(std::size_t k) {
   }
   summary_.loop_ms += msSince(t0);
   if (added == 0) return;
+  bool agreed = true;
+  for (std::size_t e = first_new; e < graph_.edges().size(); ++e)
+    agreed = agreed && graph_.chi2(e) <= params_.loop_optimise_chi2;
+  if (agreed) {
+    summary_.loops_accepted += added;
+    return;
+  }
   // consistency with the other constraints: optimise, then drop the new closures the graph
   // cannot agree with (chi2 beyond loop_max_chi2) and optimise again without them
   const auto t1 = Clock::now();
   const std::vector<Pose2D> before = graph_.poses();
   graph_.optimise(30, 1.0);
+  ++summary_.optimisations;
   bool dropped = false;
   for (std::size_t e = first_new; e < graph_.edges().size(); ++e) {
     if (graph_.chi2(e) <= params_.loop_max_chi2) {
@@ -354,6 +362,7 @@ void Slam2D::closeLoops(std::size_t k) {
   if (dropped) {
     graph_.setPoses(before);
     graph_.optimise(30, 1.0);
+    ++summary_.optimisations;
   }
   summary_.optimise_ms += msSince(t1);
 }

@@ -223,6 +223,7 @@ void runSlam(SlamOptions& opt) {
        {{"accepted", s.loops_accepted},
         {"rejected", s.loops_rejected},
         {"inconsistent", s.loops_inconsistent},
+        {"optimisations", s.optimisations},
         {"closures", closuresJson(s.closures)}}},
       {"time_ms",
        {{"classify", classify_ms},

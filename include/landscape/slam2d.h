@@ -85,6 +85,11 @@ struct SlamParams {
   int loop_candidates = 3;            ///< closures tried per keyframe (the nearest, spread along the path)
   int loop_candidate_spacing = 10;    ///< keyframes between two candidates of one keyframe
   double loop_max_chi2 = 16.0;        ///< a closure whose error after optimisation exceeds this is dropped
+  /// Closures that the graph already agrees with (chi2 at the current poses at most this) are
+  /// added without optimising: revisits of a closed area add many, and optimising the whole graph
+  /// for each made the cost quadratic in the log (intel-corrected x3: 74 of 131 s). finish()
+  /// optimises them all.
+  double loop_optimise_chi2 = 16.0;
   /// Odometry noise model (a random walk, as the simulator's): over a motion of distance d and
   /// turn a, sigma_t = odometry_translation * sqrt(d), sigma_r = odometry_rotation * sqrt(d + |a|).
   /// It sets the motion check and the odometry constraint between keyframes.
@@ -110,6 +115,7 @@ struct SlamSummary {
   /// the scan clearly better (SlamParams::motion_check_margin).
   std::size_t motion_checks_failed = 0, motion_checks_overruled = 0;
   std::size_t loops_accepted = 0, loops_rejected = 0, loops_inconsistent = 0;
+  std::size_t optimisations = 0;  ///< of the whole graph while closing loops (finish() adds one)
   double classify_ms = 0, match_ms = 0, loop_ms = 0, optimise_ms = 0;
   std::vector<LoopClosureRecord> closures;  ///< every closure that passed registration, in order
 };
