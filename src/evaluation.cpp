@@ -409,10 +409,16 @@ DynamicMapMetrics evaluateDynamicMap(const std::vector<Eigen::Vector3f>& output,
       m.kept_static += kept ? 1 : 0;
     }
   }
-  m.sa = m.static_points ? 100.0 * static_cast<double>(m.kept_static) / static_cast<double>(m.static_points) : 100.0;
-  m.da = m.dynamic_points ? 100.0 * static_cast<double>(m.removed_dynamic) / static_cast<double>(m.dynamic_points) : 100.0;
+  // 0 / 0 is no score: a ground truth without dynamic points says nothing of DA (issue #21: it
+  // scored DA 100, and an empty ground truth AA 100)
+  const double undefined = std::numeric_limits<double>::quiet_NaN();
+  m.sa = m.static_points ? 100.0 * static_cast<double>(m.kept_static) / static_cast<double>(m.static_points)
+                         : undefined;
+  m.da = m.dynamic_points
+             ? 100.0 * static_cast<double>(m.removed_dynamic) / static_cast<double>(m.dynamic_points)
+             : undefined;
   m.aa = std::sqrt(m.sa * m.da);
-  m.ha = m.sa + m.da > 0 ? 2.0 * m.sa * m.da / (m.sa + m.da) : 0.0;
+  m.ha = m.sa + m.da > 0 ? 2.0 * m.sa * m.da / (m.sa + m.da) : (m.sa + m.da == 0 ? 0.0 : undefined);
   return m;
 }
 

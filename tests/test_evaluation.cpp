@@ -1,9 +1,10 @@
 // Metrics on small hand-made cases with known answers; map and trajectory file formats.
-#include <cmath>
-#include <random>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <random>
 
 #include "landscape/cloud_io.h"
 #include "landscape/error.h"
@@ -315,6 +316,13 @@ TEST(DynamicMapMetrics, KnownKeptAndRemovedCounts) {
   EXPECT_NEAR(empty.da, 100.0, 1e-9);
   // a 6 cm shift is beyond the distance: nothing kept
   EXPECT_EQ(evaluateDynamicMap(wall(0.06f), truth, dynamic).kept_static, 0u);
+  // issue #21, case 8: 0 / 0 is no score (it was 100)
+  const DynamicMapMetrics no_dynamic =
+      evaluateDynamicMap(wall(0.0f), wall(0.0f), std::vector<bool>(2500, false));
+  EXPECT_NEAR(no_dynamic.sa, 100.0, 1e-9);
+  EXPECT_TRUE(std::isnan(no_dynamic.da));
+  EXPECT_TRUE(std::isnan(no_dynamic.aa));
+  EXPECT_TRUE(std::isnan(evaluateDynamicMap(wall(0.0f), {}, {}).aa));
 }
 
 TEST(DynamicMapMetrics, TheCliReadsPcdsAndNeedsTheGroundTruthsIntensity) {
@@ -339,6 +347,27 @@ TEST(DynamicMapMetrics, TheCliReadsPcdsAndNeedsTheGroundTruthsIntensity) {
   EXPECT_DOUBLE_EQ(j["sa"].get<double>(), 100.0);
   EXPECT_DOUBLE_EQ(j["da"].get<double>(), 100.0);
   EXPECT_EQ(j["dynamic_points"], 2500);
+  // issue #21, case 8: an empty ground truth, or NaN labels, are input errors naming the file;
+  // a ground truth without dynamic points leaves DA undefined (null), not 100
+  savePcdAtomic(dir.file("empty.pcd"), Cloud{});
+  const auto empty = runCli("eval dynamic-map " + dir.file("out.pcd") + " " + dir.file("empty.pcd"));
+  EXPECT_EQ(empty.exit_code, 2) << empty.err;
+  EXPECT_NE(empty.err.find("empty.pcd"), std::string::npos) << empty.err;
+  Cloud nan_labels = truth;
+  for (auto& p : nan_labels) p.intensity = std::numeric_limits<float>::quiet_NaN();
+  savePcdAtomic(dir.file("nan.pcd"), nan_labels);
+  const auto nan = runCli("eval dynamic-map " + dir.file("out.pcd") + " " + dir.file("nan.pcd"));
+  EXPECT_EQ(nan.exit_code, 2) << nan.err;
+  EXPECT_NE(nan.err.find("not a number"), std::string::npos) << nan.err;
+  Cloud all_static = truth;
+  for (auto& p : all_static) p.intensity = 0.0f;
+  savePcdAtomic(dir.file("static.pcd"), all_static);
+  const auto undefined =
+      runCli("eval dynamic-map " + dir.file("out.pcd") + " " + dir.file("static.pcd") + " --json -");
+  ASSERT_EQ(undefined.exit_code, 0) << undefined.err;
+  EXPECT_TRUE(nlohmann::json::parse(undefined.out)["da"].is_null()) << undefined.out;
+  const auto text = runCli("eval dynamic-map " + dir.file("out.pcd") + " " + dir.file("static.pcd"));
+  EXPECT_NE(text.out.find("undefined (no dynamic point"), std::string::npos) << text.out;
   // a ground truth without intensity cannot say what is dynamic
   const std::string csv = dir.write("gt.csv", "x,y,z\n0,0,0\n1,1,1\n");
   const auto bad = runCli("eval dynamic-map " + dir.file("out.pcd") + " " + csv);

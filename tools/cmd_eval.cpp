@@ -1,8 +1,8 @@
 // `landscape eval labels|traj|map|dynamic-map PRED GT`: metrics against ground truth, as a table or JSON;
 // `landscape eval revisit-fit LOG TUM...`: how well trajectories fit a log's revisits, without ground truth.
+#include <cmath>
 #include <cstdio>
 #include <iostream>
-
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
@@ -118,6 +118,11 @@ void runMap(const EvalOptions& opt) {
         {"tolerance (m)", num(opt.tolerance, 3)}});
 }
 
+/// A DynamicMap score, or why there is none (NaN: 0 / 0).
+std::string score(double value, const std::string& kind) {
+  return std::isnan(value) ? "undefined (no " + kind + " point in the ground truth)" : num(value, 2);
+}
+
 void runDynamicMap(const EvalOptions& opt) {
   const Cloud output = loadCloud(opt.predicted);
   bool has_intensity = false;
@@ -128,8 +133,13 @@ void runDynamicMap(const EvalOptions& opt) {
   std::vector<bool> dynamic;
   out.reserve(output.size());
   for (const auto& p : output) out.emplace_back(p.x, p.y, p.z);
+  if (truth.empty()) throw InputError(opt.truth, 0, "the ground-truth map has no points");
   gt.reserve(truth.size());
-  for (const auto& p : truth) {
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const auto& p = truth[i];
+    if (!std::isfinite(p.intensity))
+      throw InputError(opt.truth, 0,
+                       "point " + std::to_string(i) + ": its label (intensity) is not a number");
     gt.emplace_back(p.x, p.y, p.z);
     dynamic.push_back(p.intensity > 0.5f);
   }
@@ -139,10 +149,12 @@ void runDynamicMap(const EvalOptions& opt) {
                             {"dynamic_points", m.dynamic_points}, {"kept_static", m.kept_static},
                             {"removed_dynamic", m.removed_dynamic}, {"sa", m.sa}, {"da", m.da}, {"aa", m.aa}, {"ha", m.ha}};
   emit(opt, j,
-       {{"SA (static kept, %)", num(m.sa, 2) + " (" + std::to_string(m.kept_static) + " / " + std::to_string(m.static_points) + ")"},
-        {"DA (dynamic removed, %)", num(m.da, 2) + " (" + std::to_string(m.removed_dynamic) + " / " + std::to_string(m.dynamic_points) + ")"},
-        {"AA = sqrt(SA DA)", num(m.aa, 2)},
-        {"HA = 2 SA DA / (SA + DA)", num(m.ha, 2)},
+       {{"SA (static kept, %)", score(m.sa, "static") + " (" + std::to_string(m.kept_static) + " / " +
+                                    std::to_string(m.static_points) + ")"},
+        {"DA (dynamic removed, %)", score(m.da, "dynamic") + " (" + std::to_string(m.removed_dynamic) +
+                                        " / " + std::to_string(m.dynamic_points) + ")"},
+        {"AA = sqrt(SA DA)", score(m.aa, "static or dynamic")},
+        {"HA = 2 SA DA / (SA + DA)", score(m.ha, "static or dynamic")},
         {"output points", std::to_string(m.output_points)},
         {"distance (m)", num(opt.distance, 3)}});
 }

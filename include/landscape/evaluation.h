@@ -167,7 +167,7 @@ struct DynamicMapMetrics {
 /// \brief SA, DA, AA and HA of a cleaned map `output` against the ground-truth map `truth`
 /// whose points `truth_dynamic` marks: a ground-truth point is kept when its nearest output point
 /// is within `distance`, removed otherwise. A ground truth without dynamic (static) points
-/// scores DA (SA) 100.
+/// leaves DA (SA), and with them AA and HA, undefined: NaN.
 DynamicMapMetrics evaluateDynamicMap(const std::vector<Eigen::Vector3f>& output, const std::vector<Eigen::Vector3f>& truth,
                                      const std::vector<bool>& truth_dynamic, double distance = kDynamicMapDistance);
 
