@@ -318,3 +318,16 @@ TEST(CliRegister, AlignsTheKoidePairWithinTheReferenceAndRejectsBadMatrices) {
   EXPECT_EQ(e.exit_code, 2);
   EXPECT_NE(e.err.find("m.txt:4: expected 16 numbers"), std::string::npos) << e.err;
 }
+
+// Issue #21, case 11: `info x > /dev/full` exited 0 having written nothing.
+TEST(CliProbeFindings, AStandardOutputThatCannotBeWrittenIsExit2) {
+  const std::string sample = landscape::test::sourcePath("data/sample/sample.log");
+  for (const std::string options : {"", " --json -"}) {
+    const int status = std::system(
+        (std::string(LANDSCAPE_CLI) + " info " + sample + options + " > /dev/full 2> /dev/null").c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 2) << options;
+  }
+  const auto ok = landscape::test::runCli("info " + sample);
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+}

@@ -1,14 +1,17 @@
 // The `landscape` command line: one program, one subcommand per job.
-#include <iostream>
-
 #include <pcl/console/print.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <string>
 
 #include "commands.h"
 #include "landscape/error.h"
-
-#include <chrono>
-#include <csignal>
-#include <unistd.h>
 
 namespace landscape::cli {
 
@@ -135,6 +138,15 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::cerr << "landscape: internal error: " << e.what() << "\n";
     return 1;
+  }
+  // what went to standard output must have arrived (`info x > /dev/full` exited 0, issue #21)
+  std::cout.flush();
+  errno = 0;
+  if (!std::cout || std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    std::cerr << "landscape: cannot write to standard output"
+              << (errno ? std::string(": ") + std::strerror(errno) : std::string(" (disk full or closed?)"))
+              << "\n";
+    return 2;
   }
   return 0;
 }
