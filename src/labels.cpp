@@ -1,6 +1,7 @@
 #include "landscape/labels.h"
 
 #include <algorithm>
+#include <limits>
 #include <string_view>
 
 #include "landscape/atomic_output.h"
@@ -40,8 +41,17 @@ LabelRow parseRow(std::string_view line, const LineSource& source) {
   if (a == std::string_view::npos || b == std::string_view::npos || line.find(',', b + 1) != std::string_view::npos)
     throw InputError(source.path(), source.lineNumber(), "expected 3 comma-separated fields 'scan,beam,label'");
   LabelRow row;
-  row.scan = static_cast<std::uint32_t>(parseCount(line.substr(0, a), source, "scan"));
-  row.beam = static_cast<std::uint32_t>(parseCount(line.substr(a + 1, b - a - 1), source, "beam"));
+  // indices are uint32: a larger one wrapped (scan 4294967296 became scan 0, issue #21)
+  const auto index = [&](std::string_view text, const char* what) {
+    const std::size_t v = parseCount(text, source, what);
+    if (v > std::numeric_limits<std::uint32_t>::max())
+      throw InputError(source.path(), source.lineNumber(),
+                       std::string(what) + " index " + std::string(text.substr(0, 24)) +
+                           " is out of range (at most 4294967295)");
+    return static_cast<std::uint32_t>(v);
+  };
+  row.scan = index(line.substr(0, a), "scan");
+  row.beam = index(line.substr(a + 1, b - a - 1), "beam");
   const std::string_view name = line.substr(b + 1);
   if (name == "static") row.label = Label::Static;
   else if (name == "dynamic") row.label = Label::Dynamic;

@@ -1,12 +1,13 @@
 #include "landscape/trajectory.h"
 
 #include <cmath>
-#include <stdexcept>
 #include <cstdio>
+#include <stdexcept>
 
 #include "landscape/atomic_output.h"
 #include "landscape/error.h"
 #include "landscape/line_source.h"
+#include "landscape/log_reader.h"
 
 namespace landscape {
 
@@ -70,6 +71,12 @@ Trajectory3 readTum3(const std::string& path) {
       throw InputError(path, source.lineNumber(), "TUM line has " + std::to_string(fields.size()) + " fields, expected 8 (t x y z qx qy qz qw)");
     double v[8];
     for (int i = 0; i < 8; ++i) v[i] = parseNumber(fields[i], source, "TUM value");
+    // a pose of 1e308 gave ATE inf with exit 0 (issue #21)
+    for (int i = 1; i < 4; ++i)
+      if (std::abs(v[i]) > kMaxCoordinate)
+        throw InputError(path, source.lineNumber(),
+                         "position " + std::string(fields[i].substr(0, 24)) +
+                             " m is out of range (at most 1e6 m from the origin)");
     const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
     if (std::abs(q.norm() - 1.0) > 1e-3) throw InputError(path, source.lineNumber(), "quaternion is not unit length");
     StampedPose3 s;

@@ -563,3 +563,23 @@ TEST(EvalCli, ByIndexMatchesPoseIWithPoseIWhenStampsAreUnusable) {
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("49 against 50"), std::string::npos) << bad.err;
 }
+
+// Issue #21, case 10: unbounded values in the text inputs.
+TEST(ProbeFindings, AHugeTumPoseOrLabelIndexIsAnInputErrorNamingTheLine) {
+  TempDir dir;
+  const std::string tum = dir.write("t.tum", "0 0 0 0 0 0 0 1\n1 1e308 0 0 0 0 0 1\n");
+  try {
+    readTum(tum);
+    ADD_FAILURE() << "1e308 accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 2u);
+    EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(runCli("eval traj " + tum + " " + tum).exit_code, 2);
+  const std::string labels = dir.write("l.csv", "scan,beam,label\n4294967296,0,static\n");
+  const auto r = runCli("eval labels " + labels + " " + labels);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("l.csv:2: scan index 4294967296 is out of range"), std::string::npos) << r.err;
+  const std::string fine = dir.write("m.csv", "scan,beam,label\n4294967295,0,static\n");
+  EXPECT_EQ(runCli("eval labels " + fine + " " + fine).exit_code, 0);
+}
