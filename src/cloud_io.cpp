@@ -201,6 +201,30 @@ void checkPlyHeader(const std::string& path) {
   }
 }
 
+/// VIEWPOINT tx ty tz qw qx qy qz: the sensor pose of the cloud, the rays' origin of a
+/// DynamicMap frame. NaN and 1e30 were accepted (issue #21).
+void checkViewpoint(const std::string& path, std::size_t number, const std::vector<std::string>& values) {
+  if (values.size() != 7) throw InputError(path, number, "VIEWPOINT needs 7 values (tx ty tz qw qx qy qz)");
+  double v[7];
+  for (int i = 0; i < 7; ++i) {
+    char* end = nullptr;
+    v[i] = std::strtod(values[static_cast<std::size_t>(i)].c_str(), &end);
+    if (end == values[static_cast<std::size_t>(i)].c_str() || *end != '\0' || !std::isfinite(v[i]))
+      throw InputError(path, number,
+                       "VIEWPOINT value '" + values[static_cast<std::size_t>(i)].substr(0, 24) +
+                           "' is not a finite number");
+  }
+  for (int i = 0; i < 3; ++i)
+    if (std::abs(v[i]) > 1e6)
+      throw InputError(path, number,
+                       "VIEWPOINT position " + values[static_cast<std::size_t>(i)].substr(0, 24) +
+                           " m is out of range (at most 1e6 m)");
+  const double norm = std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6]);
+  if (std::abs(norm - 1.0) > 1e-2)
+    throw InputError(path, number,
+                     "VIEWPOINT quaternion is not unit length (norm " + std::to_string(norm) + ")");
+}
+
 void checkPcdHeader(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "cannot open");
@@ -233,6 +257,7 @@ void checkPcdHeader(const std::string& path) {
     const auto rank = std::find(std::begin(known), std::end(known), key) - std::begin(known);
     if (rank < last_rank) throw InputError(path, number, key + " after " + known[last_rank] + " (the PCD header order is VERSION FIELDS SIZE TYPE COUNT WIDTH HEIGHT VIEWPOINT POINTS DATA)");
     last_rank = rank;
+    if (key == "VIEWPOINT") checkViewpoint(path, number, values);
     if (key == "DATA") {
       data = values[0];
       header_end = in.tellg();

@@ -267,3 +267,22 @@ TEST(CloudIoProbeFindings, APlyElementCountBeyondTheFileIsAnInputErrorNamingTheL
       dir.write("c.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 4294967296\n" + body));
   EXPECT_EQ(r.exit_code, 2) << r.err;
 }
+
+// Issue #21, case 10: a sequence frame's VIEWPOINT of NaN or 1e30 was accepted as its pose.
+TEST(CloudIoProbeFindings, AViewpointThatIsNoPoseIsAnInputErrorNamingTheLine) {
+  TempDir dir;
+  const std::string head =
+      "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n";
+  const std::string tail = "POINTS 1\nDATA ascii\n1 2 3\n";
+  for (const char* viewpoint :
+       {"nan 0 0 1 0 0 0", "1e30 0 0 1 0 0 0", "0 0 0 0.5 0 0 0", "0 0 0 1 0 0", "0 0 0 1 0 0 inf"}) {
+    const PcdError e = pcdError(dir.write("v.pcd", head + "VIEWPOINT " + viewpoint + "\n" + tail));
+    EXPECT_TRUE(e.thrown) << viewpoint;
+    EXPECT_EQ(e.line, 8u) << viewpoint << ": " << e.message;
+  }
+  EXPECT_EQ(
+      loadCloud(dir.write("ok.pcd", head + "VIEWPOINT 0.67 0 0.02 0.999998 0.0016 -0.0006 0.0014\n" + tail),
+                Format::Pcd)
+          .size(),
+      1u);
+}
