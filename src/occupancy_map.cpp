@@ -29,6 +29,9 @@ MapInsertion parseMapInsertion(const std::string& name) {
 }
 
 OccupancyMapBuilder::OccupancyMapBuilder(const MapSettings& settings) : settings_(settings), tree_(settings.resolution) {
+  if (!(settings_.resolution >= kMinMapResolution && settings_.resolution <= kMaxMapResolution))
+    throw std::invalid_argument("map resolution " + std::to_string(settings_.resolution) +
+                                " m is out of range (0.01 to 10 m)");
   if (settings_.ray_voxel > 0.0 && settings_.insertion != MapInsertion::Batched)
     throw std::invalid_argument("a ray voxel needs the batched insertion");
   tree_.setProbHit(settings_.prob_hit);

@@ -331,3 +331,16 @@ TEST(CliProbeFindings, AStandardOutputThatCannotBeWrittenIsExit2) {
   const auto ok = landscape::test::runCli("info " + sample);
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
 }
+
+// Issue #21, case 10: --resolution 1e-9 gave an empty map with exit 0, 0.0001 ran for minutes.
+TEST(CliProbeFindings, AMapResolutionOutsideOneCentimetreToTenMetresIsRefusedBeforeTheWork) {
+  landscape::test::TempDir dir;
+  const std::string sample = landscape::test::sourcePath("data/sample/sample.log");
+  for (const char* r : {"1e-9", "0.0001", "0.009", "11", "nan"}) {
+    const auto run = landscape::test::runCli("slam " + sample + " --no-png --resolution " + r + " --out " +
+                                             dir.file("out"));
+    EXPECT_EQ(run.exit_code, 2) << r;
+    EXPECT_NE(run.err.find("--resolution"), std::string::npos) << run.err;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("out"))) << r;
+  }
+}

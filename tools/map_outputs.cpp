@@ -1,10 +1,12 @@
 // Occupancy-map products of `landscape slam` and `landscape map` (see map_outputs.h).
 #include "map_outputs.h"
 
-#include <chrono>
-
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
 
 #include "commands.h"
 #include "landscape/error.h"
@@ -15,7 +17,13 @@
 namespace landscape::cli {
 
 void addMapOptions(CLI::App& cmd, MapOutputOptions& o) {
-  cmd.add_option("--resolution", o.map.resolution, "map: OctoMap leaf size, m")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd.add_option("--resolution", o.map.resolution, "map: OctoMap leaf size, m")
+      ->capture_default_str()
+      ->check(
+          CLI::Range(kMinMapResolution, kMaxMapResolution) &
+          CLI::Validator(
+              [](std::string& v) { return std::isfinite(std::atof(v.c_str())) ? "" : "not a finite number"; },
+              "FINITE"));
   cmd.add_option("--prob-hit", o.map.prob_hit, "map: P(occupied) of a return")->capture_default_str()->check(CLI::Range(0.5, 1.0));
   cmd.add_option("--prob-miss", o.map.prob_miss, "map: P(occupied) of a pass-through")->capture_default_str()->check(CLI::Range(0.0, 0.5));
   cmd.add_option("--clamping-min", o.map.clamping_min, "map: lower probability clamp")->capture_default_str()->check(CLI::Range(0.0, 0.5));

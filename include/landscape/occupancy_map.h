@@ -33,9 +33,15 @@ enum class MapInsertion {
 std::string mapInsertionName(MapInsertion m);
 MapInsertion parseMapInsertion(const std::string& name);
 
+/// Leaf sizes a map may have (m). OctoMap's keys are 16 bits, so a leaf of 1 mm spans 65 m in
+/// all; below 1 cm a map of a room takes minutes and one of a street does not fit (issue #21:
+/// 1e-9 gave an empty map with exit 0, 1e-4 ran for minutes).
+constexpr double kMinMapResolution = 0.01;
+constexpr double kMaxMapResolution = 10.0;
+
 /// OctoMap's defaults (OccupancyOcTreeBase's constructor) and the project's ranges.
 struct MapSettings {
-  double resolution = 0.05;       ///< m, leaf size
+  double resolution = 0.05;       ///< m, leaf size (kMinMapResolution to kMaxMapResolution)
   double prob_hit = 0.7;          ///< P(occupied | return in the cell)
   double prob_miss = 0.4;         ///< P(occupied | beam through the cell)
   double clamping_min = 0.1192;   ///< probability clamps of the log-odds
