@@ -1,14 +1,20 @@
 #include "landscape/atomic_output.h"
 
-#include <algorithm>
-
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
+#include <set>
+#include <sstream>
 
 #include "landscape/error.h"
 
@@ -28,6 +34,47 @@ void requireWritableFolder(const fs::path& folder, const std::string& what) {
   if (::access(dir.c_str(), W_OK) != 0)
     throw OutputError(what, "output folder '" + dir.string() + "' is not writable: " + std::strerror(errno));
 }
+/// Whether the process that a staging name (".partial-PID-N", ".NAME.tmp-PID-N") carries after
+/// `marker` has died: after a SIGKILL its leftovers stayed forever (issue #21).
+bool ownerIsGone(const std::string& name, const std::string& marker) {
+  const auto at = name.rfind(marker);
+  if (at == std::string::npos) return false;
+  const std::string rest = name.substr(at + marker.size());
+  char* end = nullptr;
+  const long pid = std::strtol(rest.c_str(), &end, 10);
+  if (end == rest.c_str() || *end != '-' || pid <= 0) return false;
+  return ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
+}
+
+/// Removes the staging folders and temporary files of dead processes from `folder`, once per
+/// folder and process.
+void removeDeadStaging(const fs::path& folder) {
+  static std::mutex mutex;
+  static std::set<std::string> swept;
+  std::lock_guard<std::mutex> lock(mutex);
+  const fs::path dir = folder.empty() ? fs::path(".") : folder;
+  if (!swept.insert(fs::absolute(dir).lexically_normal().string()).second) return;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    std::error_code rm;
+    if (name.rfind(".partial-", 0) == 0 && ownerIsGone(name, ".partial-"))
+      fs::remove_all(it->path(), rm);
+    else if (name.size() > 1 && name[0] == '.' && ownerIsGone(name, ".tmp-"))
+      fs::remove(it->path(), rm);
+  }
+}
+
+constexpr const char* kManifest = ".landscape-outputs";  // what the last committed run wrote
+
+std::vector<std::string> readManifest(const fs::path& folder) {
+  std::ifstream in(folder / kManifest);
+  std::vector<std::string> names;
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && line.find('/') == std::string::npos && line != "." && line != "..")
+      names.push_back(line);
+  return names;
+}
 }  // namespace
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
@@ -42,6 +89,7 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   }
   const fs::path target(path_);
   requireWritableFolder(target.parent_path(), path_);
+  removeDeadStaging(target.parent_path());
   temporary_ = (target.parent_path() / ("." + target.filename().string() + ".tmp-" + uniqueSuffix())).string();
 }
 
@@ -77,18 +125,38 @@ void writeTextAtomic(const std::string& path, const std::string& text) {
 
 StagedFolder::StagedFolder(std::string folder) : folder_(std::move(folder)) {
   std::error_code ec;
+  created_ = !fs::exists(folder_, ec);
   fs::create_directories(folder_, ec);
   if (ec) throw OutputError(folder_, "cannot create the output folder: " + ec.message());
-  requireWritableFolder(folder_, folder_);
-  staging_ = (fs::path(folder_) / (".partial-" + uniqueSuffix())).string();
-  fs::create_directory(staging_, ec);
-  if (ec) throw OutputError(folder_, "cannot create a staging folder: " + ec.message());
+  try {
+    requireWritableFolder(folder_, folder_);
+    // one run at a time writes into a folder: a second one refuses rather than mixing its files
+    // with the first's (the lock goes with the process, even on SIGKILL)
+    lock_ = ::open(folder_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (lock_ < 0)
+      throw OutputError(folder_, std::string("cannot open the output folder: ") + std::strerror(errno));
+    if (::flock(lock_, LOCK_EX | LOCK_NB) != 0)
+      throw OutputError(folder_, "another landscape run is writing into this folder");
+    removeDeadStaging(folder_);
+    staging_ = (fs::path(folder_) / (".partial-" + uniqueSuffix())).string();
+    fs::create_directory(staging_, ec);
+    if (ec) throw OutputError(folder_, "cannot create a staging folder: " + ec.message());
+  } catch (...) {
+    release();
+    throw;
+  }
 }
 
-StagedFolder::~StagedFolder() {
+void StagedFolder::release() {
   std::error_code ec;
-  fs::remove_all(staging_, ec);
+  if (!staging_.empty()) fs::remove_all(staging_, ec);
+  // a run that ends without its products leaves no empty folder it created behind
+  if (!committed_ && created_) fs::remove(folder_, ec);  // only if empty
+  if (lock_ >= 0) ::close(lock_);
+  lock_ = -1;
 }
+
+StagedFolder::~StagedFolder() { release(); }
 
 std::string StagedFolder::stagedPath(const std::string& name) {
   if (std::find(names_.begin(), names_.end(), name) == names_.end()) names_.push_back(name);
@@ -103,6 +171,17 @@ void StagedFolder::commit() {
     fs::rename(fs::path(staging_) / name, finalPath(name), ec);
     if (ec) throw OutputError(finalPath(name), "cannot move into place: " + ec.message());
   }
+  // the folder holds this run's products only: what the last run wrote and this one did not
+  // (an old map.ot, scan_N.png, frames beyond this log's) goes; files it did not write stay
+  for (const auto& old : readManifest(folder_)) {
+    if (std::find(names_.begin(), names_.end(), old) != names_.end()) continue;
+    std::error_code ec;
+    if (fs::is_regular_file(fs::symlink_status(finalPath(old), ec))) fs::remove(finalPath(old), ec);
+  }
+  std::ostringstream manifest;
+  for (const auto& name : names_) manifest << name << "\n";
+  writeTextAtomic(finalPath(kManifest), manifest.str());
+  committed_ = true;
 }
 
 }  // namespace landscape

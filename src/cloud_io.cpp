@@ -488,7 +488,14 @@ std::vector<std::string> listSequenceFrames(const std::string& folder, const std
 
 void savePcdAtomic(const std::string& path, const Cloud& cloud) {
   AtomicFile file(path);
-  if (pcl::PCDWriter().writeBinary(file.temporaryPath(), cloud) != 0) throw OutputError(path, "cannot write PCD");
+  int status = -1;
+  try {
+    status = pcl::PCDWriter().writeBinary(file.temporaryPath(), cloud);
+  } catch (const std::exception& e) {
+    // PCL throws when the disk is full ("Error during raw_fallocate"), which was exit 1 (#21)
+    throw OutputError(path, std::string("cannot write PCD (disk full?): ") + e.what());
+  }
+  if (status != 0) throw OutputError(path, "cannot write PCD (disk full?)");
   file.commit();
 }
 

@@ -1,13 +1,17 @@
 // The `landscape` CLI end to end: info and convert on real data, and every bad-input case.
+#include <gtest/gtest.h>
+#include <pcl/io/pcd_io.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-#include <pcl/io/pcd_io.h>
-
+#include "landscape/atomic_output.h"
+#include "landscape/error.h"
 #include "landscape/labels.h"
 #include "landscape/log_reader.h"
 #include "landscape/point_types.h"
@@ -97,7 +101,8 @@ TEST(CliConvert, WritesOnePcdPerScanWithThePoseInViewpoint) {
   pcl::PointCloud<pcl::PointXYZ> merged;
   ASSERT_EQ(pcl::io::loadPCDFile(dir.file("out/merged.pcd"), merged), 0);
   EXPECT_EQ(merged.size(), points);
-  EXPECT_EQ(countEntries(dir.file("out")), 601u);  // no staging folder left behind
+  EXPECT_EQ(countEntries(dir.file("out")),
+            602u);  // the frames and .landscape-outputs: no staging folder left behind
 }
 
 // ---- bad input: one sentence with file and line, exit code 2, no output left -------------
@@ -120,9 +125,7 @@ TEST_P(CliBadInput, ExitsTwoNamingFileAndLineAndWritesNothing) {
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find(c.expected), std::string::npos) << "stderr: " << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one sentence: " << r.err;
-  if (fs::exists(dir.file("out"))) {
-    EXPECT_EQ(countEntries(dir.file("out")), 0u) << "partial output left";
-  }
+  EXPECT_FALSE(fs::exists(dir.file("out"))) << "partial output (or the empty folder the run created) left";
   const auto info = runCli("info " + path + " " + c.extra_args);
   EXPECT_EQ(info.exit_code, 2);
 }
@@ -275,7 +278,7 @@ TEST(CliClassify, LabelsEveryBeamOfTheBundledSampleWithSummaryAndPictures) {
   EXPECT_EQ(j["scans"], 300);
   EXPECT_GT(j["dynamic_fraction"].get<double>(), 0.005);
   EXPECT_TRUE(j["ms_per_scan"].contains("median"));
-  EXPECT_EQ(countEntries(dir.file("png")), 2u);
+  EXPECT_EQ(countEntries(dir.file("png")), 3u);  // two pictures and .landscape-outputs
   const auto eval = runCli("eval labels " + dir.file("labels.csv") + " " + landscape::test::sourcePath("data/sample/sample.labels.csv") + " --json -");
   ASSERT_EQ(eval.exit_code, 0) << eval.err;
   EXPECT_GT(nlohmann::json::parse(eval.out)["iou"].get<double>(), 0.8);
@@ -343,4 +346,89 @@ TEST(CliProbeFindings, AMapResolutionOutsideOneCentimetreToTenMetresIsRefusedBef
     EXPECT_NE(run.err.find("--resolution"), std::string::npos) << run.err;
     EXPECT_FALSE(std::filesystem::exists(dir.file("out"))) << r;
   }
+}
+
+// Issue #21, case 6: stale outputs stayed mixed with new ones.
+TEST(CliProbeFindings, AnOutFolderHoldsExactlyTheLastRunsProductsAndTheUsersFiles) {
+  landscape::test::TempDir dir;
+  const std::string sample = landscape::test::sourcePath("data/sample/sample.log"), out = dir.file("out");
+  ASSERT_EQ(landscape::test::runCli("slam " + sample + " --ot --out " + out).exit_code, 0);
+  ASSERT_TRUE(std::filesystem::exists(out + "/map.ot"));
+  ASSERT_TRUE(std::filesystem::exists(out + "/map.png"));
+  std::ofstream(out + "/notes.txt") << "mine\n";
+  ASSERT_EQ(landscape::test::runCli("slam " + sample + " --no-png --out " + out).exit_code, 0);
+  EXPECT_FALSE(std::filesystem::exists(out + "/map.ot"));
+  EXPECT_FALSE(std::filesystem::exists(out + "/map.png"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/map.bt"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/notes.txt"));  // never deletes what it did not write
+  // convert of a shorter log into a folder of a longer conversion keeps only its own frames
+  const std::string frames = dir.file("frames");
+  ASSERT_EQ(landscape::test::runCli("convert " + sample + " --out " + frames).exit_code, 0);
+  const std::size_t all = landscape::test::countEntries(frames);
+  const std::string head = dir.write("head.log", [&] {
+    std::ifstream in(sample);
+    std::string text, line;
+    for (int i = 0; i < 40 && std::getline(in, line); ++i) text += line + "\n";
+    return text;
+  }());
+  ASSERT_EQ(landscape::test::runCli("convert " + head + " --out " + frames).exit_code, 0);
+  EXPECT_LT(landscape::test::countEntries(frames), all / 2);
+}
+
+// Issue #21, case 11: an input error left an empty --out folder; staging of a killed process
+// stayed forever. Case 6: two runs into one folder must not mix.
+TEST(CliProbeFindings, NoEmptyFolderNoStaleStagingAndOneRunPerFolder) {
+  landscape::test::TempDir dir;
+  const auto bad =
+      landscape::test::runCli("slam " + dir.write("bad.log", "FLASER 3 1 1\n") + " --out " + dir.file("new"));
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("new")));
+  // a staging folder and a temporary file of a process that is gone
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ASSERT_EQ(::waitpid(child, nullptr, 0), child);
+  const std::string out = dir.file("out"), dead = std::to_string(child);
+  std::filesystem::create_directories(out + "/.partial-" + dead + "-0");
+  std::ofstream(out + "/.partial-" + dead + "-0/map.pgm") << "P5";
+  std::ofstream(out + "/.labels.csv.tmp-" + dead + "-0") << "scan";
+  const std::string alive = std::to_string(::getpid());
+  std::filesystem::create_directories(out + "/.partial-" + alive + "-99");  // a live owner's stays
+  {
+    StagedFolder first(out);
+    EXPECT_FALSE(std::filesystem::exists(out + "/.partial-" + dead + "-0"));
+    EXPECT_FALSE(std::filesystem::exists(out + "/.labels.csv.tmp-" + dead + "-0"));
+    EXPECT_TRUE(std::filesystem::exists(out + "/.partial-" + alive + "-99"));
+    EXPECT_THROW(StagedFolder second(out), OutputError);
+    const auto busy = landscape::test::runCli(
+        "slam " + landscape::test::sourcePath("data/sample/sample.log") + " --out " + out);
+    EXPECT_EQ(busy.exit_code, 2);
+    EXPECT_NE(busy.err.find("another landscape run"), std::string::npos) << busy.err;
+  }
+  StagedFolder again(out);  // released with the first
+}
+
+// Issue #21, case 5: a full disk while writing a PCD was exit 1 ("internal error"), and messages
+// named the staging path.
+TEST(CliProbeFindings, AFullDiskWhileWritingAPcdIsExit2NamingTheFinalPath) {
+  landscape::test::TempDir dir;
+  const std::string koide = landscape::test::sharedData("registration-pairs/koide/");
+  const auto limited = [&](const std::string& args) {
+    const std::string command =
+        "ulimit -f 50; " + std::string(LANDSCAPE_CLI) + " " + args + " > /dev/null 2> " + dir.file("err");
+    const int status = std::system(("sh -c '" + command + "'").c_str());
+    std::ifstream in(dir.file("err"));
+    return std::make_pair(WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+                          std::string(std::istreambuf_iterator<char>(in), {}));
+  };
+  const auto reg = limited("register " + koide + "251370668.pcd " + koide + "251371071.pcd --out " +
+                           dir.file("aligned.pcd"));
+  EXPECT_EQ(reg.first, 2) << reg.second;
+  EXPECT_NE(reg.second.find("aligned.pcd: cannot write PCD"), std::string::npos) << reg.second;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("aligned.pcd")));
+  const auto conv = limited("convert " + landscape::test::sourcePath("data/sample/sample.log") +
+                            " --merged --out " + dir.file("conv"));
+  EXPECT_EQ(conv.first, 2) << conv.second;
+  EXPECT_EQ(conv.second.find(".partial-"), std::string::npos) << conv.second;
+  EXPECT_NE(conv.second.find("conv/merged.pcd"), std::string::npos) << conv.second;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("conv")));
 }

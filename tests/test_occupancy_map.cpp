@@ -243,7 +243,7 @@ TEST(MapCli, ATrajectoryOfTheWrongLengthIsRejectedWithNoOutput) {
   const auto r = landscape::test::runCli("map " + base + ".log --trajectory " + tum + " --out " + dir.file("out"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("short.tum"), std::string::npos) << r.err;
-  EXPECT_EQ(landscape::test::countEntries(dir.file("out")), 0u);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("out")));  // not even the folder the run created
 }
 
 TEST(OccupancyMap, DefaultsAreOctoMapsDefaults) {

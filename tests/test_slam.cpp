@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
@@ -95,8 +96,9 @@ TEST(SlamCli, WritesTrajectoryLabelsAndSummaryForTheSample) {
   EXPECT_EQ(j["scans"], 300);
   EXPECT_GT(j["real_time_factor"].get<double>(), 1.0);
   EXPECT_TRUE(j["loop_closures"].contains("accepted"));
-  // trajectory, labels, summary and the map products (bt, pgm, yaml, png, static points)
-  EXPECT_EQ(landscape::test::countEntries(dir.file("out")), 8u);
+  // trajectory, labels, summary, the map products (bt, pgm, yaml, png, static points) and the
+  // list of them (.landscape-outputs)
+  EXPECT_EQ(landscape::test::countEntries(dir.file("out")), 9u);
   EXPECT_TRUE(j["map"].contains("leaves"));
   // the map from the SLAM poses lies on the true map's walls once aligned, with few ghosts
   const MapMetrics map_metrics = evaluateMap(readMapServer(dir.file("out/map.yaml")), readMapServer(sample + ".map.yaml"), kMapTolerance, true);
@@ -291,7 +293,7 @@ TEST(SlamCli, SigintStopsWithinASecondAndLeavesNoOutput) {
     EXPECT_LT(seconds, 1.0) << "signal " << sig;
     ASSERT_TRUE(WIFEXITED(status)) << "killed instead of a clean stop, signal " << sig;
     EXPECT_EQ(WEXITSTATUS(status), 128 + sig);
-    EXPECT_EQ(landscape::test::countEntries(dir.file("out")), 0u);  // no file, not even a staging folder
+    EXPECT_FALSE(std::filesystem::exists(dir.file("out")));  // no file, not even the folder the run created
     std::ifstream log(dir.file("log.txt"));
     const std::string said((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
     EXPECT_NE(said.find("interrupted by"), std::string::npos) << said;

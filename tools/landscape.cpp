@@ -66,6 +66,9 @@ Interrupted::Interrupted(int sig)
 void installInterruptHandlers() {
   std::signal(SIGINT, onInterrupt);
   std::signal(SIGTERM, onInterrupt);
+  // a file size limit (ulimit -f) makes writes fail (EFBIG) like a full disk, with one message,
+  // instead of killing the process mid-write
+  std::signal(SIGXFSZ, SIG_IGN);
 }
 
 void checkInterrupted() {

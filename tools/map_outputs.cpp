@@ -105,7 +105,13 @@ void writeMapPoints(const std::string& path, const std::string& shown_as, const 
                           "COUNT 1 1 1\nWIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA ascii\n");
     return;
   }
-  if (pcl::io::savePCDFileBinary(path, cloud) != 0) throw OutputError(shown_as, "write failed");
+  int status = -1;
+  try {
+    status = pcl::io::savePCDFileBinary(path, cloud);
+  } catch (const std::exception& e) {  // PCL throws when the disk is full (raw_fallocate)
+    throw OutputError(shown_as, std::string("write failed (disk full?): ") + e.what());
+  }
+  if (status != 0) throw OutputError(shown_as, "write failed (disk full?)");
 }
 
 nlohmann::json writeMapOutputs(StagedFolder& out, OccupancyMapBuilder& builder, const Trajectory& trajectory,

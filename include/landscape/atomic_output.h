@@ -34,7 +34,12 @@ private:
 void writeTextAtomic(const std::string& path, const std::string& text);
 
 /// \brief A set of output files staged in a hidden folder inside `folder` and moved into it
-/// together by commit(); without commit() the staging folder is removed.
+/// together by commit(); without commit() the staging folder is removed (and `folder` too if
+/// this object created it and it is empty). One StagedFolder at a time holds a folder (a lock
+/// on it, released with the process); a second one throws OutputError. commit() removes the
+/// files the previous commit into the folder wrote (its `.landscape-outputs` list) that this
+/// one did not, and never a file the project did not write. Staging left by dead processes is
+/// removed.
 class StagedFolder {
 public:
   /// Creates `folder` if needed. \throws OutputError when it cannot be created or written.
@@ -51,9 +56,13 @@ public:
   void commit();
 
 private:
-  std::string folder_;
-  std::string staging_;
-  std::vector<std::string> names_;
+ void release();
+
+ std::string folder_;
+ std::string staging_;
+ std::vector<std::string> names_;
+ bool created_ = false, committed_ = false;
+ int lock_ = -1;
 };
 
 }  // namespace landscape
