@@ -152,6 +152,12 @@ MapYaml parseYaml(const std::string& path) {
 
 /// Reads a P5 or P2 PGM into 8-bit values, top row first.
 std::vector<unsigned char> readPgm(const std::string& path, int& width, int& height) {
+  // a regular file only, whose size bounds what the header may ask for: `image: /dev/zero` read
+  // forever and a header of 100000 x 100000 allocated 10 GB before a pixel was read (issue #21)
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw InputError(path, 0, "the map image is not a regular file");
+  const auto file_bytes = static_cast<double>(fs::file_size(path, ec));
+  if (ec) throw InputError(path, 0, "cannot read the map image's size: " + ec.message());
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "cannot open the map image");
   std::string magic;
@@ -173,6 +179,11 @@ std::vector<unsigned char> readPgm(const std::string& path, int& width, int& hei
   const long w = next(), h = next(), maxval = next();
   if (w <= 0 || h <= 0 || w > 100000 || h > 100000) throw InputError(path, 0, "PGM size out of range");
   if (maxval <= 0 || maxval > 255) throw InputError(path, 0, "PGM maxval must be 1..255");
+  // P5: a byte a pixel; P2: at least a digit and a separator
+  if (static_cast<double>(w) * static_cast<double>(h) * (magic == "P5" ? 1.0 : 2.0) > file_bytes)
+    throw InputError(path, 0,
+                     "PGM size " + std::to_string(w) + " x " + std::to_string(h) +
+                         " needs more pixels than the file holds (truncated?)");
   width = static_cast<int>(w);
   height = static_cast<int>(h);
   std::vector<unsigned char> pixels(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));

@@ -390,3 +390,24 @@ TEST(SequenceMap, TheOctoMapBaselineRemovesTheCrossingPersonAndKeepsTheWalls) {
   EXPECT_NE(no_poses.err.find("--trajectory is required"), std::string::npos) << no_poses.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("out3")));
 }
+
+// Issue #21, case 4: the map reader allocated what the PGM header said (100000 x 100000: 10 GB)
+// and read `image: /dev/zero` forever.
+TEST(MapServerProbeFindings, AnImageThatIsNoFileOrSmallerThanItsHeaderIsAnInputError) {
+  landscape::test::TempDir dir;
+  const std::string yaml =
+      "resolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  EXPECT_THROW(readMapServer(dir.write("zero.yaml", "image: /dev/zero\n" + yaml)), InputError);
+  dir.write("huge.pgm", "P5\n100000 100000\n255\n" + std::string(64, '\0'));
+  try {
+    readMapServer(dir.write("huge.yaml", "image: huge.pgm\n" + yaml));
+    ADD_FAILURE() << "a 10 GB header accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("needs more pixels than the file holds"), std::string::npos)
+        << e.what();
+  }
+  dir.write("ascii.pgm", "P2\n3000 3000\n255\n0 0 0\n");
+  EXPECT_THROW(readMapServer(dir.write("ascii.yaml", "image: ascii.pgm\n" + yaml)), InputError);
+  dir.write("ok.pgm", "P5\n2 1\n255\n" + std::string("\xfe\x00", 2));
+  EXPECT_EQ(readMapServer(dir.write("ok.yaml", "image: ok.pgm\n" + yaml)).width, 2);
+}
