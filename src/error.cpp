@@ -28,4 +28,14 @@ InputError::InputError(std::string file, std::size_t line, const std::string& pr
 OutputError::OutputError(const std::string& path, const std::string& problem)
     : std::runtime_error(finalPlace(path) + ": " + problem) {}
 
+namespace {
+void (*g_interrupt_check)() = nullptr;
+}
+
+void setInterruptCheck(void (*check)()) { g_interrupt_check = check; }
+
+void checkInterrupt() {
+  if (g_interrupt_check != nullptr) g_interrupt_check();
+}
+
 }  // namespace landscape

@@ -37,6 +37,7 @@ LineSource::~LineSource() {
 
 bool LineSource::refill() {
   if (eof_) return false;
+  checkInterrupt();  // a reader skipping a gigabyte of lines without a scan ignored SIGINT (#21)
   const int n = gzread(static_cast<gzFile>(gz_), buffer_.data(), static_cast<unsigned>(buffer_.size()));
   if (n < 0) {
     int code = 0;

@@ -26,6 +26,7 @@ landscape_test(test_evaluation)
 landscape_test(test_landscape_filter)
 landscape_test(test_classifier)
 landscape_test(test_slam)
+target_link_libraries(test_slam PRIVATE ZLIB::ZLIB)  # writes a gzip log
 landscape_test(test_occupancy_map)
 landscape_test(test_filter_custom_point)
 

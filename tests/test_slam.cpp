@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <zlib.h>
 
 #include <chrono>
 #include <cmath>
@@ -298,6 +299,35 @@ TEST(SlamCli, SigintStopsWithinASecondAndLeavesNoOutput) {
     const std::string said((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
     EXPECT_NE(said.find("interrupted by"), std::string::npos) << said;
   }
+}
+
+// Issue #21, case 7: SIGINT was checked once per scan, so while a reader skipped lines that hold
+// no scan (a gigabyte of empty lines) the process ignored it for 24 s.
+TEST(SlamCli, SigintStopsAReaderThatSkipsLinesWithoutScans) {
+  landscape::test::TempDir dir;
+  const std::string log = dir.file("empty_lines.log.gz");
+  {
+    gzFile gz = gzopen(log.c_str(), "wb1");
+    ASSERT_NE(gz, nullptr);
+    const std::string block(1 << 20, '\n');
+    for (int i = 0; i < 400; ++i)
+      ASSERT_EQ(gzwrite(gz, block.data(), static_cast<unsigned>(block.size())),
+                static_cast<int>(block.size()));
+    gzclose(gz);
+  }
+  const pid_t pid =
+      spawnCli({"classify", log, "--format", "cmu", "--out", dir.file("labels.csv")}, dir.file("log.txt"));
+  ASSERT_GT(pid, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, WNOHANG), 0) << "the run ended before the signal: make the input longer";
+  const auto sent = std::chrono::steady_clock::now();
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count(), 1.0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("labels.csv")));
 }
 
 TEST(SlamCli, TheSameInputGivesByteIdenticalOutputs) {

@@ -66,6 +66,7 @@ Interrupted::Interrupted(int sig)
 void installInterruptHandlers() {
   std::signal(SIGINT, onInterrupt);
   std::signal(SIGTERM, onInterrupt);
+  landscape::setInterruptCheck(&checkInterrupted);
   // a file size limit (ulimit -f) makes writes fail (EFBIG) like a full disk, with one message,
   // instead of killing the process mid-write
   std::signal(SIGXFSZ, SIG_IGN);

@@ -30,4 +30,11 @@ public:
   OutputError(const std::string& path, const std::string& problem);
 };
 
+/// \brief Cancellation of long loops inside the library: the readers call checkInterrupt() as
+/// they go (every buffer of input, also while they skip lines that hold no scan), which calls
+/// the check installed here. A program that handles SIGINT installs a check that throws its own
+/// exception; by default there is none.
+void setInterruptCheck(void (*check)());
+void checkInterrupt();
+
 }  // namespace landscape
