@@ -287,6 +287,10 @@ void addSlamCommand(CLI::App& app) {
   cmd->add_option("--loop-fitness-factor", opt->slam.loop_fitness_factor, "see --loop-max-fitness")->capture_default_str();
   cmd->add_option("--loop-drift", opt->slam.loop_drift, "share of the path a loop may have drifted")
       ->capture_default_str();
+  cmd->add_option("--loop-optimise-chi2", opt->slam.loop_optimise_chi2,
+                  "closures the graph already agrees with (chi2 at most this) are added without optimising")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--odometry-sigma-translation", opt->slam.odometry_translation,
                   "odometry noise: sigma of translation, m per sqrt(m)")
       ->capture_default_str();

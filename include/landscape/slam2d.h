@@ -86,10 +86,12 @@ struct SlamParams {
   int loop_candidate_spacing = 10;    ///< keyframes between two candidates of one keyframe
   double loop_max_chi2 = 16.0;        ///< a closure whose error after optimisation exceeds this is dropped
   /// Closures that the graph already agrees with (chi2 at the current poses at most this) are
-  /// added without optimising: revisits of a closed area add many, and optimising the whole graph
-  /// for each made the cost quadratic in the log (intel-corrected x3: 74 of 131 s). finish()
-  /// optimises them all.
-  double loop_optimise_chi2 = 16.0;
+  /// added without optimising; finish() optimises them all. Revisits of a closed area add many,
+  /// and optimising the whole graph for each makes the cost quadratic in the log
+  /// (intel-corrected x3: 74 of 131 s; 16 cut it to 4 s). Off (0) by default: on the sparse
+  /// orebro log with drift it raised ATE on two seeds of three (0.185 -> 0.595 m, 0.132 -> 0.605
+  /// m at 16; at 1 too), why is not yet known. For long logs of dense scans.
+  double loop_optimise_chi2 = 0.0;
   /// Odometry noise model (a random walk, as the simulator's): over a motion of distance d and
   /// turn a, sigma_t = odometry_translation * sqrt(d), sigma_r = odometry_rotation * sqrt(d + |a|).
   /// It sets the motion check and the odometry constraint between keyframes.
