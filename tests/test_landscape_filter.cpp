@@ -204,6 +204,52 @@ TYPED_TEST(LandscapeFilterTest, RejectsBadParameters) {
   EXPECT_TRUE(filter.getRemovedIndices()->empty());
 }
 
+/// The static and dynamic indices one filter call gives.
+template <typename PointT>
+std::set<int> staticIndices(LandscapeFilter<PointT>& filter) {
+  pcl::Indices kept;
+  filter.filter(kept);
+  return asSet(kept);
+}
+
+TYPED_TEST(LandscapeFilterTest, WindowCloudMovedOrEditedInPlaceIsIndexedAgain) {
+  auto w = simulatedWindow<TypeParam>(3);
+  // window clouds the pipeline owns and may correct in place
+  std::vector<typename pcl::PointCloud<TypeParam>::Ptr> owned;
+  std::vector<typename pcl::PointCloud<TypeParam>::ConstPtr> window;
+  for (const auto& c : w.window) {
+    owned.push_back(std::make_shared<pcl::PointCloud<TypeParam>>(*c));
+    window.push_back(owned.back());
+  }
+  LandscapeFilter<TypeParam> filter(true);
+  filter.setInputCloud(w.cloud);
+  filter.setWindow(window);
+  const std::set<int> before = staticIndices(filter);
+  EXPECT_EQ(filter.getCacheSize(), window.size());
+  const auto fresh = [&] {
+    LandscapeFilter<TypeParam> f(true);
+    f.setInputCloud(w.cloud);
+    f.setWindow(window);
+    return staticIndices(f);
+  };
+  // an ICP correction moves the nearest window clouds' poses in place
+  for (std::size_t k = 0; k < 4; ++k) owned[k]->sensor_origin_.x() += 0.3f;
+  const std::set<int> moved = fresh();
+  ASSERT_NE(moved, before);  // the move matters to the result
+  EXPECT_EQ(staticIndices(filter), moved);
+  // editing points in place is seen too
+  for (std::size_t k = 0; k < 4; ++k)
+    for (auto& p : *owned[k]) p.y += 0.4f;
+  const std::set<int> edited = fresh();
+  ASSERT_NE(edited, moved);
+  EXPECT_EQ(staticIndices(filter), edited);
+  // unchanged clouds are reused, and clearCache drops them
+  EXPECT_EQ(filter.getCacheSize(), window.size());
+  filter.clearCache();
+  EXPECT_EQ(filter.getCacheSize(), 0u);
+  EXPECT_EQ(staticIndices(filter), edited);
+}
+
 class LandscapeFilterSeeds : public ::testing::TestWithParam<std::uint64_t> {};
 
 TEST_P(LandscapeFilterSeeds, StreamMatchesTheFilterAndFindsMovers) {

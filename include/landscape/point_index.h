@@ -4,11 +4,11 @@
 /// nanoflann answers exact 1-NN queries about 12x faster per query than pcl::KdTreeFLANN on this
 /// machine (FLANN opens an OpenMP region per call); tests/benchmarks/bench_kdtree measures both.
 
+#include <Eigen/Geometry>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 namespace landscape {
 
@@ -80,6 +80,32 @@ private:
   mutable std::vector<float> spacing_;
   bool surface_spacing_ = false;
   Beams beams_;
+};
+
+/// A 64-bit fingerprint of float data (a cache key: clouds with the same bits get the same value,
+/// and any change of a coordinate changes it with probability 1 - 2^-64 for practical purposes).
+/// Each 32-bit word is mixed in as in MurmurHash3's 64-bit finaliser steps.
+class CloudFingerprint {
+ public:
+  void add(const float* values, std::size_t count) {
+    for (std::size_t i = 0; i < count; ++i) {
+      std::uint32_t word;
+      std::memcpy(&word, values + i, sizeof word);
+      add(word);
+    }
+  }
+  void add(std::uint64_t word) {
+    h_ ^= word * 0x9e3779b97f4a7c15ULL;
+    h_ = (h_ << 31 | h_ >> 33) * 0xff51afd7ed558ccdULL;
+  }
+  std::uint64_t value() const {
+    std::uint64_t h = h_ ^ (h_ >> 33);
+    h *= 0xc4ceb9fe1a85ec53ULL;
+    return h ^ (h >> 33);
+  }
+
+ private:
+  std::uint64_t h_ = 0x243f6a8885a308d3ULL;
 };
 
 }  // namespace landscape

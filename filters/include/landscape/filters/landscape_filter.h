@@ -2,11 +2,13 @@
 /// \file landscape_filter.h  landscape::LandscapeFilter: removes moving points (people, cars)
 /// from a cloud, judged against a window of other clouds.
 
+#include <pcl/filters/filter_indices.h>
+
+#include <cstdint>
 #include <map>
 #include <memory>
+#include <tuple>
 #include <vector>
-
-#include <pcl/filters/filter_indices.h>
 
 #include "landscape/landscape_classifier.h"
 #include "landscape/point_index.h"
@@ -54,6 +56,11 @@ namespace landscape {
  *
  * NaN policy: points with a non-finite coordinate are never returned, in either mode; they
  * are listed in getRemovedIndices().
+ *
+ * Window clouds are indexed once and reused while they stay in the window (a stream passes each
+ * cloud in many windows). The reuse is keyed on what the result depends on: the cloud's address,
+ * its sensor pose and a fingerprint of its coordinates, so a cloud moved or edited in place (an
+ * ICP correction of its pose) is indexed again. clearCache() drops every indexed cloud.
  *
  * \ingroup filters
  */
@@ -172,6 +179,11 @@ public:
   /** \brief Get every classifier parameter. */
   const ClassifierParams& getParams() const { return params_; }
 
+  /** \brief Drop the indexed window clouds (they are indexed again when next used). */
+  void clearCache() { cache_.clear(); }
+  /** \brief How many window clouds are held indexed for reuse. */
+  std::size_t getCacheSize() const { return cache_.size(); }
+
   /** \brief What the last filter() call found (reliability, node counts, energy). */
   const WindowResult& getWindowResult() const { return result_; }
   /** \brief What decided the label of each point of the last input cloud (indexed like the cloud;
@@ -216,8 +228,18 @@ private:
   double ground_threshold_ = 0.0;
   std::size_t image_rows_ = 0, image_columns_ = 0;
   float image_elevation_min_ = 0.0f, image_elevation_increment_ = 0.0f;
+  /// What an indexed window cloud depends on: its address, its sensor pose, and its size and
+  /// coordinates (fingerprinted).
+  struct CacheKey {
+    const PointCloud* cloud;
+    std::uint64_t fingerprint;
+    bool operator<(const CacheKey& o) const {
+      return std::tie(cloud, fingerprint) < std::tie(o.cloud, o.fingerprint);
+    }
+  };
+  static CacheKey cacheKey(const PointCloud& cloud);
   /// Window clouds already indexed, kept while they stay in the window (a stream reuses them).
-  mutable std::map<const PointCloud*, std::shared_ptr<IndexedScan>> cache_;
+  mutable std::map<CacheKey, std::shared_ptr<IndexedScan>> cache_;
 };
 
 /** \brief Streaming helper: keeps the last `window` clouds of a sequence and filters each new

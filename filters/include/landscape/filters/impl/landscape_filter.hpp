@@ -21,6 +21,16 @@ std::vector<int> LandscapeFilter<PointT>::getWindowOffsets() const {
 }
 
 template <typename PointT>
+typename LandscapeFilter<PointT>::CacheKey LandscapeFilter<PointT>::cacheKey(const PointCloud& cloud) {
+  CloudFingerprint f;
+  f.add(cloud.sensor_origin_.data(), 4);
+  f.add(cloud.sensor_orientation_.coeffs().data(), 4);
+  f.add(static_cast<std::uint64_t>(cloud.size()));
+  for (const PointT& p : cloud) f.add(p.data, 3);
+  return {&cloud, f.value()};
+}
+
+template <typename PointT>
 std::shared_ptr<IndexedScan> LandscapeFilter<PointT>::index(const PointCloud& cloud, std::vector<int>& cloud_index,
                                                             std::vector<int>& node_of_point,
                                                             std::vector<float>* ground_height) const {
@@ -164,15 +174,16 @@ void LandscapeFilter<PointT>::applyFilter(pcl::Indices& indices) {
       query.push_back(n);
     }
   }
-  // The window, reusing the clouds indexed by an earlier call.
-  std::map<const PointCloud*, std::shared_ptr<IndexedScan>> kept;
+  // The window, reusing the clouds indexed by an earlier call (same address, pose and points).
+  std::map<CacheKey, std::shared_ptr<IndexedScan>> kept;
   std::vector<const IndexedScan*> window;
   std::vector<int> unused, unused_nodes;
   for (const auto& cloud : window_) {
     if (!cloud) continue;
-    auto found = cache_.find(cloud.get());
+    const CacheKey key = cacheKey(*cloud);
+    auto found = cache_.find(key);
     std::shared_ptr<IndexedScan> scan = found != cache_.end() ? found->second : index(*cloud, unused, unused_nodes);
-    kept[cloud.get()] = scan;
+    kept[key] = scan;
     window.push_back(scan.get());
   }
   cache_ = std::move(kept);
