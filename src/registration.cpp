@@ -1,14 +1,15 @@
 // Registration: own ICP / point-to-plane / GICP on nanoflann, PCL's NDT.
 #include "landscape/registration.h"
 
-#include <chrono>
-#include <cmath>
-#include <stdexcept>
-
-#include <Eigen/Eigenvalues>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/ndt.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
 
 #include "landscape/error.h"
 #include "landscape/line_source.h"
@@ -277,11 +278,50 @@ std::vector<Eigen::Vector3f> voxelDownsample(const std::vector<Eigen::Vector3f>&
   return result;
 }
 
+namespace {
+
+bool isReturn(const Eigen::Vector3f& p) { return p.allFinite() && p.norm() >= kNoReturnRadius; }
+
+/// The returns of `points`, counting what was left out in `no_returns`.
+std::vector<Eigen::Vector3f> returnsOnly(const std::vector<Eigen::Vector3f>& points,
+                                         std::size_t& no_returns) {
+  std::vector<Eigen::Vector3f> out;
+  out.reserve(points.size());
+  for (const auto& p : points)
+    if (isReturn(p)) out.push_back(p);
+  no_returns += points.size() - out.size();
+  return out;
+}
+
+}  // namespace
+
+double autoVoxel(const std::vector<Eigen::Vector3f>& source, const std::vector<Eigen::Vector3f>& target) {
+  std::vector<float> range;
+  range.reserve(source.size() + target.size());
+  for (const auto* cloud : {&source, &target})
+    for (const auto& p : *cloud)
+      if (isReturn(p)) range.push_back(p.norm());
+  if (range.empty()) return kMinAutoVoxel;
+  const auto middle = range.begin() + static_cast<std::ptrdiff_t>(range.size() / 2);
+  std::nth_element(range.begin(), middle, range.end());
+  const double voxel = std::round(100.0 * kVoxelPerMedianRange * *middle) / 100.0;
+  return std::clamp(voxel, kMinAutoVoxel, kMaxAutoVoxel);
+}
+
+RegistrationSettings autoSettings(const std::vector<Eigen::Vector3f>& source,
+                                  const std::vector<Eigen::Vector3f>& target, RegistrationSettings base) {
+  base.voxel = autoVoxel(source, target);
+  base.huber = base.voxel;
+  base.neighbours = kAutoNeighbours;
+  return base;
+}
+
 RegistrationResult registerClouds(const std::vector<Eigen::Vector3f>& source, const std::vector<Eigen::Vector3f>& target,
                                   const RegistrationSettings& settings, const Eigen::Isometry3d& init) {
   const auto started = std::chrono::steady_clock::now();
-  const auto src = voxelDownsample(source, settings.voxel);
-  const auto dst = voxelDownsample(target, settings.voxel);
+  std::size_t no_returns = 0;
+  const auto src = voxelDownsample(returnsOnly(source, no_returns), settings.voxel);
+  const auto dst = voxelDownsample(returnsOnly(target, no_returns), settings.voxel);
   RegistrationResult r;
   if (settings.method == RegistrationMethod::Ndt) {
     r = ndt(src, dst, settings, init);
@@ -291,6 +331,7 @@ RegistrationResult registerClouds(const std::vector<Eigen::Vector3f>& source, co
   }
   r.source_points = src.size();
   r.target_points = dst.size();
+  r.no_returns = no_returns;
   r.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
   return r;
 }

@@ -322,6 +322,37 @@ TEST(CliRegister, AlignsTheKoidePairWithinTheReferenceAndRejectsBadMatrices) {
   EXPECT_NE(e.err.find("m.txt:4: expected 16 numbers"), std::string::npos) << e.err;
 }
 
+// Issue #20 item 2: with its defaults, register gave 0.246 m / 0.89 deg on koide (its 5107 + 4964
+// no-returns at the origin pinned it at the identity).
+TEST(CliRegister, DefaultsAlignBothRealPairsWithinTheirReferences) {
+  TempDir dir;
+  const auto k = sharedData("registration-pairs/koide/"),
+             c = sharedData("registration-pairs/libpointmatcher-car/");
+  struct Pair {
+    std::string source, target;
+    Eigen::Isometry3d reference;
+    double voxel;
+  };
+  for (const Pair& p :
+       {Pair{k + "251371071.pcd", k + "251370668.pcd", readTransform(k + "T_target_source.txt"), 0.13},
+        Pair{c + "car_cloud401.csv", c + "car_cloud400.csv",
+             readTransform(c + "carCloudList.csv", "car_cloud401"), 0.23}}) {
+    const auto r = runCli("register " + p.source + " " + p.target + " --json " + dir.file("r.json"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::ifstream js(dir.file("r.json"));
+    const auto j = nlohmann::json::parse(js);
+    Eigen::Matrix4d T;
+    for (int i = 0; i < 4; ++i)
+      for (int col = 0; col < 4; ++col) T(i, col) = j["T_target_source"][i][col].get<double>();
+    const Eigen::Isometry3d E = p.reference.inverse() * Eigen::Isometry3d(T);
+    EXPECT_LT(E.translation().norm(), 0.05) << p.source;
+    EXPECT_LT(Eigen::AngleAxisd(E.rotation()).angle() * 180.0 / M_PI, 0.3) << p.source;
+    EXPECT_NEAR(j["voxel"].get<double>(), p.voxel, 1e-9) << p.source;  // 1/30 of the median range
+  }
+  const auto bad = runCli("register " + k + "251371071.pcd " + k + "251370668.pcd --voxel -1");
+  EXPECT_EQ(bad.exit_code, 2);
+}
+
 // Issue #21, case 11: `info x > /dev/full` exited 0 having written nothing.
 TEST(CliProbeFindings, AStandardOutputThatCannotBeWrittenIsExit2) {
   const std::string sample = landscape::test::sourcePath("data/sample/sample.log");

@@ -15,6 +15,7 @@
 #include <random>
 #include <thread>
 
+#include "landscape/cloud_io.h"
 #include "landscape/correlative_matcher.h"
 #include "landscape/evaluation.h"
 #include "landscape/log_reader.h"
@@ -57,6 +58,27 @@ TEST(PoseGraph, ALoopClosureRemovesTheDriftOfASquare) {
   EXPECT_GT(before, 0.5);
   EXPECT_LT(error(), 0.2 * before);
   EXPECT_DOUBLE_EQ(g.poses()[0].x, 0.0);  // the first pose stays fixed
+}
+
+TEST(Registration, NoReturnsAtTheOriginNeverEnter) {
+  // the koide pair: about 5000 points of each scan at (0, 0, 0) pinned GICP at the identity
+  const auto k = landscape::test::sharedData("registration-pairs/koide/");
+  std::vector<Eigen::Vector3f> source, target;
+  for (const auto& p : loadCloud(k + "251371071.pcd")) source.emplace_back(p.x, p.y, p.z);
+  for (const auto& p : loadCloud(k + "251370668.pcd")) target.emplace_back(p.x, p.y, p.z);
+  const auto zeros = [](const std::vector<Eigen::Vector3f>& v) {
+    return static_cast<std::size_t>(
+        std::count_if(v.begin(), v.end(), [](const Eigen::Vector3f& p) { return p.norm() < 1e-3f; }));
+  };
+  ASSERT_GT(zeros(source) + zeros(target), 9000u);
+  const RegistrationResult r = registerClouds(source, target, autoSettings(source, target));
+  EXPECT_EQ(r.no_returns, zeros(source) + zeros(target));
+  const Eigen::Isometry3d E = readTransform(k + "T_target_source.txt").inverse() * r.T_target_source;
+  EXPECT_LT(E.translation().norm(), 0.05);
+  // the voxel: 1/30 of the returns' median range, clamped
+  EXPECT_NEAR(autoVoxel({{3.0f, 0, 0}, {0, 0, 0}}, {{0, 3.0f, 0}}), 0.1, 1e-12);
+  EXPECT_EQ(autoVoxel({{0.3f, 0, 0}}, {}), kMinAutoVoxel);
+  EXPECT_EQ(autoVoxel({{300.0f, 0, 0}}, {}), kMaxAutoVoxel);
 }
 
 TEST(Registration, ResidualFitnessIgnoresTheGapsBetweenSparseSamplesOfAWall) {

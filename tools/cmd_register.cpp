@@ -1,10 +1,11 @@
 // `landscape register SOURCE TARGET`: the rigid transform T_target_source between two clouds.
+#include <pcl/common/transforms.h>
+
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
-
 #include <nlohmann/json.hpp>
-#include <pcl/common/transforms.h>
 
 #include "commands.h"
 #include "landscape/atomic_output.h"
@@ -15,8 +16,11 @@
 namespace landscape::cli {
 namespace {
 
+constexpr const char* kAuto = "auto";
+
 struct RegisterOptions {
   std::string source, target, init, json, out;
+  std::string voxel = kAuto, huber = kAuto;
   std::string method = registrationMethodName(RegistrationSettings{}.method);
   Format format = Format::Auto;
   double min_range = 0.0;
@@ -33,19 +37,53 @@ std::vector<Eigen::Vector3f> points(const Cloud& cloud, double min_range) {
   return out;
 }
 
+/// A length option: "auto", or a number of metres at least 0.
+std::string checkLength(const std::string& value) {
+  if (value == kAuto) return {};
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(value, &used);
+    if (used == value.size() && std::isfinite(v) && v >= 0.0) return {};
+  } catch (const std::exception&) {
+  }
+  return "'" + value + "' is neither auto nor a length of at least 0 m";
+}
+
+/// The settings the options ask for: "auto" lengths chosen from the clouds (autoSettings).
+RegistrationSettings chosenSettings(const RegisterOptions& opt, const std::vector<Eigen::Vector3f>& source,
+                                    const std::vector<Eigen::Vector3f>& target) {
+  RegistrationSettings s = opt.settings;
+  s.method = parseRegistrationMethod(opt.method);
+  s.voxel = opt.voxel == kAuto ? autoVoxel(source, target) : std::stod(opt.voxel);
+  s.huber = opt.huber == kAuto ? s.voxel : std::stod(opt.huber);
+  return s;
+}
+
 void runRegister(RegisterOptions& opt) {
-  opt.settings.method = parseRegistrationMethod(opt.method);
   const Cloud source = loadCloud(opt.source, opt.format);
   const Cloud target = loadCloud(opt.target, opt.format);
   const Eigen::Isometry3d init = opt.init.empty() ? Eigen::Isometry3d::Identity() : readTransform(opt.init);
-  const RegistrationResult r = registerClouds(points(source, opt.min_range), points(target, opt.min_range), opt.settings, init);
+  const std::vector<Eigen::Vector3f> source_points = points(source, opt.min_range),
+                                     target_points = points(target, opt.min_range);
+  const RegistrationSettings settings = chosenSettings(opt, source_points, target_points);
+  const RegistrationResult r = registerClouds(source_points, target_points, settings, init);
   const Eigen::Matrix4d& T = r.T_target_source.matrix();
   nlohmann::json rows = nlohmann::json::array();
   for (int i = 0; i < 4; ++i) rows.push_back({T(i, 0), T(i, 1), T(i, 2), T(i, 3)});
-  const nlohmann::json j = {{"source", opt.source}, {"target", opt.target}, {"method", opt.method},
-                            {"T_target_source", rows}, {"converged", r.converged}, {"iterations", r.iterations},
-                            {"fitness", r.fitness}, {"residual_fitness", r.residual_fitness}, {"inlier_ratio", r.inlier_ratio},
-                            {"source_points", r.source_points}, {"target_points", r.target_points},
+  const nlohmann::json j = {{"source", opt.source},
+                            {"target", opt.target},
+                            {"method", opt.method},
+                            {"T_target_source", rows},
+                            {"converged", r.converged},
+                            {"iterations", r.iterations},
+                            {"fitness", r.fitness},
+                            {"residual_fitness", r.residual_fitness},
+                            {"inlier_ratio", r.inlier_ratio},
+                            {"source_points", r.source_points},
+                            {"target_points", r.target_points},
+                            {"no_returns", r.no_returns},
+                            {"voxel", settings.voxel},
+                            {"huber", settings.huber},
                             {"time_ms", r.milliseconds}};
   if (!opt.out.empty()) {
     Cloud aligned;
@@ -57,8 +95,11 @@ void runRegister(RegisterOptions& opt) {
   std::printf("T_target_source (%s, %s, %d iterations, %.1f ms):\n", opt.method.c_str(), r.converged ? "converged" : "not converged",
               r.iterations, r.milliseconds);
   for (int i = 0; i < 4; ++i) std::printf("  %12.6f %12.6f %12.6f %12.6f\n", T(i, 0), T(i, 1), T(i, 2), T(i, 3));
-  std::printf("fitness %.6f m^2 (residual %.6f), inlier ratio %.3f, %zu source / %zu target points\n", r.fitness,
-              r.residual_fitness, r.inlier_ratio, r.source_points, r.target_points);
+  std::printf(
+      "fitness %.6f m^2 (residual %.6f), inlier ratio %.3f, %zu source / %zu target points (voxel %.2f m, "
+      "huber %.2f m; %zu no-returns left out)\n",
+      r.fitness, r.residual_fitness, r.inlier_ratio, r.source_points, r.target_points, settings.voxel,
+      settings.huber, r.no_returns);
 }
 
 }  // namespace
@@ -66,16 +107,24 @@ void runRegister(RegisterOptions& opt) {
 void addRegisterCommand(CLI::App& app) {
   auto opt = std::make_shared<RegisterOptions>();
   RegistrationSettings& s = opt->settings;
+  s.neighbours = kAutoNeighbours;
   CLI::App* cmd = app.add_subcommand("register", "rigid registration of two clouds: T_target_source");
   cmd->add_option("source", opt->source, "cloud to move (PCD, PLY, CSV, KITTI)")->required();
   cmd->add_option("target", opt->target, "cloud to align onto")->required();
   addFormatOption(*cmd, opt->format);
   cmd->add_option("--method", opt->method, "icp, plane (point-to-plane), gicp or ndt")
       ->check(CLI::IsMember({"icp", "plane", "gicp", "ndt"}))->capture_default_str();
-  cmd->add_option("--voxel", s.voxel, "voxel downsampling, m (0: none)")->capture_default_str();
+  char voxel_rule[96];
+  std::snprintf(voxel_rule, sizeof voxel_rule, "auto: 1/%g of the median range, %g-%g m",
+                1.0 / kVoxelPerMedianRange, kMinAutoVoxel, kMaxAutoVoxel);
+  cmd->add_option("--voxel", opt->voxel, "voxel downsampling, m (0: none; " + std::string(voxel_rule) + ")")
+      ->check(checkLength)
+      ->capture_default_str();
   cmd->add_option("--max-distance", s.max_distance, "correspondence rejection distance, m")->capture_default_str();
   cmd->add_option("--max-iterations", s.max_iterations, "iteration limit")->capture_default_str();
-  cmd->add_option("--huber", s.huber, "Huber kernel width, m (0: least squares)")->capture_default_str();
+  cmd->add_option("--huber", opt->huber, "Huber kernel width, m (0: least squares; auto: the voxel)")
+      ->check(checkLength)
+      ->capture_default_str();
   cmd->add_option("--neighbours", s.neighbours, "points per normal / covariance")->capture_default_str();
   cmd->add_option("--ndt-resolution", s.ndt_resolution, "NDT cell size, m")->capture_default_str();
   cmd->add_flag("--planar", s.planar, "estimate x, y and yaw only");

@@ -30,6 +30,25 @@ struct RegistrationSettings {
   double ndt_resolution = 1.0;      ///< m; NDT cell size
 };
 
+/// Points this close to the origin of their cloud (m), or with a non-finite coordinate, are no
+/// returns (scanners write them as zeros: about 5000 per koide scan) and never enter a
+/// registration: they would pin it at the identity.
+constexpr double kNoReturnRadius = 1e-3;
+
+/// \brief Settings chosen from the clouds, for two 3D scans (`landscape register` with no options):
+/// GICP on voxels of kVoxelPerMedianRange of the clouds' median range (clamped to
+/// [kMinAutoVoxel, kMaxAutoVoxel]; KISS-ICP likewise derives its voxel from the range), a Huber
+/// kernel as wide as a voxel and kAutoNeighbours points per covariance. koide: 0.13 m, car: 0.23 m.
+constexpr double kVoxelPerMedianRange = 1.0 / 30.0;
+constexpr double kMinAutoVoxel = 0.05, kMaxAutoVoxel = 1.0;  ///< m
+constexpr int kAutoNeighbours = 10;
+/// The voxel (m) for two clouds: kVoxelPerMedianRange times the median distance of their returns
+/// from their origins, clamped, rounded to 1 cm.
+double autoVoxel(const std::vector<Eigen::Vector3f>& source, const std::vector<Eigen::Vector3f>& target);
+/// `base` with the voxel, Huber width and neighbours chosen from the clouds (see autoVoxel).
+RegistrationSettings autoSettings(const std::vector<Eigen::Vector3f>& source,
+                                  const std::vector<Eigen::Vector3f>& target, RegistrationSettings base = {});
+
 /// \brief What a registration found.
 struct RegistrationResult {
   Eigen::Isometry3d T_target_source = Eigen::Isometry3d::Identity();
@@ -44,10 +63,12 @@ struct RegistrationResult {
   double inlier_ratio = 0.0;  ///< share of source points with a correspondence within max_distance
   Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();  ///< (rx ry rz tx ty tz)
   std::size_t source_points = 0, target_points = 0;  ///< after downsampling
+  std::size_t no_returns = 0;                        ///< points of both clouds left out (kNoReturnRadius)
   double milliseconds = 0.0;  ///< everything: downsampling, KD-tree, normals, iterations
 };
 
-/// \brief Registers `source` onto `target` from the initial guess `init`.
+/// \brief Registers `source` onto `target` from the initial guess `init`. No-returns
+/// (kNoReturnRadius) are left out of both.
 RegistrationResult registerClouds(const std::vector<Eigen::Vector3f>& source, const std::vector<Eigen::Vector3f>& target,
                                   const RegistrationSettings& settings,
                                   const Eigen::Isometry3d& init = Eigen::Isometry3d::Identity());
