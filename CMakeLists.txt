@@ -30,6 +30,7 @@ find_package(ZLIB REQUIRED)
 find_package(PNG REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+include(cmake/rosbag.cmake)
 
 # Per-target warnings, used by every target of the project.
 add_library(landscape_warnings INTERFACE)
@@ -42,6 +43,14 @@ if(LANDSCAPE_FUZZ)
 endif()
 
 # ---- core library -----------------------------------------------------------
+# The bag reader alone sees the ROS headers (cmake/rosbag.cmake).
+add_library(landscape_rosbag_reader OBJECT src/rosbag_reader.cpp)
+target_compile_features(landscape_rosbag_reader PRIVATE cxx_std_17)
+target_include_directories(landscape_rosbag_reader PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(landscape_rosbag_reader SYSTEM PRIVATE ${LANDSCAPE_ROSBAG_INCLUDE_DIRS})
+target_link_libraries(landscape_rosbag_reader PRIVATE Eigen3::Eigen landscape_warnings)
+set_target_properties(landscape_rosbag_reader PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
 add_library(landscape_slam
   src/error.cpp
   src/line_source.cpp
@@ -72,6 +81,7 @@ add_library(landscape_slam
   src/slam2d.cpp
   src/slam3d.cpp
   filters/src/landscape_filter.cpp
+  $<TARGET_OBJECTS:landscape_rosbag_reader>
 )
 add_library(landscape_slam::landscape_slam ALIAS landscape_slam)
 target_compile_features(landscape_slam PUBLIC cxx_std_17)
@@ -84,7 +94,7 @@ target_include_directories(landscape_slam PUBLIC
 target_include_directories(landscape_slam SYSTEM PUBLIC ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(landscape_slam
   PUBLIC ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES} Eigen3::Eigen
-  PRIVATE ZLIB::ZLIB PNG::PNG Ceres::ceres $<BUILD_INTERFACE:landscape_warnings>)
+  PRIVATE ZLIB::ZLIB PNG::PNG Ceres::ceres ${LANDSCAPE_ROSBAG_LIBRARIES} $<BUILD_INTERFACE:landscape_warnings>)
 target_compile_definitions(landscape_slam PUBLIC ${PCL_DEFINITIONS})
 set_target_properties(landscape_slam PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -88,13 +88,21 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
     return;
   }
   const fs::path target(path_);
+  // a missing folder is made (and removed again if the file is never committed)
+  for (fs::path dir = target.parent_path(); !dir.empty() && !fs::exists(dir, ec); dir = dir.parent_path())
+    created_.push_back(dir.string());
+  fs::create_directories(target.parent_path(), ec);
+  if (ec) throw OutputError(path_, "cannot create the output folder: " + ec.message());
   requireWritableFolder(target.parent_path(), path_);
   removeDeadStaging(target.parent_path());
   temporary_ = (target.parent_path() / ("." + target.filename().string() + ".tmp-" + uniqueSuffix())).string();
 }
 
 AtomicFile::~AtomicFile() {
-  if (!committed_ && !device_) std::remove(temporary_.c_str());
+  if (committed_ || device_) return;
+  std::remove(temporary_.c_str());
+  std::error_code ec;
+  for (const auto& dir : created_) fs::remove(dir, ec);  // only while empty
 }
 
 void AtomicFile::commit() {

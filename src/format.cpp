@@ -17,11 +17,18 @@ namespace fs = std::filesystem;
 
 namespace {
 const std::vector<std::pair<Format, std::string>>& formatTable() {
-  static const std::vector<std::pair<Format, std::string>> table = {
-      {Format::Auto, "auto"}, {Format::Cmu, "cmu"},   {Format::Carmen, "carmen"},
-      {Format::Dpslam, "dpslam"}, {Format::Pcd, "pcd"}, {Format::Ply, "ply"},
-      {Format::Csv, "csv"},   {Format::Kitti, "kitti"}, {Format::DynamicMap, "dynamicmap"},
-      {Format::KittiSequence, "kitti-sequence"}, {Format::CloudFolder, "cloud-folder"}};
+  static const std::vector<std::pair<Format, std::string>> table = {{Format::Auto, "auto"},
+                                                                    {Format::Cmu, "cmu"},
+                                                                    {Format::Carmen, "carmen"},
+                                                                    {Format::Dpslam, "dpslam"},
+                                                                    {Format::RosBag, "bag"},
+                                                                    {Format::Pcd, "pcd"},
+                                                                    {Format::Ply, "ply"},
+                                                                    {Format::Csv, "csv"},
+                                                                    {Format::Kitti, "kitti"},
+                                                                    {Format::DynamicMap, "dynamicmap"},
+                                                                    {Format::KittiSequence, "kitti-sequence"},
+                                                                    {Format::CloudFolder, "cloud-folder"}};
   return table;
 }
 
@@ -109,7 +116,8 @@ Format parseFormat(const std::string& name) {
 }
 
 bool isLaserLog(Format format) {
-  return format == Format::Cmu || format == Format::Carmen || format == Format::Dpslam;
+  return format == Format::Cmu || format == Format::Carmen || format == Format::Dpslam ||
+         format == Format::RosBag;
 }
 
 bool isSequence(Format format) {
@@ -124,11 +132,21 @@ Format detectFormat(const std::string& path) {
     if (fs::is_directory(fs::path(path) / "pcd")) return Format::DynamicMap;
     if (fs::is_directory(fs::path(path) / "velodyne")) return Format::KittiSequence;
     if (fs::is_regular_file(fs::path(path) / "trajectory.tum")) return Format::CloudFolder;
+    if (fs::is_regular_file(fs::path(path) / "metadata.yaml"))
+      throw InputError(
+          path, 0,
+          "a ROS 2 bag (rosbag2): not read, Debian 12 ships no rosbag2 library; convert it to a ROS 1 bag");
     throw InputError(path, 0,
                      "folder is no sequence: expected pcd/ (DynamicMap), velodyne/ + poses.txt (KITTI) or clouds with trajectory.tum");
   }
   const std::string head = readHead(path, 4096);
   if (head.empty()) throw InputError(path, 0, "empty file");
+  if (startsWith(head, "#ROSBAG V2.0")) return Format::RosBag;
+  if (startsWith(head, "\x89MCAP") || startsWith(head, "SQLite format 3"))
+    throw InputError(path, 0,
+                     "a ROS 2 bag file (MCAP or SQLite): not read, Debian 12 ships no rosbag2 library");
+  if (startsWith(head, "#ROSBAG"))
+    throw InputError(path, 0, "a ROS bag of a version other than 2.0 (ROS 1): not read");
   const bool binary = std::any_of(head.begin(), head.end(), [](char c) {
     const auto u = static_cast<unsigned char>(c);
     return u == 0 || (u < 32 && c != '\n' && c != '\r' && c != '\t');

@@ -53,10 +53,10 @@ std::vector<Eigen::Isometry3d> readKittiPoses(const std::string& folder) {
 
 }  // namespace
 
-FrameReader::FrameReader(const std::string& path, Format format)
+FrameReader::FrameReader(const std::string& path, Format format, const BagTopics& topics)
     : path_(path), format_(format == Format::Auto ? detectFormat(path) : format) {
   if (isLaserLog(format_)) {
-    log_ = openLog(path, format_);
+    log_ = openLog(path, format_, topics);
   } else if (format_ == Format::DynamicMap) {
     files_ = listSequenceFrames(path, "pcd", {".pcd"});
   } else if (format_ == Format::KittiSequence) {

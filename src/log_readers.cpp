@@ -1,7 +1,5 @@
 /// Streaming readers for the CMU, CARMEN and DP-SLAM laser log formats
 /// (formats as described in ../shared/data/README.md).
-#include "landscape/log_reader.h"
-
 #include <cmath>
 #include <iostream>
 #include <sstream>
@@ -10,6 +8,8 @@
 
 #include "landscape/error.h"
 #include "landscape/line_source.h"
+#include "landscape/log_reader.h"
+#include "landscape/rosbag_reader.h"
 
 namespace landscape {
 namespace {
@@ -26,7 +26,10 @@ bool equalsIgnoreCase(std::string_view a, std::string_view b) {
 class TextLogReader : public LogReader {
 public:
   explicit TextLogReader(const std::string& path) : source_(path) {
-    warn_ = [](const std::string& message) { std::cerr << "landscape: warning: " << message << "\n"; };
+    // the first kWarningsShown on stderr, the rest counted once when the log ends
+    warn_ = [this](const std::string& message) {
+      if (++default_warnings_ <= kWarningsShown) std::cerr << "landscape: warning: " << message << "\n";
+    };
   }
 
   bool next(Scan& scan) override {
@@ -46,6 +49,11 @@ public:
       return true;
     }
     stats_.bytes = source_.bytesRead();
+    if (default_warnings_ > kWarningsShown) {
+      std::cerr << "landscape: warning: " << source_.path() << ": " << default_warnings_ - kWarningsShown
+                << " more warnings like these\n";
+      default_warnings_ = kWarningsShown;  // said once
+    }
     if (stats_.lines == 0) fail(0, "empty file");
     // a log without one scan is the wrong file or the wrong --format (a CARMEN reader skips
     // the records it does not know, so a CMU log read as CARMEN would be "empty")
@@ -125,6 +133,7 @@ private:
   }
 
   WarningHandler warn_;
+  std::size_t default_warnings_ = 0;
   double last_timestamp_ = 0.0;
 };
 
@@ -346,9 +355,11 @@ bool carmenNoReturn(double range, double range_max) {
   return false;
 }
 
-std::unique_ptr<LogReader> openLog(const std::string& path, Format format) {
+std::unique_ptr<LogReader> openLog(const std::string& path, Format format, const BagTopics& topics) {
   if (format == Format::Auto) format = detectFormat(path);
   switch (format) {
+    case Format::RosBag:
+      return openRosBag(path, topics);
     case Format::Cmu: return std::make_unique<CmuReader>(path);
     case Format::Carmen: return std::make_unique<CarmenReader>(path);
     case Format::Dpslam: return std::make_unique<DpslamReader>(path);

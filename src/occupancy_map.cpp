@@ -1,15 +1,20 @@
 // OctoMap insertion, projection and file IO (see occupancy_map.h).
 #include "landscape/occupancy_map.h"
-#include "landscape/voxel_nodes.h"
+
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <iostream>
 #include <limits>
 #include <stdexcept>
 
 #include "landscape/atomic_output.h"
 #include "landscape/error.h"
+#include "landscape/voxel_nodes.h"
 
 namespace landscape {
 
@@ -314,12 +319,45 @@ OccupancyGrid projectTo2D(const octomap::OcTree& tree, double z_min, double z_ma
   return grid;
 }
 
+namespace {
+/// Keeps standard error quiet while it lives: Debian's OctoMap is built with its debug output on
+/// and prints "Writing N nodes to output stream... done." there on every write.
+class QuietStderr {
+ public:
+  QuietStderr() {
+    std::fflush(stderr);
+    std::cerr.flush();
+    saved_ = ::dup(STDERR_FILENO);
+    const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+    if (saved_ >= 0 && null >= 0) ::dup2(null, STDERR_FILENO);
+    if (null >= 0) ::close(null);
+  }
+  ~QuietStderr() {
+    std::fflush(stderr);
+    std::cerr.flush();
+    if (saved_ >= 0) {
+      ::dup2(saved_, STDERR_FILENO);
+      ::close(saved_);
+    }
+  }
+  QuietStderr(const QuietStderr&) = delete;
+  QuietStderr& operator=(const QuietStderr&) = delete;
+
+ private:
+  int saved_ = -1;
+};
+}  // namespace
+
 void writeOctree(const octomap::OcTree& tree, const std::string& path) {
   AtomicFile file(path);
   {
     std::ofstream out(file.temporaryPath(), std::ios::binary);
     const bool binary = path.size() >= 3 && path.compare(path.size() - 3, 3, ".bt") == 0;
-    const bool ok = binary ? tree.writeBinaryConst(out) : tree.write(out);
+    bool ok = false;
+    {
+      const QuietStderr quiet;
+      ok = binary ? tree.writeBinaryConst(out) : tree.write(out);
+    }
     out.flush();
     if (!ok || !out) throw OutputError(path, "write failed (disk full?)");
   }

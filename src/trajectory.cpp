@@ -1,5 +1,6 @@
 #include "landscape/trajectory.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -96,6 +97,63 @@ Trajectory relativeToFirst(const Trajectory& trajectory) {
   out.reserve(trajectory.size());
   for (const auto& s : trajectory) out.push_back({s.t, compose(first_inv, s.pose)});
   return out;
+}
+
+Trajectory tumOrder(const Trajectory& trajectory, double rate, TumStamping* how, bool stamps_known) {
+  TumStamping local;
+  TumStamping& h = how ? *how : local;
+  h = TumStamping();
+  Trajectory out = trajectory;
+  if (out.empty()) return out;
+  std::vector<double> stamps;
+  for (const auto& s : out) stamps.push_back(s.t);
+  std::sort(stamps.begin(), stamps.end());
+  const auto distinct = static_cast<std::size_t>(std::unique(stamps.begin(), stamps.end()) - stamps.begin());
+  if (!stamps_known || (out.size() > 1 && 2 * distinct < out.size())) {
+    h.invented = true;
+    for (std::size_t i = 0; i < out.size(); ++i) out[i].t = static_cast<double>(i) / rate;
+    return out;
+  }
+  for (std::size_t i = 1; i < out.size(); ++i) h.reordered += out[i].t < out[i - 1].t ? 1 : 0;
+  std::stable_sort(out.begin(), out.end(),
+                   [](const StampedPose& a, const StampedPose& b) { return a.t < b.t; });
+  for (std::size_t i = 1; i < out.size(); ++i)
+    if (out[i].t <= out[i - 1].t) {
+      out[i].t = out[i - 1].t + kTieStep;
+      ++h.ties;
+    }
+  if (h.reordered > 0) out = relativeToFirst(out);
+  return out;
+}
+
+ScanPoses::ScanPoses(const Trajectory& trajectory) : poses_(trajectory), used_(trajectory.size(), false) {
+  file_row_.resize(poses_.size());
+  for (std::size_t i = 0; i < file_row_.size(); ++i) file_row_[i] = i;
+  std::stable_sort(file_row_.begin(), file_row_.end(),
+                   [&](std::size_t a, std::size_t b) { return trajectory[a].t < trajectory[b].t; });
+  sorted_of_row_.resize(poses_.size());
+  for (std::size_t i = 0; i < file_row_.size(); ++i) {
+    poses_[i] = trajectory[file_row_[i]];
+    sorted_of_row_[file_row_[i]] = i;
+  }
+}
+
+const Pose2D* ScanPoses::find(std::size_t index, double stamp) {
+  auto it = std::lower_bound(poses_.begin(), poses_.end(), stamp - kStampTolerance,
+                             [](const StampedPose& p, double t) { return p.t < t; });
+  for (; it != poses_.end() && it->t <= stamp + kStampTolerance; ++it) {
+    const auto k = static_cast<std::size_t>(it - poses_.begin());
+    if (!used_[k]) {
+      used_[k] = true;
+      return &it->pose;
+    }
+  }
+  // no pose carries the stamp: the scan's own row
+  if (index >= sorted_of_row_.size()) return nullptr;
+  const std::size_t k = sorted_of_row_[index];
+  if (used_[k]) return nullptr;
+  used_[k] = true;
+  return &poses_[k].pose;
 }
 
 }  // namespace landscape

@@ -29,6 +29,9 @@ landscape_test(test_slam)
 target_link_libraries(test_slam PRIVATE ZLIB::ZLIB)  # writes a gzip log
 landscape_test(test_occupancy_map)
 landscape_test(test_filter_custom_point)
+landscape_test(test_rosbag)  # writes small bags with rosbag_storage
+target_include_directories(test_rosbag SYSTEM PRIVATE ${LANDSCAPE_ROSBAG_INCLUDE_DIRS})
+target_link_libraries(test_rosbag PRIVATE ${LANDSCAPE_ROSBAG_LIBRARIES})
 
 # The installed package, used from a separate project through find_package().
 add_test(NAME downstream_find_package

@@ -7,7 +7,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 #include "landscape/atomic_output.h"
@@ -18,6 +20,7 @@
 #include "landscape/registration.h"
 #include "landscape/scan_classifier.h"
 #include "landscape/scan_cloud.h"
+#include "landscape/trajectory.h"
 #include "test_support.h"
 
 using namespace landscape;
@@ -351,6 +354,89 @@ TEST(CliRegister, DefaultsAlignBothRealPairsWithinTheirReferences) {
   }
   const auto bad = runCli("register " + k + "251371071.pcd " + k + "251370668.pcd --voxel -1");
   EXPECT_EQ(bad.exit_code, 2);
+}
+
+// Issue #20 item 3: evo rejected intel's trajectory.tum (631 stamps step back), orebro's (all 0)
+// and took loop5's invented stamps silently. Every TUM the project writes, read with evo's rules:
+// 8 numeric columns, strictly increasing stamps, unit quaternions.
+void expectEvoReadable(const std::string& path) {
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
+  std::string line;
+  double last = -std::numeric_limits<double>::infinity();
+  std::size_t rows = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::vector<double> v;
+    double x;
+    while (fields >> x) v.push_back(x);
+    ASSERT_TRUE(fields.eof()) << path << ": a column is no number: " << line;
+    ASSERT_EQ(v.size(), 8u) << path << ": " << line;
+    ASSERT_GT(v[0], last) << path << ": stamps not strictly increasing at row " << rows;
+    last = v[0];
+    EXPECT_NEAR(std::sqrt(v[4] * v[4] + v[5] * v[5] + v[6] * v[6] + v[7] * v[7]), 1.0, 1e-6)
+        << path << ": " << line;
+    ++rows;
+  }
+  EXPECT_GT(rows, 0u) << path;
+}
+
+TEST(CliTrajectories, EveryTumTheProjectWritesIsReadByEvosRules) {
+  TempDir dir;
+  const std::vector<std::pair<std::string, std::string>> logs = {
+      {"intel", sharedData("slam-benchmark/intel.clf.gz")},
+      {"intel-bag", sharedData("slam-benchmark/bags/intel.bag")},
+      {"orebro", sharedData("carmen-corrected/orebro-corrected.log.gz")},
+      {"loop5", sharedData("dpslam-loop5/loop5.log")},
+      {"robotdata1", sharedData("cmu16833/robotdata1.log")}};
+  for (const auto& [name, log] : logs) {
+    const auto r = runCli("slam " + log + " --odometry-only --no-filter --no-png --out " + dir.file(name));
+    ASSERT_EQ(r.exit_code, 0) << name << ": " << r.err;
+    expectEvoReadable(dir.file(name + "/trajectory.tum"));
+  }
+  // the stamps that are not the log's say so once
+  const auto orebro = runCli("slam " + logs[2].second +
+                             " --odometry-only --no-filter --no-png --scan-rate 4 --out " + dir.file("o4"));
+  EXPECT_NE(orebro.err.find("no usable timestamps"), std::string::npos) << orebro.err;
+  EXPECT_EQ(readTum(dir.file("o4/trajectory.tum"))[4].t, 1.0);  // 4 scans a second
+  const auto intel = nlohmann::json::parse(std::ifstream(dir.file("intel/summary.json")));
+  EXPECT_EQ(intel["tum_stamps"]["reordered"], 631);
+  // 3D: simulated truth and a sequence's slam
+  ASSERT_EQ(
+      runCli("simulate lidar --scene street --frames 6 --rings 8 --columns 256 --out " + dir.file("seq"))
+          .exit_code,
+      0);
+  const auto slam3 = runCli("slam " + dir.file("seq") + " --no-png --out " + dir.file("seq-slam"));
+  ASSERT_EQ(slam3.exit_code, 0) << slam3.err;
+  expectEvoReadable(dir.file("seq-slam/trajectory.tum"));
+  ASSERT_EQ(runCli("simulate --scene sample --scans 30 --out " + dir.file("sim")).exit_code, 0);
+  for (const auto& entry : fs::directory_iterator(dir.file("sim")))
+    if (entry.path().extension() == ".tum") expectEvoReadable(entry.path().string());
+}
+
+// Issue #20 item 5: intel printed 631 warning lines, every map write OctoMap's " done.", and
+// `classify --out dir/x.csv` failed when dir did not exist.
+TEST(CliMessages, RepeatedWarningsAreCountedOctoMapIsQuietAndFoldersAreMade) {
+  TempDir dir;
+  const auto info = runCli("info " + sharedData("slam-benchmark/intel.clf.gz"));
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  std::size_t lines = 0;
+  for (char c : info.err) lines += c == '\n';
+  EXPECT_EQ(lines, kWarningsShown + 1) << info.err;
+  EXPECT_NE(info.err.find("628 more warnings like these"), std::string::npos) << info.err;
+  const std::string sample = landscape::test::sourcePath("data/sample/sample.log");
+  const auto slam = runCli("slam " + sample + " --no-png --out " + dir.file("slam"));
+  ASSERT_EQ(slam.exit_code, 0) << slam.err;
+  EXPECT_EQ(slam.err.find("done."), std::string::npos) << slam.err;
+  const auto classify = runCli("classify " + sample + " --out " + dir.file("new/folder/labels.csv"));
+  ASSERT_EQ(classify.exit_code, 0) << classify.err;
+  EXPECT_TRUE(fs::exists(dir.file("new/folder/labels.csv")));
+  // a run that fails leaves no folder behind
+  const auto bad =
+      runCli("classify " + dir.write("bad.log", "L 1 2\n") + " --out " + dir.file("never/labels.csv"));
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_FALSE(fs::exists(dir.file("never")));
 }
 
 // Issue #21, case 11: `info x > /dev/full` exited 0 having written nothing.

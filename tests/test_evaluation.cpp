@@ -10,6 +10,7 @@
 #include "landscape/error.h"
 #include "landscape/evaluation.h"
 #include "landscape/labels.h"
+#include "landscape/trajectory.h"
 #include "test_support.h"
 
 using namespace landscape;
@@ -582,4 +583,34 @@ TEST(ProbeFindings, AHugeTumPoseOrLabelIndexIsAnInputErrorNamingTheLine) {
   EXPECT_NE(r.err.find("l.csv:2: scan index 4294967296 is out of range"), std::string::npos) << r.err;
   const std::string fine = dir.write("m.csv", "scan,beam,label\n4294967295,0,static\n");
   EXPECT_EQ(runCli("eval labels " + fine + " " + fine).exit_code, 0);
+}
+
+TEST(Trajectory, TumOrderSortsRealStampsAndScanPosesFindThemAgain) {
+  // scan order with a step back (intel) and a tie
+  const Trajectory scans = {
+      {10.0, {0, 0, 0}}, {10.5, {1, 0, 0}}, {10.2, {2, 0, 0}}, {10.5, {3, 0, 0}}, {11.0, {4, 0, 0}}};
+  TumStamping how;
+  const Trajectory tum = tumOrder(scans, kDefaultScanRate, &how);
+  ASSERT_EQ(tum.size(), scans.size());
+  for (std::size_t i = 1; i < tum.size(); ++i) EXPECT_GT(tum[i].t, tum[i - 1].t);
+  EXPECT_EQ(how.reordered, 1u);
+  EXPECT_EQ(how.ties, 1u);
+  EXPECT_FALSE(how.invented);
+  EXPECT_EQ(tum[1].pose.x, 2.0);  // 10.2 before 10.5
+  EXPECT_NEAR(tum[3].t, 10.5 + kTieStep, 1e-12);
+  // each scan finds its own pose again, in scan order
+  ScanPoses poses(tum);
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    const Pose2D* p = poses.find(i, scans[i].t);
+    ASSERT_NE(p, nullptr) << i;
+    EXPECT_EQ(p->x, scans[i].pose.x) << i;
+  }
+  // unusable stamps (all equal): i / rate, found by index
+  const Trajectory zero = {{0, {0, 0, 0}}, {0, {1, 0, 0}}, {0, {2, 0, 0}}};
+  const Trajectory invented = tumOrder(zero, 2.0, &how);
+  EXPECT_TRUE(how.invented);
+  EXPECT_EQ(invented[2].t, 1.0);
+  ScanPoses by_index(invented);
+  for (std::size_t i = 0; i < zero.size(); ++i) EXPECT_EQ(by_index.find(i, 0.0)->x, static_cast<double>(i));
+  EXPECT_EQ(by_index.find(3, 0.0), nullptr);
 }

@@ -22,6 +22,7 @@ namespace {
 struct ClassifyOptions {
   std::string input, out, json, png_dir;
   Format format = Format::Auto;
+  BagTopics topics;
   std::size_t window = kDefaultWindow;
   bool online = false;
   std::string propensity = "rigidity", energy = "axelrod-bennett", solver = "spectral";
@@ -94,7 +95,7 @@ void runClassify(ClassifyOptions& opt) {
   opt.params.energy = parseEnergy(opt.energy);
   opt.params.solver = parseSolver(opt.solver);
   if (opt.window == 0) throw std::invalid_argument("--window must be at least 1");
-  auto reader = openLog(opt.input, opt.format);
+  auto reader = openLog(opt.input, opt.format, opt.topics);
   AtomicFile labels_file(opt.out);
   std::ofstream labels(labels_file.temporaryPath(), std::ios::binary);
   if (!labels) throw OutputError(opt.out, "cannot create");
@@ -207,7 +208,7 @@ void addClassifyCommand(CLI::App& app) {
       "classify", "label every beam static, dynamic or invalid (landscape theory of aggregation)");
   cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM)")->required();
   cmd->add_option("--out", opt->out, "labels CSV (scan,beam,label)")->required();
-  addFormatOption(*cmd, opt->format);
+  addLogOptions(*cmd, opt->format, opt->topics);
   cmd->add_option("--window", opt->window, "other scans in each window")->capture_default_str();
   cmd->add_flag("--online", opt->online, "window of earlier scans only (default: before and after)");
   cmd->add_option("--propensity", opt->propensity, "rigidity or hua2016")

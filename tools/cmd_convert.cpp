@@ -17,6 +17,7 @@ struct ConvertOptions {
   std::string input;
   std::string out;
   Format format = Format::Auto;
+  BagTopics topics;
   bool merged = false;
 };
 
@@ -34,7 +35,7 @@ void appendInOdometryFrame(const Cloud& frame, Cloud& merged) {
 }
 
 void runConvert(const ConvertOptions& opt) {
-  FrameReader reader(opt.input, opt.format);
+  FrameReader reader(opt.input, opt.format, opt.topics);
   StagedFolder out(opt.out);  // every file appears together, or none does
   Cloud merged;
   Frame frame;
@@ -67,7 +68,7 @@ void addConvertCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("convert", "write one PCD per scan (VIEWPOINT = sensor pose)");
   cmd->add_option("input", opt->input, "laser log, cloud or 3D sequence folder (DynamicMap, KITTI, clouds + trajectory.tum)")->required();
   cmd->add_option("--out", opt->out, "output folder (created if missing)")->required();
-  addFormatOption(*cmd, opt->format);
+  addLogOptions(*cmd, opt->format, opt->topics);
   cmd->add_flag("--merged", opt->merged, "also write merged.pcd: every scan in the odometry frame");
   cmd->callback([opt] { runConvert(*opt); });
 }

@@ -30,6 +30,7 @@ struct EvalOptions {
   std::vector<std::string> trajectories;
   RevisitFitSettings revisit;
   Format format = Format::Auto;
+  BagTopics topics;
 };
 
 void emit(const EvalOptions& opt, const nlohmann::json& j, const std::vector<std::pair<std::string, std::string>>& rows) {
@@ -200,7 +201,8 @@ void readRevisitInputs(const EvalOptions& opt, std::vector<std::vector<Eigen::Ve
   std::vector<Trajectory> trajectories;
   for (const std::string& path : opt.trajectories) trajectories.push_back(readTum(path));
   sensor_poses.assign(trajectories.size(), {});
-  auto log = openLog(opt.log, opt.format);
+  auto log = openLog(opt.log, opt.format, opt.topics);
+  std::vector<ScanPoses> lookups(trajectories.begin(), trajectories.end());
   Scan scan;
   Progress progress("eval revisit-fit: scan");
   while (log->next(scan)) {
@@ -208,7 +210,11 @@ void readRevisitInputs(const EvalOptions& opt, std::vector<std::vector<Eigen::Ve
     const Pose2D mounting = between(scan.odometry, scan.sensor);
     for (std::size_t k = 0; k < trajectories.size(); ++k) {
       checkPosesPerScan(opt.trajectories[k], trajectories[k].size(), n + 1, false);
-      sensor_poses[k].push_back(compose(trajectories[k][n].pose, mounting));
+      const Pose2D* pose = lookups[k].find(n, scan.timestamp);
+      if (!pose)
+        throw InputError(opt.trajectories[k], 0,
+                         "no pose for scan " + std::to_string(n) + " (each pose serves one scan)");
+      sensor_poses[k].push_back(compose(*pose, mounting));
     }
     const auto& directions = beamDirections(scan);
     std::vector<Eigen::Vector2f> points;
@@ -294,7 +300,7 @@ void addEvalCommand(CLI::App& app) {
   revisit->add_option("log", opt->log, "laser log (CMU, CARMEN, DP-SLAM)")->required();
   revisit->add_option("trajectories", opt->trajectories, "TUM trajectories of that log, one pose per scan (robot base)")->required();
   revisit->add_option("--json", opt->json, "also write the metrics as JSON to this file ('-': stdout, no table)");
-  addFormatOption(*revisit, opt->format);
+  addLogOptions(*revisit, opt->format, opt->topics);
   revisit->add_option("--distance", opt->revisit.distance, "m: a revisit's two poses at most this far apart in every trajectory")
       ->capture_default_str()->check(CLI::PositiveNumber);
   revisit->add_option("--yaw", opt->revisit.yaw, "rad: ... and at most this much turned")->capture_default_str()->check(CLI::PositiveNumber);

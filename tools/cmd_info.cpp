@@ -18,6 +18,7 @@ namespace {
 struct InfoOptions {
   std::string input;
   Format format = Format::Auto;
+  BagTopics topics;
   std::string json;  // "-" for stdout
 };
 
@@ -128,7 +129,7 @@ void printTable(const nlohmann::json& j) {
 }
 
 void runInfo(const InfoOptions& opt) {
-  FrameReader reader(opt.input, opt.format);
+  FrameReader reader(opt.input, opt.format, opt.topics);
   const InfoSummary s = summarise(reader);
   const nlohmann::json j = toJson(opt, reader, s);
   if (opt.json == "-") {
@@ -146,7 +147,7 @@ void addInfoCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("info", "print what a log, cloud or sequence holds");
   cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM), cloud (PCD, PLY, CSV, KITTI) or 3D sequence folder (DynamicMap, KITTI, clouds + trajectory.tum)")
       ->required();
-  addFormatOption(*cmd, opt->format);
+  addLogOptions(*cmd, opt->format, opt->topics);
   CLI::Option* json = cmd->add_option("--json", opt->json, "print the summary as JSON instead of the table; with a file name, write it there too")
                            ->expected(0, 1);
   cmd->callback([opt, json] {

@@ -31,6 +31,7 @@ std::string removalName(Removal r) {
 struct MapCommandOptions {
   std::string input, trajectory, labels, out;
   Format format = Format::Auto;
+  BagTopics topics;
   bool no_filter = false;
   Removal removal = Removal::OctoMap;
   SequenceOptions sequence;
@@ -175,7 +176,7 @@ void runMap(MapCommandOptions& opt) {
   if (opt.trajectory.empty()) throw CLI::ValidationError("--trajectory is required for a laser log (one pose per scan)");
   const auto started = std::chrono::steady_clock::now();
   const Trajectory trajectory = readTum(opt.trajectory);
-  auto log = openLog(opt.input, opt.format);
+  auto log = openLog(opt.input, opt.format, opt.topics);
   std::unique_ptr<LabelsReader> labels;
   if (!opt.labels.empty() && !opt.no_filter) labels = std::make_unique<LabelsReader>(opt.labels);
   StagedFolder out(opt.out);  // created once every input has opened
@@ -209,7 +210,7 @@ void addMapCommand(CLI::App& app) {
   cmd->add_option("--trajectory", opt->trajectory, "TUM trajectory, one pose per scan (robot base); laser logs only");
   cmd->add_option("--labels", opt->labels, "labels CSV (scan,beam,label): dynamic beams are left out");
   cmd->add_option("--out", opt->out, "output folder")->required();
-  addFormatOption(*cmd, opt->format);
+  addLogOptions(*cmd, opt->format, opt->topics);
   cmd->add_flag("--no-filter", opt->no_filter, "insert every return (ignore --labels)");
   cmd->add_option_function<std::string>(
          "--removal", [opt](const std::string& name) { opt->removal = kRemovals.at(name); },

@@ -22,20 +22,38 @@ namespace {
 struct SlamOptions {
   std::string input, out;
   Format format = Format::Auto;
+  BagTopics topics;
   std::size_t window = kDefaultWindow;
   SequenceOptions sequence;
   bool no_filter = false, odometry_only = false;
+  double scan_rate = kDefaultScanRate;
   SlamParams slam;
   ClassifierParams classifier;
   Slam3DParams slam3d;
   MapOutputOptions map;
 };
 
-/// A 3D sequence (DynamicMap, KITTI or cloud folder; the frames' poses = the odometry): each frame classified against
-/// the frames around it (the window aligned by ICP: odometry poses drift), its static points
+/// A 3D sequence (DynamicMap, KITTI or cloud folder; the frames' poses = the odometry): each frame classified
+/// against the frames around it (the window aligned by ICP: odometry poses drift), its static points
 /// registered onto the submap of the last keyframes (Slam3D), and inserted at that pose into the
 /// OctoMap. trajectory.tum is relative to the first frame (TUM convention); the map products
 /// stay in the sequence's own frame (the first frame's VIEWPOINT), like gt_cloud.pcd.
+/// One warning when trajectory.tum's stamps are not the log's scan stamps in log order.
+void warnAboutStamps(const std::string& input, const TumStamping& s, double rate) {
+  if (s.invented)
+    std::fprintf(
+        stderr,
+        "landscape: warning: %s: the scans carry no usable timestamps (none, or fewer than half distinct); "
+        "trajectory.tum is stamped at %g scans/s (--scan-rate)\n",
+        input.c_str(), rate);
+  else if (s.reordered > 0 || s.ties > 0)
+    std::fprintf(
+        stderr,
+        "landscape: warning: %s: %zu scans are earlier than the scan before them and %zu share a stamp; "
+        "trajectory.tum lists the poses by time (ties %g s apart)\n",
+        input.c_str(), s.reordered, s.ties, kTieStep);
+}
+
 void runSequenceSlam(SlamOptions& opt, Format format) {
   const auto started = std::chrono::steady_clock::now();
   FrameReader reader(opt.input, format);
@@ -142,7 +160,7 @@ void runSlam(SlamOptions& opt) {
   // scan is kept in memory: the log must be a file that can be read twice
   if (!std::filesystem::is_regular_file(opt.input) && std::filesystem::exists(opt.input))
     throw InputError(opt.input, 0, "slam reads the log twice (trajectory, then map): give a file, not a pipe");
-  auto reader = openLog(opt.input, opt.format);
+  auto reader = openLog(opt.input, opt.format, opt.topics);
   StagedFolder out(opt.out);
   std::ofstream labels(out.stagedPath("labels.csv"), std::ios::binary);
   if (!labels) throw OutputError(out.finalPath("labels.csv"), "cannot create");
@@ -188,12 +206,15 @@ void runSlam(SlamOptions& opt) {
   labels.close();
   checkInterrupted();
   const Trajectory trajectory = opt.odometry_only ? relativeToFirst(odometry) : slam.finish();
-  writeTum(out.stagedPath("trajectory.tum"), trajectory);
+  TumStamping stamping;
+  writeTum(out.stagedPath("trajectory.tum"),
+           tumOrder(trajectory, opt.scan_rate, &stamping, reader->stats().has_timestamps));
+  warnAboutStamps(opt.input, stamping, opt.scan_rate);
   // the occupancy map: every scan's static points at its optimised pose (second pass)
   const auto map_start = std::chrono::steady_clock::now();
   OccupancyMapBuilder builder(opt.map.map);
   MapProducts products(opt.map.map.resolution);
-  auto second_pass = openLog(opt.input, opt.format);
+  auto second_pass = openLog(opt.input, opt.format, opt.topics);
   second_pass->setWarningHandler([](const std::string&) {});  // said once already, by the first pass
   std::unique_ptr<LabelsReader> beam_labels;
   if (!opt.no_filter) beam_labels = std::make_unique<LabelsReader>(out.stagedPath("labels.csv"));
@@ -233,6 +254,8 @@ void runSlam(SlamOptions& opt) {
         {"map", map_ms},
         {"total", seconds * 1000.0}}},
       {"map", map_summary},
+      {"tum_stamps",
+       {{"reordered", stamping.reordered}, {"ties", stamping.ties}, {"invented", stamping.invented}}},
       {"log_duration_s", duration},
       {"real_time_factor", seconds > 0 ? duration / seconds : 0.0}};
   writeTextAtomic(out.stagedPath("summary.json"), summary.dump(2) + "\n");
@@ -257,7 +280,11 @@ void addSlamCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("slam", "SLAM on the static points: trajectory, labels, summary");
   cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM), or a 3D sequence folder: DynamicMap (pcd/NNNNNN.pcd, odometry in VIEWPOINT), KITTI (velodyne/*.bin + poses.txt) or clouds (*.pcd, *.ply) + trajectory.tum")->required();
   cmd->add_option("--out", opt->out, "output folder")->required();
-  addFormatOption(*cmd, opt->format);
+  addLogOptions(*cmd, opt->format, opt->topics);
+  cmd->add_option("--scan-rate", opt->scan_rate,
+                  "scans per second, to stamp trajectory.tum when the log's scans carry no usable stamps")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_option("--window", opt->window, "classification window, scans")->capture_default_str();
   addSequenceOptions(*cmd, opt->sequence);
   cmd->add_flag(

@@ -8,6 +8,7 @@
 
 #include "landscape/format.h"
 #include "landscape/landscape_classifier.h"
+#include "landscape/log_reader.h"
 
 namespace landscape::cli {
 
@@ -22,6 +23,8 @@ void addMapCommand(CLI::App& app);
 
 /// Adds `--format` (auto, cmu, carmen, ...) bound to `format`.
 void addFormatOption(CLI::App& command, Format& format);
+/// --format, and the topic options of ROS 1 bags (--scan-topic, --odom-topic).
+void addLogOptions(CLI::App& command, Format& format, BagTopics& topics);
 
 /// Adds `--window-reach` and `--min-window` (when the 2D classifier abstains) bound to `params`.
 void addWindowEvidenceOptions(CLI::App& command, ClassifierParams& params);
@@ -47,6 +50,10 @@ bool stderrIsTerminal();
 
 /// Draws "\r<label> <done>[/<total>]" on stderr at most every 100 ms, when it is a terminal;
 /// every update() also calls checkInterrupted().
+/// Seconds between two progress lines when stderr is no terminal.
+constexpr double kProgressLogInterval = 10.0;
+
+/// Progress of a long run: a live line on a terminal, else a line every kProgressLogInterval.
 class Progress {
 public:
   Progress(std::string label, std::size_t total = 0);
@@ -58,6 +65,7 @@ private:
   std::size_t total_;
   bool enabled_;
   double last_ = -1.0;
+  double started_ = -1.0;
 };
 
 }  // namespace landscape::cli

@@ -25,6 +25,14 @@ void addFormatOption(CLI::App& command, Format& format) {
       ->check(CLI::IsMember(formatNames()));
 }
 
+void addLogOptions(CLI::App& command, Format& format, BagTopics& topics) {
+  addFormatOption(command, format);
+  command.add_option("--scan-topic", topics.scan_topic,
+                     "ROS bag: the sensor_msgs/LaserScan topic (default: the bag's only one)");
+  command.add_option("--odom-topic", topics.odom_topic,
+                     "ROS bag: the nav_msgs/Odometry topic (default: the bag's only one, else /tf)");
+}
+
 void addWindowEvidenceOptions(CLI::App& command, ClassifierParams& params) {
   command
       .add_option("--window-reach", params.window_reach,
@@ -88,13 +96,23 @@ Progress::Progress(std::string label, std::size_t total)
 
 void Progress::update(std::size_t done) {
   checkInterrupted();
-  if (!enabled_) return;
   const double t = nowSeconds();
-  if (t - last_ < 0.1) return;
+  if (started_ < 0.0) started_ = t;
+  if (enabled_) {
+    // on a terminal: a live line
+    if (t - last_ < 0.1) return;
+    last_ = t;
+    std::cerr << "\r" << label_ << " " << done;
+    if (total_ > 0) std::cerr << "/" << total_;
+    std::cerr << std::flush;
+    return;
+  }
+  // in a log file: a line every kProgressLogInterval
+  if (t - (last_ < 0.0 ? started_ : last_) < kProgressLogInterval) return;
   last_ = t;
-  std::cerr << "\r" << label_ << " " << done;
+  std::cerr << label_ << " " << done;
   if (total_ > 0) std::cerr << "/" << total_;
-  std::cerr << std::flush;
+  std::cerr << " (" << static_cast<long>(t - started_) << " s)\n" << std::flush;
 }
 
 void Progress::finish() {

@@ -157,13 +157,18 @@ double insertLog(LogReader& log, const Trajectory& trajectory, const std::string
   std::uint32_t labelled_scan = 0;
   std::size_t n = 0;
   double insert_ms = 0;
+  ScanPoses poses(trajectory);
   while (log.next(scan)) {
     checkPosesPerScan(trajectory_path, trajectory.size(), n + 1, false);
+    const Pose2D* pose = poses.find(n, scan.timestamp);
+    if (!pose)
+      throw InputError(trajectory_path, 0,
+                       "no pose for scan " + std::to_string(n) + " (each pose serves one scan)");
     if (labels && (!labels->next(labelled_scan, scan_labels) || labelled_scan != n || scan_labels.size() != scan.size()))
       throw InputError(labels_path, 0, "no row for every beam of scan " + std::to_string(n) + " (" + std::to_string(scan.size()) +
                                            " beams; rows list every scan in log order)");
     const auto t0 = std::chrono::steady_clock::now();
-    products.insert(builder, scan, trajectory[n].pose, labels ? &scan_labels : nullptr);
+    products.insert(builder, scan, *pose, labels ? &scan_labels : nullptr);
     insert_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     progress.update(++n);
   }

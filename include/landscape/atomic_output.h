@@ -28,6 +28,7 @@ private:
   std::string temporary_;
   bool committed_ = false;
   bool device_ = false;  // the target is a device or pipe: written in place
+  std::vector<std::string> created_;  // folders made for the file, deepest first (removed on failure)
 };
 
 /// \brief Writes `text` to `path` atomically. \throws OutputError (e.g. on a full disk).

@@ -7,15 +7,16 @@
 namespace landscape {
 
 enum class Format {
-  Auto,        ///< detect from the content
-  Cmu,         ///< CMU 16-833 log (`O` / `L` lines, centimetres)
-  Carmen,      ///< CARMEN log (FLASER, RLASER, ROBOTLASER1, ODOM, PARAM), plain or gzip
-  Dpslam,      ///< DP-SLAM log (`Odometry` / `Laser`)
-  Pcd,         ///< one PCD cloud
-  Ply,         ///< one PLY cloud
-  Csv,         ///< one cloud as x,y,z text rows
-  Kitti,       ///< one KITTI velodyne `.bin` cloud (+ SemanticKITTI `.label`)
-  DynamicMap,  ///< a folder `pcd/NNNNNN.pcd` (KTH DynamicMap benchmark), pose in VIEWPOINT
+  Auto,           ///< detect from the content
+  Cmu,            ///< CMU 16-833 log (`O` / `L` lines, centimetres)
+  Carmen,         ///< CARMEN log (FLASER, RLASER, ROBOTLASER1, ODOM, PARAM), plain or gzip
+  Dpslam,         ///< DP-SLAM log (`Odometry` / `Laser`)
+  RosBag,         ///< ROS 1 bag (`#ROSBAG V2.0`): LaserScan + Odometry or /tf
+  Pcd,            ///< one PCD cloud
+  Ply,            ///< one PLY cloud
+  Csv,            ///< one cloud as x,y,z text rows
+  Kitti,          ///< one KITTI velodyne `.bin` cloud (+ SemanticKITTI `.label`)
+  DynamicMap,     ///< a folder `pcd/NNNNNN.pcd` (KTH DynamicMap benchmark), pose in VIEWPOINT
   KittiSequence,  ///< a KITTI sequence folder: `velodyne/NNNNNN.bin`, `poses.txt` (+ `calib.txt`, `labels/`)
   CloudFolder,    ///< a folder of `.pcd` / `.ply` clouds (name order) with `trajectory.tum`, one pose a cloud
 };

@@ -27,18 +27,18 @@ struct Frame {
 class FrameReader {
 public:
   /// \throws InputError for a missing or unreadable input.
-  explicit FrameReader(const std::string& path, Format format = Format::Auto);
-  ~FrameReader();
+ explicit FrameReader(const std::string& path, Format format = Format::Auto, const BagTopics& topics = {});
+ ~FrameReader();
 
-  /// Next frame; false at the end. \throws InputError on bad input.
-  bool next(Frame& frame);
-  Format format() const { return format_; }
-  /// The underlying laser log reader, or nullptr for clouds.
-  const LogReader* log() const { return log_.get(); }
-  /// Frames the input holds, when known before reading (clouds and folders), else 0.
-  std::size_t knownFrameCount() const { return files_.size(); }
-  /// The last scan read (laser logs only).
-  const Scan& lastScan() const { return scan_; }
+ /// Next frame; false at the end. \throws InputError on bad input.
+ bool next(Frame& frame);
+ Format format() const { return format_; }
+ /// The underlying laser log reader, or nullptr for clouds.
+ const LogReader* log() const { return log_.get(); }
+ /// Frames the input holds, when known before reading (clouds and folders), else 0.
+ std::size_t knownFrameCount() const { return files_.size(); }
+ /// The last scan read (laser logs only).
+ const Scan& lastScan() const { return scan_; }
 
 private:
   std::string path_;

@@ -1,5 +1,5 @@
 #pragma once
-/// \file log_reader.h  Streaming readers for 2D laser logs: CMU 16-833, CARMEN, DP-SLAM.
+/// \file log_reader.h  Streaming readers for 2D laser logs: CMU 16-833, CARMEN, DP-SLAM, ROS 1 bags.
 
 #include <cstddef>
 #include <functional>
@@ -14,6 +14,9 @@ namespace landscape {
 
 /// Receives one warning sentence ("FILE:LINE: ..."), e.g. an out-of-order timestamp.
 using WarningHandler = std::function<void(const std::string&)>;
+/// The readers' default handler prints this many warnings to stderr, then counts the rest and
+/// says how many once at the end of the log.
+constexpr std::size_t kWarningsShown = 3;
 
 /// \brief Counts a reader gathers while streaming.
 struct LogStats {
@@ -45,9 +48,16 @@ public:
   virtual void setWarningHandler(WarningHandler handler) = 0;
 };
 
+/// Which topics of a ROS 1 bag to read; empty: the bag's only topic of the type.
+struct BagTopics {
+  std::string scan_topic;  ///< sensor_msgs/LaserScan
+  std::string odom_topic;  ///< nav_msgs/Odometry (none in the bag: /tf)
+};
+
 /// Opens a laser log. With Format::Auto the format is detected from the content.
 /// \throws InputError for a missing file, an unknown format or a non-log format.
-std::unique_ptr<LogReader> openLog(const std::string& path, Format format = Format::Auto);
+std::unique_ptr<LogReader> openLog(const std::string& path, Format format = Format::Auto,
+                                   const BagTopics& topics = {});
 
 /// Robot pose -> laser pose constants of the formats (metres ahead of the robot centre).
 /// A scan up to this much earlier than the one before it is kept with a warning (real logs

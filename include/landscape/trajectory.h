@@ -46,4 +46,43 @@ double ate3d(const std::vector<Eigen::Vector3d>& predicted, const std::vector<Ei
 /// Re-expresses every pose relative to the first, so the first is at the origin with yaw 0.
 Trajectory relativeToFirst(const Trajectory& trajectory);
 
+/// Scans per second assumed for a log whose scans carry no usable stamps (`--scan-rate`).
+constexpr double kDefaultScanRate = 1.0;
+/// A stamp equal to the one before it is moved this much later (s), within kStampTolerance.
+constexpr double kTieStep = 1e-6;
+/// Stamps this close (s) are the same scan's (the Freiburg relations match to 1e-4 s).
+constexpr double kStampTolerance = 1e-4;
+
+/// \brief How tumOrder stamped a trajectory.
+struct TumStamping {
+  std::size_t reordered = 0;  ///< poses whose stamp was earlier than the one before (sorted)
+  std::size_t ties = 0;       ///< stamps moved kTieStep after an equal one
+  bool invented = false;      ///< the stamps were unusable and are i / rate
+};
+
+/// \brief The trajectory as TUM readers (evo) take it: strictly increasing, real stamps. Usable
+/// stamps (at least half of them distinct) are kept and the poses sorted by them (intel steps
+/// back 631 times); a stamp equal to the one before moves kTieStep later. Unusable ones (orebro,
+/// belgioioso, csail, freiburg-campus: all equal) become i / rate. The first pose stays at the
+/// origin with yaw 0. `stamps_known` false (a format without time, DP-SLAM): i / rate too.
+Trajectory tumOrder(const Trajectory& trajectory, double rate, TumStamping* how = nullptr,
+                    bool stamps_known = true);
+
+/// \brief A TUM trajectory's poses looked up per scan of a log: by the scan's stamp where a pose
+/// carries it (within kStampTolerance, each pose once; tumOrder sorted them), else by the scan's
+/// index (stamps the log does not carry).
+class ScanPoses {
+ public:
+  explicit ScanPoses(const Trajectory& trajectory);
+  std::size_t size() const { return poses_.size(); }
+  /// The pose of scan `index` stamped `stamp`; nullptr when the trajectory has no pose for it.
+  const Pose2D* find(std::size_t index, double stamp);
+
+ private:
+  std::vector<StampedPose> poses_;  // by time
+  std::vector<bool> used_;
+  std::vector<std::size_t> file_row_;       // row of the file of each pose by time
+  std::vector<std::size_t> sorted_of_row_;  // and back
+};
+
 }  // namespace landscape

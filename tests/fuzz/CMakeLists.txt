@@ -6,15 +6,17 @@ add_library(landscape_readers_fuzz STATIC
   ${PROJECT_SOURCE_DIR}/src/line_source.cpp
   ${PROJECT_SOURCE_DIR}/src/format.cpp
   ${PROJECT_SOURCE_DIR}/src/log_readers.cpp
+  ${PROJECT_SOURCE_DIR}/src/rosbag_reader.cpp
   ${PROJECT_SOURCE_DIR}/src/cloud_io.cpp
   ${PROJECT_SOURCE_DIR}/src/atomic_output.cpp
   ${PROJECT_SOURCE_DIR}/src/occupancy_grid.cpp)
 target_compile_features(landscape_readers_fuzz PUBLIC cxx_std_17)
 target_include_directories(landscape_readers_fuzz PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/filters/include)
 target_include_directories(landscape_readers_fuzz SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
+target_include_directories(landscape_readers_fuzz SYSTEM PRIVATE ${LANDSCAPE_ROSBAG_INCLUDE_DIRS})
 target_compile_definitions(landscape_readers_fuzz PUBLIC ${PCL_DEFINITIONS})
 target_compile_options(landscape_readers_fuzz PRIVATE ${LANDSCAPE_FUZZ_FLAGS})
-target_link_libraries(landscape_readers_fuzz PUBLIC ${PCL_LIBRARIES} Eigen3::Eigen ZLIB::ZLIB)
+target_link_libraries(landscape_readers_fuzz PUBLIC ${PCL_LIBRARIES} Eigen3::Eigen ZLIB::ZLIB ${LANDSCAPE_ROSBAG_LIBRARIES})
 foreach(target cmu carmen dpslam pcd ply csv kitti map)
   add_executable(fuzz_${target} fuzz_reader.cpp)
   target_compile_definitions(fuzz_${target} PRIVATE LANDSCAPE_FUZZ_TARGET="${target}")

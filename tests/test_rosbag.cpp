@@ -1,0 +1,178 @@
+// ROS 1 bags as laser logs: the Freiburg benchmark's bags against their CARMEN logs, and small bags
+// written here with rosbag_storage (topic choice, /tf odometry, the laser mount, bad bags).
+#include <gtest/gtest.h>
+#include <nav_msgs/Odometry.h>
+#include <rosbag/bag.h>
+#include <sensor_msgs/LaserScan.h>
+#include <tf2_msgs/TFMessage.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "landscape/error.h"
+#include "landscape/log_reader.h"
+#include "test_support.h"
+
+using namespace landscape;
+using landscape::test::sharedData;
+using landscape::test::TempDir;
+
+namespace {
+
+std::vector<Scan> readScans(const std::string& path, const BagTopics& topics = {}) {
+  auto reader = openLog(path, Format::Auto, topics);
+  reader->setWarningHandler([](const std::string&) {});
+  std::vector<Scan> scans;
+  Scan s;
+  while (reader->next(s)) scans.push_back(s);
+  return scans;
+}
+
+class FreiburgBags : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(FreiburgBags, HoldTheScansOfTheirClf) {
+  const std::string name = GetParam();
+  const std::vector<Scan> bag = readScans(sharedData("slam-benchmark/bags/" + name + ".bag"));
+  const std::vector<Scan> clf = readScans(sharedData("slam-benchmark/" + name + ".clf.gz"));
+  ASSERT_EQ(bag.size(), clf.size());
+  EXPECT_EQ(openLog(sharedData("slam-benchmark/bags/" + name + ".bag"))->format(), Format::RosBag);
+  // the bag is in time order; the clf in its file order (intel steps back 631 times)
+  for (std::size_t i = 1; i < bag.size(); ++i) ASSERT_LE(bag[i - 1].timestamp, bag[i].timestamp) << i;
+  std::multimap<double, const Scan*> by_time;
+  for (const Scan& s : clf) by_time.emplace(s.timestamp, &s);
+  std::size_t hits_differ = 0, beams = 0;
+  std::vector<double> odometry_gap;
+  for (const Scan& b : bag) {
+    auto it = by_time.lower_bound(b.timestamp - 1e-6);
+    ASSERT_TRUE(it != by_time.end() && std::abs(it->first - b.timestamp) <= 1e-6)
+        << std::setprecision(17) << b.timestamp;
+    const Scan& c = *it->second;
+    by_time.erase(it);
+    ASSERT_EQ(b.ranges, c.ranges) << b.index;
+    EXPECT_FLOAT_EQ(b.angle_min, c.angle_min);
+    for (std::size_t k = 0; k < b.size(); ++k) hits_differ += b.hit[k] != c.hit[k];
+    beams += b.size();
+    odometry_gap.push_back(std::hypot(b.odometry.x - c.odometry.x, b.odometry.y - c.odometry.y));
+  }
+  // no returns: the message's range_max against the CARMEN sentinels (aces: 10 beams of 1.3 M)
+  EXPECT_LT(static_cast<double>(hits_differ), 1e-4 * static_cast<double>(beams));
+  // the clf's odometry is the last ODOM line before each laser line in file order, the bag's the
+  // last before the scan's stamp: they agree to centimetres
+  std::nth_element(odometry_gap.begin(), odometry_gap.begin() + odometry_gap.size() / 2, odometry_gap.end());
+  EXPECT_LT(odometry_gap[odometry_gap.size() / 2], 0.03);
+}
+
+INSTANTIATE_TEST_SUITE_P(Benchmark, FreiburgBags, ::testing::Values("intel", "aces", "fr079"));
+
+/// A small bag: `scans` LaserScans on each of `scan_topics` at 10 Hz, the robot driving along x at
+/// 1 m/s with odometry on /tf (odom -> base_link) at 5 Hz, the laser 0.2 m ahead (/tf_static).
+void writeBag(const std::string& path, const std::vector<std::string>& scan_topics, int scans,
+              bool with_tf = true) {
+  rosbag::Bag bag(path, rosbag::bagmode::Write);
+  const ros::Time start(100.0);
+  if (with_tf) {
+    tf2_msgs::TFMessage mount;
+    geometry_msgs::TransformStamped t;
+    t.header.stamp = start;
+    t.header.frame_id = "base_link";
+    t.child_frame_id = "laser";
+    t.transform.translation.x = 0.2;
+    t.transform.rotation.w = 1.0;
+    mount.transforms.push_back(t);
+    bag.write("/tf_static", start, mount);
+    for (int k = 0; k <= scans / 2 + 1; ++k) {
+      tf2_msgs::TFMessage odom;
+      geometry_msgs::TransformStamped o;
+      o.header.stamp = start + ros::Duration(0.2 * k);
+      o.header.frame_id = "odom";
+      o.child_frame_id = "base_link";
+      o.transform.translation.x = 0.2 * k;
+      o.transform.rotation.w = 1.0;
+      odom.transforms.push_back(o);
+      bag.write("/tf", o.header.stamp, odom);
+    }
+  }
+  for (int i = 0; i < scans; ++i)
+    for (const auto& topic : scan_topics) {
+      sensor_msgs::LaserScan s;
+      s.header.stamp = start + ros::Duration(0.1 * i + 0.05);
+      s.header.frame_id = "laser";
+      s.angle_min = -1.0f;
+      s.angle_increment = 0.5f;
+      s.range_min = 0.1f;
+      s.range_max = 30.0f;
+      s.ranges = {1.0f, 0.05f, 30.0f, std::numeric_limits<float>::infinity(), 2.0f};
+      bag.write(topic, s.header.stamp, s);
+    }
+}
+
+TEST(RosBag, TopicsAreTheOnlyOneOfTheirTypeOrTheOneAskedFor) {
+  TempDir dir;
+  const std::string path = dir.file("two.bag");
+  writeBag(path, {"/scan", "/scan_rear"}, 10);
+  try {
+    readScans(path);
+    FAIL() << "two LaserScan topics, none chosen";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(
+                  "several sensor_msgs/LaserScan topics (/scan, /scan_rear): choose one with --scan-topic"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(readScans(path, {"/scan_rear", ""}).size(), 10u);
+  EXPECT_THROW(readScans(path, {"/nope", ""}), InputError);
+  EXPECT_THROW(readScans(path, {"/scan", "/odom"}), InputError);  // no such Odometry topic
+}
+
+TEST(RosBag, OdometryFromTfIsTheLastPoseBeforeTheScanAndTheLaserMountApplied) {
+  TempDir dir;
+  const std::string path = dir.file("tf.bag");
+  writeBag(path, {"/scan"}, 10);
+  const std::vector<Scan> scans = readScans(path);
+  ASSERT_EQ(scans.size(), 10u);
+  for (const Scan& s : scans) {
+    // 1 m/s, /tf at 5 Hz: the pose of the last 0.2 s tick before the scan
+    const double tick = std::floor((s.timestamp - 100.0) / 0.2 + 1e-9) * 0.2;
+    EXPECT_NEAR(s.odometry.x, tick, 1e-9);
+    EXPECT_NEAR(s.sensor.x, tick + 0.2, 1e-9);
+    EXPECT_NEAR(s.sensor.y, 0.0, 1e-12);
+    EXPECT_FLOAT_EQ(s.angle_min, -1.0f);
+    EXPECT_FLOAT_EQ(s.angle_increment, 0.5f);
+    // below range_min, at range_max and infinite: no returns
+    EXPECT_EQ(s.hit, (std::vector<std::uint8_t>{1, 0, 0, 0, 1}));
+  }
+  EXPECT_NEAR(scans.front().timestamp, 100.05, 1e-9);
+}
+
+TEST(RosBag, BadBagsAreOneInputErrorNamingTheFile) {
+  TempDir dir;
+  const std::string none = dir.file("none.bag");
+  writeBag(none, {"/scan"}, 3, false);  // scans, no odometry at all
+  try {
+    readScans(none);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), none);
+    EXPECT_NE(e.problem().find("no odometry"), std::string::npos) << e.what();
+  }
+  // a bag cut short
+  std::ifstream in(sharedData("slam-benchmark/bags/aces.bag"), std::ios::binary);
+  std::string head(4096, '\0');
+  in.read(&head[0], static_cast<std::streamsize>(head.size()));
+  const std::string cut = dir.write("cut.bag", head);
+  EXPECT_THROW(readScans(cut), InputError);
+  // ROS 2 bags are named as such
+  std::filesystem::create_directories(dir.file("ros2"));
+  dir.write("ros2/metadata.yaml", "rosbag2_bagfile_information:\n  version: 5\n");
+  try {
+    readScans(dir.file("ros2"));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(e.problem().find("ROS 2 bag"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
