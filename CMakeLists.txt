@@ -30,6 +30,7 @@ find_package(ZLIB REQUIRED)
 find_package(PNG REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(yaml-cpp REQUIRED)
 include(cmake/rosbag.cmake)
 
 # Per-target warnings, used by every target of the project.
@@ -94,7 +95,7 @@ target_include_directories(landscape_slam PUBLIC
 target_include_directories(landscape_slam SYSTEM PUBLIC ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(landscape_slam
   PUBLIC ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES} Eigen3::Eigen
-  PRIVATE ZLIB::ZLIB PNG::PNG Ceres::ceres ${LANDSCAPE_ROSBAG_LIBRARIES} $<BUILD_INTERFACE:landscape_warnings>)
+  PRIVATE ZLIB::ZLIB PNG::PNG Ceres::ceres yaml-cpp ${LANDSCAPE_ROSBAG_LIBRARIES} $<BUILD_INTERFACE:landscape_warnings>)
 target_compile_definitions(landscape_slam PUBLIC ${PCL_DEFINITIONS})
 set_target_properties(landscape_slam PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

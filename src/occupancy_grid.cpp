@@ -1,7 +1,11 @@
 #include "landscape/occupancy_grid.h"
 
+#include <png.h>
+#include <yaml-cpp/yaml.h>
+
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -95,59 +99,95 @@ struct MapYaml {
   bool has_image = false, has_resolution = false, has_origin = false;
 };
 
-std::string trim(std::string s) {
-  const auto a = s.find_first_not_of(" \t\r\"'");
-  const auto b = s.find_last_not_of(" \t\r\"'");
-  return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+/// Largest map YAML read (bytes): a map_server YAML is a few lines.
+constexpr std::uintmax_t kMaxMapYamlBytes = 1 << 20;
+
+/// A scalar of the YAML as a number, or an InputError naming the line.
+double yamlNumber(const YAML::Node& node, const std::string& path, const char* key) {
+  try {
+    const double v = node.as<double>();
+    if (!std::isfinite(v)) throw YAML::Exception(node.Mark(), "not finite");
+    return v;
+  } catch (const YAML::Exception&) {
+    throw InputError(path, static_cast<std::size_t>(node.Mark().line + 1),
+                     std::string(key) + " is not a number");
+  }
 }
 
+/// The map_server YAML (read with yaml-cpp: flow or block lists, quotes, comments).
 MapYaml parseYaml(const std::string& path) {
-  LineSource source(path);
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw InputError(path, 0, "cannot open: not a regular file");
+  if (fs::file_size(path, ec) > kMaxMapYamlBytes) throw InputError(path, 0, "a map YAML of more than 1 MiB");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw InputError(path, static_cast<std::size_t>(e.mark.line + 1), "not YAML: " + e.msg);
+  }
+  if (!root.IsMap()) throw InputError(path, 0, "a map YAML is a mapping of keys (image, resolution, origin)");
   MapYaml y;
-  std::string_view line;
-  while (source.next(line)) {
-    std::string text(line.substr(0, line.find('#')));
-    if (trim(text).empty()) continue;
-    const auto colon = text.find(':');
-    if (colon == std::string::npos) throw InputError(path, source.lineNumber(), "expected 'key: value'");
-    const std::string key = trim(text.substr(0, colon)), value = trim(text.substr(colon + 1));
-    auto number = [&](const std::string& v) { return parseNumber(trim(v), source, key.c_str()); };
-    if (key == "image") {
-      y.image = value;
-      y.has_image = true;
-    } else if (key == "resolution") {
-      y.resolution = number(value);
-      y.has_resolution = true;
-      if (y.resolution <= 0.0) throw InputError(path, source.lineNumber(), "resolution must be positive");
-    } else if (key == "origin") {
-      const auto open = value.find('['), close = value.find(']');
-      if (open == std::string::npos || close == std::string::npos)
-        throw InputError(path, source.lineNumber(), "origin must be [x, y, yaw]");
-      std::stringstream list(value.substr(open + 1, close - open - 1));
-      std::string item;
-      int n = 0;
-      while (std::getline(list, item, ',')) {
-        if (n == 3) throw InputError(path, source.lineNumber(), "origin has more than 3 values");
-        y.origin[n++] = number(item);
-      }
-      if (n != 3) throw InputError(path, source.lineNumber(), "origin must be [x, y, yaw]");
-      y.has_origin = true;
-    } else if (key == "negate") {
-      y.negate = number(value) != 0.0;
-    } else if (key == "occupied_thresh") {
-      y.occupied_thresh = number(value);
-    } else if (key == "free_thresh") {
-      y.free_thresh = number(value);
-    } else if (key == "mode") {
-      y.mode = value;
-      if (value != "trinary" && value != "scale")
-        throw InputError(path, source.lineNumber(), "mode '" + value + "' not supported (trinary, scale)");
-    }
+  const auto line = [](const YAML::Node& n) { return static_cast<std::size_t>(n.Mark().line + 1); };
+  if (const YAML::Node image = root["image"]) {
+    if (!image.IsScalar()) throw InputError(path, line(image), "image must be a file name");
+    y.image = image.as<std::string>();
+    y.has_image = true;
+  }
+  if (const YAML::Node resolution = root["resolution"]) {
+    y.resolution = yamlNumber(resolution, path, "resolution");
+    if (y.resolution <= 0.0) throw InputError(path, line(resolution), "resolution must be positive");
+    y.has_resolution = true;
+  }
+  if (const YAML::Node origin = root["origin"]) {
+    if (!origin.IsSequence() || origin.size() != 3)
+      throw InputError(path, line(origin), "origin must be [x, y, yaw]");
+    for (std::size_t i = 0; i < 3; ++i) y.origin[i] = yamlNumber(origin[i], path, "origin");
+    y.has_origin = true;
+  }
+  if (const YAML::Node negate = root["negate"]) y.negate = yamlNumber(negate, path, "negate") != 0.0;
+  if (const YAML::Node occupied = root["occupied_thresh"])
+    y.occupied_thresh = yamlNumber(occupied, path, "occupied_thresh");
+  if (const YAML::Node free = root["free_thresh"]) y.free_thresh = yamlNumber(free, path, "free_thresh");
+  if (const YAML::Node mode = root["mode"]) {
+    y.mode = mode.IsScalar() ? mode.as<std::string>() : std::string();
+    if (y.mode != "trinary" && y.mode != "scale")
+      throw InputError(path, line(mode), "mode '" + y.mode + "' not supported (trinary, scale)");
   }
   if (!y.has_image || !y.has_resolution || !y.has_origin)
     throw InputError(path, 0, "map YAML needs image, resolution and origin");
   if (y.origin[2] != 0.0) throw InputError(path, 0, "rotated map origins (yaw != 0) are not supported");
   return y;
+}
+
+/// Largest map image read (pixels), PNG or PGM.
+constexpr double kMaxMapPixels = 1e8;
+
+/// Reads a PNG into 8-bit values, top row first: colours averaged, as map_server does.
+std::vector<unsigned char> readPng(const std::string& path, int& width, int& height) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw InputError(path, 0, "the map image is not a regular file");
+  png_image image;
+  std::memset(&image, 0, sizeof image);
+  image.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&image, path.c_str()))
+    throw InputError(path, 0, std::string("not a readable PNG: ") + image.message);
+  if (image.width == 0 || image.height == 0 ||
+      static_cast<double>(image.width) * image.height > kMaxMapPixels) {
+    png_image_free(&image);
+    throw InputError(path, 0, "PNG size out of range");
+  }
+  image.format = PNG_FORMAT_RGB;
+  std::vector<unsigned char> rgb(PNG_IMAGE_SIZE(image));
+  if (!png_image_finish_read(&image, nullptr, rgb.data(), 0, nullptr)) {
+    png_image_free(&image);
+    throw InputError(path, 0, std::string("PNG pixel data unreadable: ") + image.message);
+  }
+  width = static_cast<int>(image.width);
+  height = static_cast<int>(image.height);
+  std::vector<unsigned char> pixels(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
+  for (std::size_t i = 0; i < pixels.size(); ++i)
+    pixels[i] = static_cast<unsigned char>((rgb[3 * i] + rgb[3 * i + 1] + rgb[3 * i + 2] + 1) / 3);
+  return pixels;
 }
 
 /// Reads a P5 or P2 PGM into 8-bit values, top row first.
@@ -209,7 +249,10 @@ OccupancyGrid readMapServer(const std::string& yaml_path) {
   fs::path image(y.image);
   if (image.is_relative()) image = fs::path(yaml_path).parent_path() / image;
   int w = 0, h = 0;
-  const auto pixels = readPgm(image.string(), w, h);
+  std::string head(8, '\0');
+  std::ifstream(image, std::ios::binary).read(&head[0], 8);
+  const bool png = head.compare(0, 4, "\x89PNG") == 0;
+  const auto pixels = png ? readPng(image.string(), w, h) : readPgm(image.string(), w, h);
   OccupancyGrid grid(w, h, y.resolution, {y.origin[0], y.origin[1]});
   for (int image_row = 0; image_row < h; ++image_row) {
     for (int col = 0; col < w; ++col) {

@@ -14,6 +14,7 @@
 
 #include "landscape/atomic_output.h"
 #include "landscape/error.h"
+#include "landscape/log_reader.h"
 #include "landscape/voxel_nodes.h"
 
 namespace landscape {
@@ -347,6 +348,31 @@ class QuietStderr {
   int saved_ = -1;
 };
 }  // namespace
+
+void RangeSurvey::add(const Scan& scan) {
+  if (scan.range_max > 0.0f && std::isfinite(scan.range_max))
+    sensor_max_ = std::max(sensor_max_, static_cast<double>(scan.range_max));
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    if (!scan.hasReturn(i) || !(scan.ranges[i] > 0.0f) || !std::isfinite(scan.ranges[i])) continue;
+    const auto bin =
+        static_cast<std::size_t>(std::min<double>(scan.ranges[i], kMaxLaserRange) / kRangeSurveyBin);
+    if (bin >= bins_.size()) bins_.resize(bin + 1, 0);
+    ++bins_[bin];
+    ++returns_;
+  }
+}
+
+double RangeSurvey::maxRange() const {
+  if (returns_ == 0) return -1.0;
+  const auto keep = static_cast<std::size_t>(std::ceil(kMaxRangeQuantile * static_cast<double>(returns_)));
+  std::size_t seen = 0, bin = 0;
+  for (; bin < bins_.size(); ++bin) {
+    seen += bins_[bin];
+    if (seen >= keep) break;
+  }
+  const double observed = static_cast<double>(bin + 1) * kRangeSurveyBin;
+  return sensor_max_ > 0.0 ? std::min(observed, sensor_max_) : observed;
+}
 
 void writeOctree(const octomap::OcTree& tree, const std::string& path) {
   AtomicFile file(path);

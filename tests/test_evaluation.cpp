@@ -9,6 +9,7 @@
 #include "landscape/cloud_io.h"
 #include "landscape/error.h"
 #include "landscape/evaluation.h"
+#include "landscape/image.h"
 #include "landscape/labels.h"
 #include "landscape/trajectory.h"
 #include "test_support.h"
@@ -219,6 +220,47 @@ TEST(MapIo, MapServerRoundTrip) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_EQ(e.line(), 2u);
+  }
+}
+
+// Issue #20 item 4: eval map rejected two valid map_server inputs, a block-list origin and a PNG.
+TEST(MapIo, ReadsBlockListOriginsAndPngImagesAsMapServerDoes) {
+  TempDir dir;
+  OccupancyGrid g = room();
+  g.at(5, 5) = OccupancyGrid::kUnknown;
+  writeMapServer(g, dir.file("room"));
+  // the same image as a colour PNG: map_server averages the channels
+  const OccupancyGrid pgm = readMapServer(dir.file("room.yaml"));
+  Image png(g.width, g.height);
+  for (int r = 0; r < g.height; ++r)
+    for (int c = 0; c < g.width; ++c) {
+      const float v = g.at(c, r);
+      const std::uint8_t grey = v == OccupancyGrid::kUnknown ? 205 : v > 0.5f ? 0 : 254;
+      png.set(c, g.height - 1 - r,
+              {grey, static_cast<std::uint8_t>(grey == 205 ? 200 : grey),
+               static_cast<std::uint8_t>(grey == 205 ? 210 : grey)});
+    }
+  png.writePng(dir.file("room.png"));
+  dir.write("block.yaml",
+            "# a block list and quotes\nimage: \"room.png\"\nresolution: " + std::to_string(g.resolution) +
+                "\norigin:\n  - " + std::to_string(g.origin.x()) + "\n  - " + std::to_string(g.origin.y()) +
+                "\n  - 0.0\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  const OccupancyGrid back = readMapServer(dir.file("block.yaml"));
+  ASSERT_EQ(back.width, g.width);
+  ASSERT_EQ(back.height, g.height);
+  EXPECT_NEAR(back.origin.x(), g.origin.x(), 1e-6);
+  for (int r = 0; r < g.height; ++r)
+    for (int c = 0; c < g.width; ++c)
+      ASSERT_EQ(classify(back.at(c, r)), classify(pgm.at(c, r))) << c << "," << r;
+  // bad YAML: one error naming the line
+  dir.write("broken.yaml", "image: room.png\nresolution: [0.05\n");
+  EXPECT_THROW(readMapServer(dir.file("broken.yaml")), InputError);
+  dir.write("origin2.yaml", "image: room.png\nresolution: 0.05\norigin:\n  - 1\n  - 2\n");
+  try {
+    readMapServer(dir.file("origin2.yaml"));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 4u) << e.what();
   }
 }
 

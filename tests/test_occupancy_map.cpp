@@ -411,3 +411,36 @@ TEST(MapServerProbeFindings, AnImageThatIsNoFileOrSmallerThanItsHeaderIsAnInputE
   dir.write("ok.pgm", "P5\n2 1\n255\n" + std::string("\xfe\x00", 2));
   EXPECT_EQ(readMapServer(dir.write("ok.yaml", "image: ok.pgm\n" + yaml)).width, 2);
 }
+
+// Issue #20 item 4: with no limit, single long returns (robotdata1: up to 80 m among walls within
+// 30 m) drew long spikes across map.png; --max-range auto keeps 99.9 % of the returns as surfaces.
+TEST(RangeSurvey, TheMaxRangeKeepsAllButTheFarthestTenthOfAPercentWithinTheSensor) {
+  landscape::RangeSurvey survey;
+  EXPECT_LT(survey.maxRange(), 0.0);  // nothing seen: no limit
+  landscape::Scan scan;
+  scan.range_max = 80.0f;
+  for (int i = 0; i < 1998; ++i) scan.ranges.push_back(static_cast<float>(1 + i % 9));  // walls within 10 m
+  scan.ranges.push_back(53.0f);                                                         // two strays
+  scan.ranges.push_back(61.0f);
+  scan.hit.assign(scan.ranges.size(), 1);
+  survey.add(scan);
+  EXPECT_DOUBLE_EQ(survey.maxRange(), 9.5);  // 9 m rounded up to the 0.5 m bin
+  // never beyond the sensor's no-return reading
+  landscape::Scan far;
+  far.range_max = 5.0f;
+  far.ranges.assign(10, 4.9f);
+  far.hit.assign(10, 1);
+  landscape::RangeSurvey capped;
+  capped.add(far);
+  EXPECT_DOUBLE_EQ(capped.maxRange(), 5.0);
+  // on a real log, through the CLI
+  landscape::test::TempDir dir;
+  const auto log = landscape::test::sharedData("cmu16833/robotdata1.log");
+  for (const std::string& option : {std::string(), std::string(" --max-range 40")}) {
+    const auto r = landscape::test::runCli("slam " + log + " --odometry-only --no-filter --no-png" + option +
+                                           " --out " + dir.file("m"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(std::ifstream(dir.file("m/summary.json")));
+    EXPECT_DOUBLE_EQ(j["map"]["max_range_m"].get<double>(), option.empty() ? 29.0 : 40.0) << option;
+  }
+}

@@ -66,6 +66,7 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
   if (opt.removal == Removal::Combined && !opt.prob_miss_given) opt.map.map.prob_miss = kCombinedProbMiss;
   FrameReader first_pass(opt.input, format);
   StagedFolder out(opt.out);
+  resolveMaxRange(opt.map, nullptr);
   OccupancyMapBuilder builder(opt.map.map);
   Progress progress("map: frame", first_pass.knownFrameCount());
   std::size_t frames = 0, points = 0, filter_dynamic = 0;
@@ -180,6 +181,17 @@ void runMap(MapCommandOptions& opt) {
   std::unique_ptr<LabelsReader> labels;
   if (!opt.labels.empty() && !opt.no_filter) labels = std::make_unique<LabelsReader>(opt.labels);
   StagedFolder out(opt.out);  // created once every input has opened
+  if (opt.map.max_range == "auto") {
+    // the max range from the log's own returns: a pass that only reads
+    RangeSurvey survey;
+    auto first = openLog(opt.input, opt.format, opt.topics);
+    first->setWarningHandler([](const std::string&) {});  // the map's pass says them
+    Scan scan;
+    while (first->next(scan)) survey.add(scan);
+    resolveMaxRange(opt.map, &survey);
+  } else {
+    resolveMaxRange(opt.map, nullptr);
+  }
   OccupancyMapBuilder builder(opt.map.map);
   MapProducts products(opt.map.map.resolution);
   const double insert_ms = insertLog(*log, trajectory, opt.trajectory, labels.get(), builder, products, "map: scan");

@@ -62,6 +62,7 @@ void runSequenceSlam(SlamOptions& opt, Format format) {
   sequence.classifier.align_window = true;  // VIEWPOINT is odometry here
   FrameStreamClassifier classifier(sequence);
   Slam3D slam(opt.slam3d);
+  resolveMaxRange(opt.map, nullptr);
   OccupancyMapBuilder builder(opt.map.map);
   const double thin = std::min(0.01, opt.map.map.resolution / 5.0);
   VoxelPoints kept(thin), removed(thin);
@@ -171,7 +172,9 @@ void runSlam(SlamOptions& opt) {
   double classify_ms = 0, first_t = 0, last_t = 0;
   std::size_t scans = 0, abstained = 0, valid_beams = 0, dynamic_beams = 0;
   Progress progress("slam: scan");
+  RangeSurvey ranges;  // for --max-range auto
   auto on_scan = [&](const ClassifiedScan& c) {
+    ranges.add(c.scan);
     for (std::size_t b = 0; b < c.beam_labels.size(); ++b)
       labels << c.scan.index << ',' << b << ',' << labelName(c.beam_labels[b]) << '\n';
     classify_ms += c.milliseconds;
@@ -212,6 +215,7 @@ void runSlam(SlamOptions& opt) {
   warnAboutStamps(opt.input, stamping, opt.scan_rate);
   // the occupancy map: every scan's static points at its optimised pose (second pass)
   const auto map_start = std::chrono::steady_clock::now();
+  resolveMaxRange(opt.map, &ranges);
   OccupancyMapBuilder builder(opt.map.map);
   MapProducts products(opt.map.map.resolution);
   auto second_pass = openLog(opt.input, opt.format, opt.topics);

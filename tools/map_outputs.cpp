@@ -28,7 +28,22 @@ void addMapOptions(CLI::App& cmd, MapOutputOptions& o) {
   cmd.add_option("--prob-miss", o.map.prob_miss, "map: P(occupied) of a pass-through")->capture_default_str()->check(CLI::Range(0.0, 0.5));
   cmd.add_option("--clamping-min", o.map.clamping_min, "map: lower probability clamp")->capture_default_str()->check(CLI::Range(0.0, 0.5));
   cmd.add_option("--clamping-max", o.map.clamping_max, "map: upper probability clamp")->capture_default_str()->check(CLI::Range(0.5, 1.0));
-  cmd.add_option("--max-range", o.map.max_range, "map: returns farther than this only clear space, m (< 0: no limit)")->capture_default_str();
+  char rule[160];
+  std::snprintf(rule, sizeof rule,
+                "auto: 2D logs the %g quantile of the returns' ranges, at most the sensor's; 3D no limit",
+                kMaxRangeQuantile);
+  cmd.add_option(
+         "--max-range", o.max_range,
+         "map: returns farther than this only clear space, m (< 0: no limit; " + std::string(rule) + ")")
+      ->capture_default_str()
+      ->check([](const std::string& v) {
+        if (v == "auto") return std::string();
+        char* end = nullptr;
+        const double x = std::strtod(v.c_str(), &end);
+        return end != v.c_str() && *end == '\0' && std::isfinite(x)
+                   ? std::string()
+                   : "'" + v + "' is neither auto nor a number";
+      });
   cmd.add_option("--clearing-range", o.map.clearing_range, "map: no-return beams clear space up to this, m (0: off)")->capture_default_str();
   cmd.add_option_function<std::string>(
          "--insertion", [&o](const std::string& name) { o.map.insertion = parseMapInsertion(name); },
@@ -40,6 +55,13 @@ void addMapOptions(CLI::App& cmd, MapOutputOptions& o) {
   cmd.add_flag("--ot", o.ot, "also write map.ot (full probabilities)");
   cmd.add_flag("--no-png{false}", o.png, "do not draw map.png");
   cmd.add_flag("--no-png-dynamic{false}", o.png_dynamic, "leave the removed dynamic points out of map.png");
+}
+
+void resolveMaxRange(MapOutputOptions& o, const RangeSurvey* survey) {
+  if (o.max_range != "auto")
+    o.map.max_range = std::strtod(o.max_range.c_str(), nullptr);
+  else
+    o.map.max_range = survey ? survey->maxRange() : -1.0;
 }
 
 void addSequenceOptions(CLI::App& cmd, SequenceOptions& o) {
@@ -134,18 +156,21 @@ nlohmann::json writeMapOutputs(StagedFolder& out, OccupancyMapBuilder& builder, 
     if (v == 0.0f) ++free;
   }
   const double write_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  return {{"resolution_m", res},
-          {"insertion", mapInsertionName(builder.settings().insertion)},
-          {"ray_voxel_m", builder.settings().ray_voxel},
-          {"prob_hit", builder.settings().prob_hit},
-          {"prob_miss", builder.settings().prob_miss},
-          {"scans", builder.scans()},
-          {"leaves", tree.getNumLeafNodes()},
-          {"grid", {{"width", grid.width}, {"height", grid.height}, {"occupied_cells", occupied}, {"free_cells", free}}},
-          {"static_points", products.static_points.size()},
-          {"dynamic_points", products.dynamic_points.size()},
-          {"dynamic_returns", products.dynamic_returns},
-          {"write_ms", write_ms}};
+  return {
+      {"resolution_m", res},
+      {"insertion", mapInsertionName(builder.settings().insertion)},
+      {"max_range_m", builder.settings().max_range},
+      {"ray_voxel_m", builder.settings().ray_voxel},
+      {"prob_hit", builder.settings().prob_hit},
+      {"prob_miss", builder.settings().prob_miss},
+      {"scans", builder.scans()},
+      {"leaves", tree.getNumLeafNodes()},
+      {"grid",
+       {{"width", grid.width}, {"height", grid.height}, {"occupied_cells", occupied}, {"free_cells", free}}},
+      {"static_points", products.static_points.size()},
+      {"dynamic_points", products.dynamic_points.size()},
+      {"dynamic_returns", products.dynamic_returns},
+      {"write_ms", write_ms}};
 }
 
 double insertLog(LogReader& log, const Trajectory& trajectory, const std::string& trajectory_path, LabelsReader* labels,

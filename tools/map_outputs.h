@@ -20,6 +20,8 @@ namespace landscape::cli {
 
 struct MapOutputOptions {
   MapSettings map;
+  /// --max-range as given: "auto" (2D logs: RangeSurvey; 3D sequences: no limit) or metres.
+  std::string max_range = "auto";
   bool ot = false;            ///< also write map.ot (full probabilities)
   bool png = true;            ///< map.png: the map, the trajectory and the removed dynamic points
   bool png_dynamic = true;
@@ -28,6 +30,8 @@ struct MapOutputOptions {
 /// Adds --resolution, --prob-hit, --prob-miss, --clamping-min/max, --max-range,
 /// --clearing-range, --insertion, --ot, --no-png, --no-png-dynamic (defaults: OctoMap's).
 void addMapOptions(CLI::App& command, MapOutputOptions& options);
+/// Sets options.map.max_range from --max-range: the survey's choice for "auto" (none: no limit).
+void resolveMaxRange(MapOutputOptions& options, const RangeSurvey* survey);
 
 /// \brief The 3D sequence options of `map` and `slam`: the filter's settings and the LiDAR's beams.
 struct SequenceOptions {

@@ -52,8 +52,9 @@ CellClass classify(float p, double occupied_thresh = kOccupiedThresh, double fre
 /// resolution, origin [x, y, 0], negate 0, occupied_thresh, free_thresh), atomically.
 void writeMapServer(const OccupancyGrid& grid, const std::string& base);
 
-/// \brief Reads a map_server YAML and its PGM (P5 or P2, `mode: trinary` or `scale`), as
-/// map_server does: p = (255 - v) / 255 (or v / 255 with negate), thresholded into
+/// \brief Reads a map_server YAML (yaml-cpp: flow or block lists) and its image (PGM P5 or P2, or
+/// PNG with colours averaged; `mode: trinary` or `scale`), as map_server does: p = (255 - v) / 255
+/// (or v / 255 with negate), thresholded into
 /// occupied 1, free 0, unknown (trinary) or kept (scale).
 /// \throws InputError naming the file and line.
 OccupancyGrid readMapServer(const std::string& yaml_path);

@@ -57,6 +57,28 @@ struct MapSettings {
   double ray_voxel = 0.0;
 };
 
+/// Share of a log's returns that a 2D map's data-chosen max range keeps as surfaces: the farthest
+/// 0.1 % only clear space (stray long returns through glass drew long spikes across map.png).
+constexpr double kMaxRangeQuantile = 0.999;
+/// Bin width (m) of the range survey; the chosen max range is rounded up to it.
+constexpr double kRangeSurveyBin = 0.5;
+
+/// \brief The max range of a 2D map chosen from a log's scans (`--max-range auto`): the
+/// kMaxRangeQuantile quantile of the returns' ranges, rounded up to kRangeSurveyBin, and never
+/// beyond the sensor's no-return reading (CARMEN PARAM or sentinel, LaserScan range_max).
+class RangeSurvey {
+ public:
+  void add(const Scan& scan);
+  /// The max range (m); < 0 (no limit) before any return was seen.
+  double maxRange() const;
+  std::size_t returns() const { return returns_; }
+
+ private:
+  std::vector<std::size_t> bins_;
+  std::size_t returns_ = 0;
+  double sensor_max_ = 0.0;
+};
+
 /// \brief Builds an octomap::OcTree scan by scan. Points and origins are in the map frame.
 class OccupancyMapBuilder {
 public:

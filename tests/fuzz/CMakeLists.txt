@@ -16,7 +16,7 @@ target_include_directories(landscape_readers_fuzz SYSTEM PUBLIC ${PCL_INCLUDE_DI
 target_include_directories(landscape_readers_fuzz SYSTEM PRIVATE ${LANDSCAPE_ROSBAG_INCLUDE_DIRS})
 target_compile_definitions(landscape_readers_fuzz PUBLIC ${PCL_DEFINITIONS})
 target_compile_options(landscape_readers_fuzz PRIVATE ${LANDSCAPE_FUZZ_FLAGS})
-target_link_libraries(landscape_readers_fuzz PUBLIC ${PCL_LIBRARIES} Eigen3::Eigen ZLIB::ZLIB ${LANDSCAPE_ROSBAG_LIBRARIES})
+target_link_libraries(landscape_readers_fuzz PUBLIC ${PCL_LIBRARIES} Eigen3::Eigen ZLIB::ZLIB PNG::PNG yaml-cpp ${LANDSCAPE_ROSBAG_LIBRARIES})
 foreach(target cmu carmen dpslam pcd ply csv kitti map)
   add_executable(fuzz_${target} fuzz_reader.cpp)
   target_compile_definitions(fuzz_${target} PRIVATE LANDSCAPE_FUZZ_TARGET="${target}")
