@@ -90,13 +90,25 @@ target_include_directories(landscape_slam PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/filters/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-# PCL's targets are not exported under a namespace: pass its include dirs and
-# libraries on so that downstream projects see them through find_dependency(PCL).
-target_include_directories(landscape_slam SYSTEM PUBLIC ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
+# PCL's and OctoMap's variables carry absolute paths (VTK, Qt, OpenNI through pcl_io): they are
+# used for the build only. Installed, the target names the PCL and OctoMap libraries it links and
+# landscape_slamConfig.cmake finds the PCL components the public headers need (common, kdtree,
+# search, filters: no VTK, so a downstream project(app CXX) works) and adds their include dirs.
+set(LANDSCAPE_INSTALLED_LIBRARIES pcl_common pcl_kdtree pcl_octree pcl_search pcl_filters pcl_features
+  pcl_registration pcl_sample_consensus pcl_segmentation pcl_io octomap octomath)
+target_include_directories(landscape_slam SYSTEM PUBLIC "$<BUILD_INTERFACE:${PCL_INCLUDE_DIRS};${OCTOMAP_INCLUDE_DIRS}>")
 target_link_libraries(landscape_slam
-  PUBLIC ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES} Eigen3::Eigen
+  PUBLIC "$<BUILD_INTERFACE:${PCL_LIBRARIES};${OCTOMAP_LIBRARIES}>"
+         "$<INSTALL_INTERFACE:${LANDSCAPE_INSTALLED_LIBRARIES}>" Eigen3::Eigen
   PRIVATE ZLIB::ZLIB PNG::PNG Ceres::ceres yaml-cpp ${LANDSCAPE_ROSBAG_LIBRARIES} $<BUILD_INTERFACE:landscape_warnings>)
-target_compile_definitions(landscape_slam PUBLIC ${PCL_DEFINITIONS})
+set(LANDSCAPE_PCL_DEFINITIONS "")
+foreach(definition ${PCL_DEFINITIONS})
+  string(REGEX REPLACE "^-D" "" definition "${definition}")
+  list(APPEND LANDSCAPE_PCL_DEFINITIONS "${definition}")
+endforeach()
+if(LANDSCAPE_PCL_DEFINITIONS)
+  target_compile_definitions(landscape_slam PUBLIC "$<BUILD_INTERFACE:${LANDSCAPE_PCL_DEFINITIONS}>")
+endif()
 set_target_properties(landscape_slam PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ---- command-line tool ------------------------------------------------------
