@@ -23,6 +23,32 @@ Eigen::Isometry3d parseKittiPose(const std::vector<std::string_view>& fields, st
 
 /// KITTI's poses.txt (camera 0 poses), in the LiDAR frame when calib.txt gives Tr (velodyne to
 /// camera 0): T_velodyne = Tr^-1 T_camera Tr.
+/// `times.txt` of a KITTI sequence (one time in seconds a frame), when there is one: the frames'
+/// stamps. \throws InputError naming the line.
+std::vector<double> readKittiTimes(const std::string& folder, std::size_t frames) {
+  const fs::path times = fs::path(folder) / "times.txt";
+  std::vector<double> stamps;
+  if (!fs::exists(times)) return stamps;
+  LineSource source(times.string());
+  std::vector<std::string_view> fields;
+  std::string_view line;
+  while (source.next(line)) {
+    splitFields(line, fields);
+    if (fields.empty()) continue;
+    if (fields.size() != 1) throw InputError(times.string(), source.lineNumber(), "expected one time a line");
+    const double t = parseNumber(fields[0], source, "time");
+    if (!stamps.empty() && !(t > stamps.back()))
+      throw InputError(times.string(), source.lineNumber(), "times must increase");
+    stamps.push_back(t);
+  }
+  // the sample folders hold fewer frames than their drive's times.txt: its first ones
+  if (stamps.size() < frames)
+    throw InputError(times.string(), 0,
+                     std::to_string(stamps.size()) + " times for " + std::to_string(frames) + " frames");
+  stamps.resize(frames);
+  return stamps;
+}
+
 std::vector<Eigen::Isometry3d> readKittiPoses(const std::string& folder) {
   const fs::path calib = fs::path(folder) / "calib.txt";
   Eigen::Isometry3d Tr = Eigen::Isometry3d::Identity();
@@ -62,6 +88,7 @@ FrameReader::FrameReader(const std::string& path, Format format, const BagTopics
   } else if (format_ == Format::KittiSequence) {
     files_ = listSequenceFrames(path, "velodyne", {".bin"});
     poses_ = readKittiPoses(path);
+    stamps_ = readKittiTimes(path, files_.size());
     if (poses_.size() != files_.size())
       throw InputError((fs::path(path) / "poses.txt").string(), 0,
                        std::to_string(poses_.size()) + " poses for " + std::to_string(files_.size()) + " clouds in velodyne/");

@@ -415,6 +415,29 @@ TEST(CliTrajectories, EveryTumTheProjectWritesIsReadByEvosRules) {
     if (entry.path().extension() == ".tum") expectEvoReadable(entry.path().string());
 }
 
+// Issue #20 item 3: the 3D trajectory.tum was stamped with frame indices and relative to the first
+// frame, while map.bt and the clouds are in the sequence frame.
+TEST(CliTrajectories, A3DTrajectoryHasTheFramesStampsAndTheSequenceFrame) {
+  TempDir dir;
+  const auto r = runCli("slam " + sharedData("semantickitti-00/kitti") +
+                        " --odometry-only --no-filter --no-png --out " + dir.file("k"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  expectEvoReadable(dir.file("k/trajectory.tum"));
+  const Trajectory3 t = readTum3(dir.file("k/trajectory.tum"));
+  ASSERT_EQ(t.size(), 3u);
+  const std::vector<double> times = {0.0, 0.1037359, 0.2073381};  // times.txt
+  for (std::size_t i = 0; i < t.size(); ++i) EXPECT_NEAR(t[i].t, times[i], 1e-6) << i;
+  // DynamicMap frames carry no stamps: i / rate, said once
+  ASSERT_EQ(
+      runCli("simulate lidar --scene street --frames 3 --rings 8 --columns 256 --out " + dir.file("seq"))
+          .exit_code,
+      0);
+  const auto d =
+      runCli("slam " + dir.file("seq") + " --odometry-only --no-filter --no-png --out " + dir.file("d"));
+  ASSERT_EQ(d.exit_code, 0) << d.err;
+  EXPECT_NE(d.err.find("no time stamps"), std::string::npos) << d.err;
+}
+
 // Issue #20 item 5: intel printed 631 warning lines, every map write OctoMap's " done.", and
 // `classify --out dir/x.csv` failed when dir did not exist.
 TEST(CliMessages, RepeatedWarningsAreCountedOctoMapIsQuietAndFoldersAreMade) {

@@ -104,12 +104,18 @@ void runSequenceSlam(SlamOptions& opt, Format format) {
   }
   progress.finish();
   checkInterrupted();
-  Trajectory3 relative = trajectory;
-  if (!trajectory.empty()) {
-    const Eigen::Isometry3d first_inverse = trajectory.front().pose.inverse();
-    for (auto& s : relative) s.pose = first_inverse * s.pose;
+  // the trajectory in the sequence's frame, like map.bt and the clouds; stamped by the frames'
+  // own times where they carry them
+  if (!reader.hasStamps()) {
+    for (std::size_t i = 0; i < trajectory.size(); ++i)
+      trajectory[i].t = static_cast<double>(i) / opt.scan_rate;
+    std::fprintf(
+        stderr,
+        "landscape: warning: %s: the frames carry no time stamps; trajectory.tum is stamped at %g frames/s "
+        "(--scan-rate)\n",
+        opt.input.c_str(), opt.scan_rate);
   }
-  writeTum(out.stagedPath("trajectory.tum"), relative);
+  writeTum(out.stagedPath("trajectory.tum"), trajectory);
   octomap::OcTree& tree = builder.tree();
   writeOctree(tree, out.stagedPath("map.bt"));
   if (opt.map.ot) writeOctree(tree, out.stagedPath("map.ot"));
@@ -285,8 +291,9 @@ void addSlamCommand(CLI::App& app) {
   cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM), or a 3D sequence folder: DynamicMap (pcd/NNNNNN.pcd, odometry in VIEWPOINT), KITTI (velodyne/*.bin + poses.txt) or clouds (*.pcd, *.ply) + trajectory.tum")->required();
   cmd->add_option("--out", opt->out, "output folder")->required();
   addLogOptions(*cmd, opt->format, opt->topics);
-  cmd->add_option("--scan-rate", opt->scan_rate,
-                  "scans per second, to stamp trajectory.tum when the log's scans carry no usable stamps")
+  cmd->add_option(
+         "--scan-rate", opt->scan_rate,
+         "scans (frames) per second, to stamp trajectory.tum when the log's scans carry no usable stamps")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--window", opt->window, "classification window, scans")->capture_default_str();

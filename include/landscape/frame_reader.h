@@ -33,6 +33,9 @@ public:
  /// Next frame; false at the end. \throws InputError on bad input.
  bool next(Frame& frame);
  Format format() const { return format_; }
+ /// Whether the frames carry real time stamps (a cloud folder's trajectory.tum, a KITTI
+ /// sequence's times.txt, a laser log with times); else Frame::timestamp is the frame index.
+ bool hasStamps() const { return log_ ? log_->stats().has_timestamps : !stamps_.empty(); }
  /// The underlying laser log reader, or nullptr for clouds.
  const LogReader* log() const { return log_.get(); }
  /// Frames the input holds, when known before reading (clouds and folders), else 0.
@@ -47,7 +50,7 @@ private:
   Scan scan_;
   std::vector<std::string> files_;
   std::vector<Eigen::Isometry3d> poses_;  ///< KITTI and cloud folders: each file's sensor pose
-  std::vector<double> stamps_;            ///< cloud folders: the trajectory's time stamps
+  std::vector<double> stamps_;            ///< cloud folders and KITTI times.txt: the frames' stamps
   std::size_t next_file_ = 0;
 };
 
