@@ -35,6 +35,26 @@ void writeTum(const std::string& path, const Trajectory3& trajectory) {
   writeTextAtomic(path, text);
 }
 
+void writeKittiPoses(const std::string& path, const Trajectory3& trajectory) {
+  std::string text;
+  char line[320];
+  for (const auto& s : trajectory) {
+    const Eigen::Matrix4d m = s.pose.matrix();
+    std::snprintf(line, sizeof line, "%.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", m(0, 0),
+                  m(0, 1), m(0, 2), m(0, 3), m(1, 0), m(1, 1), m(1, 2), m(1, 3), m(2, 0), m(2, 1), m(2, 2),
+                  m(2, 3));
+    text += line;
+  }
+  writeTextAtomic(path, text);
+}
+
+Trajectory3 toTrajectory3(const Trajectory& trajectory) {
+  Trajectory3 out;
+  out.reserve(trajectory.size());
+  for (const auto& s : trajectory) out.push_back({s.t, toIsometry3d(s.pose)});
+  return out;
+}
+
 double ate3d(const std::vector<Eigen::Vector3d>& predicted, const std::vector<Eigen::Vector3d>& truth) {
   if (predicted.size() != truth.size() || predicted.empty())
     throw std::invalid_argument("ate3d: " + std::to_string(predicted.size()) + " predicted and " + std::to_string(truth.size()) +

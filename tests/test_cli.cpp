@@ -402,6 +402,28 @@ TEST(CliTrajectories, EveryTumTheProjectWritesIsReadByEvosRules) {
   EXPECT_EQ(readTum(dir.file("o4/trajectory.tum"))[4].t, 1.0);  // 4 scans a second
   const auto intel = nlohmann::json::parse(std::ifstream(dir.file("intel/summary.json")));
   EXPECT_EQ(intel["tum_stamps"]["reordered"], 631);
+  // --trajectory-format kitti: also the KITTI poses layout, pose for pose
+  const std::string sample = landscape::test::sourcePath("data/sample/sample.log");
+  ASSERT_EQ(runCli("slam " + sample +
+                   " --odometry-only --no-filter --no-png --trajectory-format kitti --out " + dir.file("kt"))
+                .exit_code,
+            0);
+  const Trajectory tum = readTum(dir.file("kt/trajectory.tum"));
+  std::ifstream kitti(dir.file("kt/trajectory.txt"));
+  std::string row;
+  std::size_t k = 0;
+  for (; std::getline(kitti, row); ++k) {
+    std::istringstream f(row);
+    std::vector<double> m;
+    double x;
+    while (f >> x) m.push_back(x);
+    ASSERT_EQ(m.size(), 12u) << row;
+    ASSERT_LT(k, tum.size());
+    EXPECT_NEAR(m[3], tum[k].pose.x, 1e-6);
+    EXPECT_NEAR(m[7], tum[k].pose.y, 1e-6);
+    EXPECT_NEAR(std::atan2(m[4], m[0]), tum[k].pose.theta, 1e-6);
+  }
+  EXPECT_EQ(k, tum.size());
   // 3D: simulated truth and a sequence's slam
   ASSERT_EQ(
       runCli("simulate lidar --scene street --frames 6 --rings 8 --columns 256 --out " + dir.file("seq"))

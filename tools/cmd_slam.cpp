@@ -27,6 +27,7 @@ struct SlamOptions {
   SequenceOptions sequence;
   bool no_filter = false, odometry_only = false;
   double scan_rate = kDefaultScanRate;
+  std::string trajectory_format = "tum";
   SlamParams slam;
   ClassifierParams classifier;
   Slam3DParams slam3d;
@@ -36,8 +37,9 @@ struct SlamOptions {
 /// A 3D sequence (DynamicMap, KITTI or cloud folder; the frames' poses = the odometry): each frame classified
 /// against the frames around it (the window aligned by ICP: odometry poses drift), its static points
 /// registered onto the submap of the last keyframes (Slam3D), and inserted at that pose into the
-/// OctoMap. trajectory.tum is relative to the first frame (TUM convention); the map products
-/// stay in the sequence's own frame (the first frame's VIEWPOINT), like gt_cloud.pcd.
+/// OctoMap. trajectory.tum and the map products are in the sequence's own frame, like gt_cloud.pcd.
+void runSequenceSlam(SlamOptions& opt, Format format);
+
 /// One warning when trajectory.tum's stamps are not the log's scan stamps in log order.
 void warnAboutStamps(const std::string& input, const TumStamping& s, double rate) {
   if (s.invented)
@@ -116,6 +118,7 @@ void runSequenceSlam(SlamOptions& opt, Format format) {
         opt.input.c_str(), opt.scan_rate);
   }
   writeTum(out.stagedPath("trajectory.tum"), trajectory);
+  if (opt.trajectory_format == "kitti") writeKittiPoses(out.stagedPath("trajectory.txt"), trajectory);
   octomap::OcTree& tree = builder.tree();
   writeOctree(tree, out.stagedPath("map.bt"));
   if (opt.map.ot) writeOctree(tree, out.stagedPath("map.ot"));
@@ -216,8 +219,9 @@ void runSlam(SlamOptions& opt) {
   checkInterrupted();
   const Trajectory trajectory = opt.odometry_only ? relativeToFirst(odometry) : slam.finish();
   TumStamping stamping;
-  writeTum(out.stagedPath("trajectory.tum"),
-           tumOrder(trajectory, opt.scan_rate, &stamping, reader->stats().has_timestamps));
+  const Trajectory tum = tumOrder(trajectory, opt.scan_rate, &stamping, reader->stats().has_timestamps);
+  writeTum(out.stagedPath("trajectory.tum"), tum);
+  if (opt.trajectory_format == "kitti") writeKittiPoses(out.stagedPath("trajectory.txt"), toTrajectory3(tum));
   warnAboutStamps(opt.input, stamping, opt.scan_rate);
   // the occupancy map: every scan's static points at its optimised pose (second pass)
   const auto map_start = std::chrono::steady_clock::now();
@@ -288,9 +292,18 @@ void runSlam(SlamOptions& opt) {
 void addSlamCommand(CLI::App& app) {
   auto opt = std::make_shared<SlamOptions>();
   CLI::App* cmd = app.add_subcommand("slam", "SLAM on the static points: trajectory, labels, summary");
-  cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM), or a 3D sequence folder: DynamicMap (pcd/NNNNNN.pcd, odometry in VIEWPOINT), KITTI (velodyne/*.bin + poses.txt) or clouds (*.pcd, *.ply) + trajectory.tum")->required();
+  cmd->add_option("input", opt->input,
+                  "laser log (CMU, CARMEN, DP-SLAM, ROS 1 bag), or a 3D sequence folder: DynamicMap "
+                  "(pcd/NNNNNN.pcd, odometry in VIEWPOINT), KITTI (velodyne/*.bin + poses.txt) or clouds "
+                  "(*.pcd, *.ply) + trajectory.tum")
+      ->required();
   cmd->add_option("--out", opt->out, "output folder")->required();
   addLogOptions(*cmd, opt->format, opt->topics);
+  cmd->add_option("--trajectory-format", opt->trajectory_format,
+                  "tum: trajectory.tum; kitti: also trajectory.txt, the KITTI poses layout (3x4 [R | t] a "
+                  "line, no stamps)")
+      ->check(CLI::IsMember({"tum", "kitti"}))
+      ->capture_default_str();
   cmd->add_option(
          "--scan-rate", opt->scan_rate,
          "scans (frames) per second, to stamp trajectory.tum when the log's scans carry no usable stamps")

@@ -34,6 +34,12 @@ using Trajectory3 = std::vector<StampedPose3>;
 /// \brief Writes TUM lines (full position and rotation) atomically. \throws OutputError.
 void writeTum(const std::string& path, const Trajectory3& trajectory);
 
+/// \brief Writes the KITTI odometry layout (a `poses.txt`: the 3x4 row-major [R | t] of each pose,
+/// 12 numbers a line, no stamps; what `evo_traj kitti` reads) atomically. \throws OutputError.
+void writeKittiPoses(const std::string& path, const Trajectory3& trajectory);
+/// The planar poses as 6-DoF ones (z = 0, rotation about z).
+Trajectory3 toTrajectory3(const Trajectory& trajectory);
+
 /// \brief Reads a TUM file with full 6-DoF poses; `#` starts a comment.
 /// \throws InputError naming the file and line.
 Trajectory3 readTum3(const std::string& path);
