@@ -139,6 +139,11 @@ Format detectFormat(const std::string& path) {
     throw InputError(path, 0,
                      "folder is no sequence: expected pcd/ (DynamicMap), velodyne/ + poses.txt (KITTI) or clouds with trajectory.tum");
   }
+  // a pipe or device would lose the bytes read to detect its format (issue #21, case 9: the
+  // reader then began mid-stream and blamed record '123')
+  if (fs::is_fifo(st) || fs::is_character_file(st) || fs::is_socket(st))
+    throw InputError(path, 0,
+                     "a pipe or device: its format cannot be detected without consuming it; give --format");
   const std::string head = readHead(path, 4096);
   if (head.empty()) throw InputError(path, 0, "empty file");
   if (startsWith(head, "#ROSBAG V2.0")) return Format::RosBag;

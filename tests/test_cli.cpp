@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -482,6 +483,32 @@ TEST(CliMessages, RepeatedWarningsAreCountedOctoMapIsQuietAndFoldersAreMade) {
       runCli("classify " + dir.write("bad.log", "L 1 2\n") + " --out " + dir.file("never/labels.csv"));
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_FALSE(fs::exists(dir.file("never")));
+}
+
+// Issue #21, case 9: detecting the format of a pipe read its first 4 KiB away; the reader began
+// mid-stream and blamed "record type '123'". A pipe needs --format, and then reads whole.
+TEST(CliProbeFindings, APipeNeedsItsFormatAndIsThenReadWhole) {
+  TempDir dir;
+  const std::string sample = landscape::test::sourcePath("data/sample/sample.log");
+  const std::string cli = LANDSCAPE_CLI;
+  int status = std::system(("cat " + sample + " | " + cli + " classify /dev/stdin --out " +
+                            dir.file("a.csv") + " 2> " + dir.file("err.txt") + " > /dev/null")
+                               .c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  std::ifstream err(dir.file("err.txt"));
+  const std::string text((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("give --format"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(dir.file("a.csv")));
+  status = std::system(("cat " + sample + " | " + cli + " classify /dev/stdin --format cmu --out " +
+                        dir.file("b.csv") + " > /dev/null")
+                           .c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  ASSERT_EQ(runCli("classify " + sample + " --out " + dir.file("c.csv")).exit_code, 0);
+  std::ifstream b(dir.file("b.csv")), c(dir.file("c.csv"));
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>()),
+            std::string((std::istreambuf_iterator<char>(c)), std::istreambuf_iterator<char>()));
 }
 
 // Issue #21, case 11: `info x > /dev/full` exited 0 having written nothing.
