@@ -67,12 +67,13 @@ class RosBagReader final : public LogReader {
     try {
       while (it_ != view_->end()) {
         checkInterrupt();
-        const rosbag::MessageInstance& m = *it_;
+        const rosbag::MessageInstance& m = *it_;  // valid until the iterator moves on
         ++message_;
         const auto msg = m.instantiate<sensor_msgs::LaserScan>();
+        const double received = m.getTime().toSec();
         ++it_;
         if (!msg) continue;
-        fill(scan, *msg, m.getTime().toSec());
+        fill(scan, *msg, received);
         return true;
       }
     } catch (const rosbag::BagException& e) {
