@@ -300,6 +300,21 @@ pid_t spawnCli(const std::vector<std::string>& args, const std::string& log) {
   return rc == 0 ? pid : -1;
 }
 
+/// Waits (up to 20 s) until process `pid` catches `sig` (its /proc status lists it under SigCgt):
+/// under the sanitizers the CLI takes longer than half a second to load its libraries, and a
+/// signal before its handler is installed kills it.
+bool catches(pid_t pid, int sig) {
+  for (int i = 0; i < 2000; ++i) {
+    std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+    std::string line;
+    while (std::getline(status, line))
+      if (line.rfind("SigCgt:", 0) == 0 && (std::stoull(line.substr(7), nullptr, 16) >> (sig - 1) & 1ULL))
+        return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
 }  // namespace
 
 TEST(SlamCli, SigintStopsWithinASecondAndLeavesNoOutput) {
@@ -307,7 +322,8 @@ TEST(SlamCli, SigintStopsWithinASecondAndLeavesNoOutput) {
     landscape::test::TempDir dir;
     const pid_t pid = spawnCli({"slam", landscape::test::sharedData("cmu16833/robotdata2.log"), "--out", dir.file("out")}, dir.file("log.txt"));
     ASSERT_GT(pid, 0);
-    std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // well into the log (about 8 s of work)
+    ASSERT_TRUE(catches(pid, sig));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // well into the log (about 8 s of work)
     const auto sent = std::chrono::steady_clock::now();
     ASSERT_EQ(::kill(pid, sig), 0);
     int status = 0;
@@ -340,7 +356,8 @@ TEST(SlamCli, SigintStopsAReaderThatSkipsLinesWithoutScans) {
   const pid_t pid =
       spawnCli({"classify", log, "--format", "cmu", "--out", dir.file("labels.csv")}, dir.file("log.txt"));
   ASSERT_GT(pid, 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ASSERT_TRUE(catches(pid, SIGINT));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // into the empty lines
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, WNOHANG), 0) << "the run ended before the signal: make the input longer";
   const auto sent = std::chrono::steady_clock::now();
