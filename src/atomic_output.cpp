@@ -115,19 +115,19 @@ void AtomicFile::commit() {
   committed_ = true;
 }
 
-namespace {
-void writeText(const std::string& path, const std::string& shown_as, const std::string& text) {
+void writeTextTo(const std::string& path, const std::string& shown_as, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   if (!out) throw OutputError(shown_as, std::string("cannot create: ") + std::strerror(errno));
   out.write(text.data(), static_cast<std::streamsize>(text.size()));
   out.flush();
   if (!out) throw OutputError(shown_as, "write failed (disk full?)");
 }
-}  // namespace
+
+void checkOutputPath(const std::string& path) { const AtomicFile probe(path); }
 
 void writeTextAtomic(const std::string& path, const std::string& text) {
   AtomicFile file(path);
-  writeText(file.temporaryPath(), path, text);
+  writeTextTo(file.temporaryPath(), path, text);
   file.commit();
 }
 

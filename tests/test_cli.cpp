@@ -511,6 +511,27 @@ TEST(CliProbeFindings, APipeNeedsItsFormatAndIsThenReadWhole) {
             std::string((std::istreambuf_iterator<char>(c)), std::istreambuf_iterator<char>()));
 }
 
+// Issue #21: an output path that cannot be written failed only after the work (classify --json
+// after the whole log). Every output is checked first: with a log that is bad at line 3, the
+// error names the output, not the line.
+TEST(CliProbeFindings, OutputPathsAreCheckedBeforeTheWork) {
+  TempDir dir;
+  const std::string bad_log = dir.write("bad.log", "O 0 0 0 0\nO 1 0 0 0.1\nL 1 2\n");
+  const std::string unwritable = "/proc/landscape-no-such-folder/out.json";
+  for (const std::string& command :
+       {"classify " + bad_log + " --out " + dir.file("l.csv") + " --json " + unwritable,
+        "info " + bad_log + " --json " + unwritable}) {
+    const auto r = runCli(command);
+    EXPECT_EQ(r.exit_code, 2) << command;
+    EXPECT_NE(r.err.find(unwritable), std::string::npos) << command << ": " << r.err;
+  }
+  const auto k = sharedData("registration-pairs/koide/");
+  const auto reg = runCli("register " + k + "251371071.pcd " + k + "251370668.pcd --json " + unwritable);
+  EXPECT_EQ(reg.exit_code, 2);
+  EXPECT_EQ(reg.out.find("T_target_source"), std::string::npos) << reg.out;  // no registration ran
+  EXPECT_FALSE(fs::exists(dir.file("l.csv")));
+}
+
 // Issue #21, case 11: `info x > /dev/full` exited 0 having written nothing.
 TEST(CliProbeFindings, AStandardOutputThatCannotBeWrittenIsExit2) {
   const std::string sample = landscape::test::sourcePath("data/sample/sample.log");

@@ -102,6 +102,9 @@ void runClassify(ClassifyOptions& opt) {
   labels << "scan,beam,label\n";
   std::unique_ptr<StagedFolder> png;
   if (!opt.png_dir.empty()) png = std::make_unique<StagedFolder>(opt.png_dir);
+  // every output is checked before the work (issue #21: a bad --json path failed at the end)
+  std::unique_ptr<AtomicFile> json_file;
+  if (!opt.json.empty()) json_file = std::make_unique<AtomicFile>(opt.json);
 
   ScanStreamClassifier classifier(opt.params, opt.window, opt.online);
   std::vector<Picture> pictures;
@@ -186,7 +189,10 @@ void runClassify(ClassifyOptions& opt) {
         {"odometry_translation", opt.params.odometry_translation},
         {"odometry_rotation", opt.params.odometry_rotation},
         {"margin", opt.params.margin}}}};
-  if (!opt.json.empty()) writeTextAtomic(opt.json, summary.dump(2) + "\n");
+  if (json_file) {
+    writeTextTo(json_file->temporaryPath(), opt.json, summary.dump(2) + "\n");
+    json_file->commit();
+  }
   labels_file.commit();
   if (png) png->commit();
   std::printf("classified %zu scans (%s + %s + %s, window %zu%s): dynamic %.2f %% of %zu valid beams\n",

@@ -129,6 +129,7 @@ void printTable(const nlohmann::json& j) {
 }
 
 void runInfo(const InfoOptions& opt) {
+  if (!opt.json.empty() && opt.json != "-") checkOutputPath(opt.json);  // before the work
   FrameReader reader(opt.input, opt.format, opt.topics);
   const InfoSummary s = summarise(reader);
   const nlohmann::json j = toJson(opt, reader, s);

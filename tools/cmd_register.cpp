@@ -60,6 +60,8 @@ RegistrationSettings chosenSettings(const RegisterOptions& opt, const std::vecto
 }
 
 void runRegister(RegisterOptions& opt) {
+  for (const std::string* path : {&opt.out, &opt.json})
+    if (!path->empty()) checkOutputPath(*path);  // before the work
   const Cloud source = loadCloud(opt.source, opt.format);
   const Cloud target = loadCloud(opt.target, opt.format);
   const Eigen::Isometry3d init = opt.init.empty() ? Eigen::Isometry3d::Identity() : readTransform(opt.init);

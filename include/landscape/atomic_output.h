@@ -33,6 +33,11 @@ private:
 
 /// \brief Writes `text` to `path` atomically. \throws OutputError (e.g. on a full disk).
 void writeTextAtomic(const std::string& path, const std::string& text);
+/// Checks, before the work, that `path` can be written (its folder exists or can be made and is
+/// writable); nothing stays behind. \throws OutputError.
+void checkOutputPath(const std::string& path);
+/// Writes `text` to `path` (an AtomicFile's temporary path); errors name `shown_as`. \throws OutputError.
+void writeTextTo(const std::string& path, const std::string& shown_as, const std::string& text);
 
 /// \brief A set of output files staged in a hidden folder inside `folder` and moved into it
 /// together by commit(); without commit() the staging folder is removed (and `folder` too if
