@@ -83,6 +83,10 @@ void writePose(std::vector<std::string>& out, int at, const Pose2D& p, double sc
 void addOdometryNoise(const std::string& input, const std::string& output, const OdometryNoise& noise, std::uint64_t seed) {
   const Format format = detectFormat(input);
   if (!isLaserLog(format)) throw InputError(input, 0, "not a laser log (CMU, CARMEN or DP-SLAM)");
+  // the poses are rewritten in the log's own text lines
+  if (format == Format::RosBag)
+    throw InputError(input, 0,
+                     "a ROS bag: simulate noise rewrites the poses of text logs only (CMU, CARMEN, DP-SLAM)");
   LineSource src(input);
   AtomicFile file(output);
   std::ofstream out(file.temporaryPath(), std::ios::binary);

@@ -164,6 +164,12 @@ TEST(RosBag, BadBagsAreOneInputErrorNamingTheFile) {
   in.read(&head[0], static_cast<std::streamsize>(head.size()));
   const std::string cut = dir.write("cut.bag", head);
   EXPECT_THROW(readScans(cut), InputError);
+  // simulate noise rewrites text logs: a bag gets a sentence saying so, not "NUL byte in a text line"
+  const auto noise = landscape::test::runCli("simulate noise " + sharedData("slam-benchmark/bags/aces.bag") +
+                                             " --out " + dir.file("noisy.log"));
+  EXPECT_EQ(noise.exit_code, 2);
+  EXPECT_NE(noise.err.find("rewrites the poses of text logs only"), std::string::npos) << noise.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("noisy.log")));
   // ROS 2 bags are named as such
   std::filesystem::create_directories(dir.file("ros2"));
   dir.write("ros2/metadata.yaml", "rosbag2_bagfile_information:\n  version: 5\n");
