@@ -30,7 +30,8 @@ std::string uniqueSuffix() {
 void requireWritableFolder(const fs::path& folder, const std::string& what) {
   const fs::path dir = folder.empty() ? fs::path(".") : folder;
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw OutputError(what, "output folder '" + dir.string() + "' does not exist");
+  if (!fs::is_directory(dir, ec))
+    throw OutputError(what, "output folder '" + dir.string() + "' does not exist");
   if (::access(dir.c_str(), W_OK) != 0)
     throw OutputError(what, "output folder '" + dir.string() + "' is not writable: " + std::strerror(errno));
 }
@@ -95,7 +96,8 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   if (ec) throw OutputError(path_, "cannot create the output folder: " + ec.message());
   requireWritableFolder(target.parent_path(), path_);
   removeDeadStaging(target.parent_path());
-  temporary_ = (target.parent_path() / ("." + target.filename().string() + ".tmp-" + uniqueSuffix())).string();
+  temporary_ =
+      (target.parent_path() / ("." + target.filename().string() + ".tmp-" + uniqueSuffix())).string();
 }
 
 AtomicFile::~AtomicFile() {
@@ -111,7 +113,8 @@ void AtomicFile::commit() {
     return;
   }
   if (std::rename(temporary_.c_str(), path_.c_str()) != 0)
-    throw OutputError(path_, std::string("cannot rename the finished file into place: ") + std::strerror(errno));
+    throw OutputError(path_,
+                      std::string("cannot rename the finished file into place: ") + std::strerror(errno));
   committed_ = true;
 }
 
@@ -171,7 +174,9 @@ std::string StagedFolder::stagedPath(const std::string& name) {
   return (fs::path(staging_) / name).string();
 }
 
-std::string StagedFolder::finalPath(const std::string& name) const { return (fs::path(folder_) / name).string(); }
+std::string StagedFolder::finalPath(const std::string& name) const {
+  return (fs::path(folder_) / name).string();
+}
 
 void StagedFolder::commit() {
   for (const auto& name : names_) {

@@ -48,7 +48,8 @@ void requireFinite(const Cloud& cloud, const std::string& path) {
 }
 
 bool hasField(const pcl::PCLPointCloud2& blob, const std::string& name) {
-  return std::any_of(blob.fields.begin(), blob.fields.end(), [&](const pcl::PCLPointField& f) { return f.name == name; });
+  return std::any_of(blob.fields.begin(), blob.fields.end(),
+                     [&](const pcl::PCLPointField& f) { return f.name == name; });
 }
 
 /// Copies a PCL cloud of type P into BeamPoint (intensity 0 when P has none).
@@ -64,8 +65,10 @@ Cloud fromBlob(const pcl::PCLPointCloud2& blob) {
     cloud[i].x = in[i].x;
     cloud[i].y = in[i].y;
     cloud[i].z = in[i].z;
-    if constexpr (pcl::traits::has_field<P, pcl::fields::intensity>::value) cloud[i].intensity = in[i].intensity;
-    else cloud[i].intensity = 0.0f;
+    if constexpr (pcl::traits::has_field<P, pcl::fields::intensity>::value)
+      cloud[i].intensity = in[i].intensity;
+    else
+      cloud[i].intensity = 0.0f;
   }
   return cloud;
 }
@@ -235,27 +238,35 @@ void checkPcdHeader(const std::string& path) {
   std::ptrdiff_t last_rank = 0;
   while (std::getline(in, line)) {
     ++number;
-    if (number > 64) throw InputError(path, number, "no DATA line in the first 64 header lines (not a PCD file?)");
+    if (number > 64)
+      throw InputError(path, number, "no DATA line in the first 64 header lines (not a PCD file?)");
     std::istringstream words(line);
     std::string key;
     // PCL skips an empty line but takes a line of only blanks ("\r" in a CRLF file) for the end
     // of the header and then reads a cloud without fields (a null dereference found by fuzz_pcd)
     if (line.empty()) continue;
-    if (!(words >> key)) throw InputError(path, number, "blank header line that is not empty (only spaces, tabs or CR)");
+    if (!(words >> key))
+      throw InputError(path, number, "blank header line that is not empty (only spaces, tabs or CR)");
     if (key[0] == '#') continue;
     std::vector<std::string> values;
     for (std::string v; words >> v;) values.push_back(v);
-    static const char* known[] = {"VERSION", "FIELDS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+    static const char* known[] = {"VERSION", "FIELDS", "SIZE",      "TYPE",   "COUNT",
+                                  "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
     if (std::find(std::begin(known), std::end(known), key) == std::end(known))
       throw InputError(path, number, "unknown PCD header entry '" + key.substr(0, 40) + "'");
     if (values.empty()) throw InputError(path, number, key + " without a value");
     // PCL's reader applies the entries in file order and trusts FIELDS, SIZE, TYPE and COUNT to
     // agree; a repeated entry or COUNT 0 (which it drops, field and all) makes it index past
     // its own field list (std::out_of_range, found by fuzz_pcd).
-    if (!entries.emplace(key, values).second) throw InputError(path, number, "PCD header entry " + key + " appears twice");
+    if (!entries.emplace(key, values).second)
+      throw InputError(path, number, "PCD header entry " + key + " appears twice");
     // the PCD specification's order (VERSION, COUNT and VIEWPOINT may be left out)
     const auto rank = std::find(std::begin(known), std::end(known), key) - std::begin(known);
-    if (rank < last_rank) throw InputError(path, number, key + " after " + known[last_rank] + " (the PCD header order is VERSION FIELDS SIZE TYPE COUNT WIDTH HEIGHT VIEWPOINT POINTS DATA)");
+    if (rank < last_rank)
+      throw InputError(
+          path, number,
+          key + " after " + known[last_rank] +
+              " (the PCD header order is VERSION FIELDS SIZE TYPE COUNT WIDTH HEIGHT VIEWPOINT POINTS DATA)");
     last_rank = rank;
     if (key == "VIEWPOINT") checkViewpoint(path, number, values);
     if (key == "DATA") {
@@ -266,9 +277,11 @@ void checkPcdHeader(const std::string& path) {
   }
   if (data.empty()) throw InputError(path, number, "no DATA line (not a PCD file?)");
   for (const char* key : {"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS"})
-    if (!entries.count(key)) throw InputError(path, number, std::string("PCD header has no ") + key + " line");
+    if (!entries.count(key))
+      throw InputError(path, number, std::string("PCD header has no ") + key + " line");
   const std::size_t fields = entries["FIELDS"].size();
-  if (entries["SIZE"].size() != fields || entries["TYPE"].size() != fields || (entries.count("COUNT") && entries["COUNT"].size() != fields))
+  if (entries["SIZE"].size() != fields || entries["TYPE"].size() != fields ||
+      (entries.count("COUNT") && entries["COUNT"].size() != fields))
     throw InputError(path, number, "FIELDS, SIZE, TYPE and COUNT name different numbers of fields");
   auto count = [&](const std::string& text, const char* what) {
     char* end = nullptr;
@@ -280,7 +293,8 @@ void checkPcdHeader(const std::string& path) {
   std::size_t point_bytes = 0;
   for (std::size_t f = 0; f < fields; ++f) {
     const std::size_t size = count(entries["SIZE"][f], "SIZE");
-    if (size != 1 && size != 2 && size != 4 && size != 8) throw InputError(path, number, "SIZE must be 1, 2, 4 or 8");
+    if (size != 1 && size != 2 && size != 4 && size != 8)
+      throw InputError(path, number, "SIZE must be 1, 2, 4 or 8");
     const std::string& type = entries["TYPE"][f];
     if (type != "F" && type != "I" && type != "U") throw InputError(path, number, "TYPE must be F, I or U");
     const std::size_t elements = entries.count("COUNT") ? count(entries["COUNT"][f], "COUNT") : 1;
@@ -296,7 +310,8 @@ void checkPcdHeader(const std::string& path) {
   in.clear();
   in.seekg(0, std::ios::end);
   const std::streamoff payload = in.tellg() - header_end;
-  if (data == "binary" && static_cast<double>(payload) < static_cast<double>(points) * static_cast<double>(point_bytes))
+  if (data == "binary" &&
+      static_cast<double>(payload) < static_cast<double>(points) * static_cast<double>(point_bytes))
     throw InputError(path, number, "binary data shorter than POINTS x point size (truncated file?)");
   if (data == "binary_compressed" && points > 0)
     checkPcdCompressed(path, in, header_end, payload, points * point_bytes);
@@ -319,7 +334,9 @@ Cloud loadWithPcl(const std::string& path, Format format, bool* has_intensity) {
   } catch (const std::exception& e) {
     // PCL's readers throw on some malformed input (pcl::IOException, std::out_of_range); the
     // header checks above catch the known cases, this keeps any other one an input error.
-    throw InputError(path, 0, std::string("not a readable ") + formatName(format) + " file (PCL's reader failed: " + e.what() + ")");
+    throw InputError(path, 0,
+                     std::string("not a readable ") + formatName(format) +
+                         " file (PCL's reader failed: " + e.what() + ")");
   }
   if (status < 0)
     throw InputError(path, 0, "not a readable " + formatName(format) + " file (PCL's reader rejected it)");
@@ -350,7 +367,8 @@ std::vector<std::string_view> splitCsv(std::string_view line, std::vector<std::s
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = line.find(',', start);
-    std::string_view f = line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+    std::string_view f =
+        line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
     while (!f.empty() && (f.front() == ' ' || f.front() == '\t')) f.remove_prefix(1);
     while (!f.empty() && (f.back() == ' ' || f.back() == '\t' || f.back() == '\r')) f.remove_suffix(1);
     fields.push_back(f);
@@ -385,7 +403,10 @@ Cloud loadCsvCloud(const std::string& path, bool* has_intensity) {
     if (first) {
       first = false;
       columns = fields.size();
-      if (columns < 3) throw InputError(path, source.lineNumber(), "CSV row has " + std::to_string(columns) + " columns, expected at least 3 (x, y, z)");
+      if (columns < 3)
+        throw InputError(
+            path, source.lineNumber(),
+            "CSV row has " + std::to_string(columns) + " columns, expected at least 3 (x, y, z)");
       if (isHeader(fields)) {
         auto find = [&](const char* name) -> std::ptrdiff_t {
           for (std::size_t i = 0; i < fields.size(); ++i)
@@ -393,7 +414,8 @@ Cloud loadCsvCloud(const std::string& path, bool* has_intensity) {
           return -1;
         };
         const auto fx = find("x"), fy = find("y"), fz = find("z");
-        if (fx < 0 || fy < 0 || fz < 0) throw InputError(path, source.lineNumber(), "CSV header has no x, y and z columns");
+        if (fx < 0 || fy < 0 || fz < 0)
+          throw InputError(path, source.lineNumber(), "CSV header has no x, y and z columns");
         ix = static_cast<std::size_t>(fx);
         iy = static_cast<std::size_t>(fy);
         iz = static_cast<std::size_t>(fz);
@@ -402,12 +424,16 @@ Cloud loadCsvCloud(const std::string& path, bool* has_intensity) {
       }
     }
     if (fields.size() != columns)
-      throw InputError(path, source.lineNumber(), "CSV row has " + std::to_string(fields.size()) + " columns, expected " + std::to_string(columns));
+      throw InputError(
+          path, source.lineNumber(),
+          "CSV row has " + std::to_string(fields.size()) + " columns, expected " + std::to_string(columns));
     BeamPoint p;
     p.x = static_cast<float>(parseNumber(fields[ix], source, "x"));
     p.y = static_cast<float>(parseNumber(fields[iy], source, "y"));
     p.z = static_cast<float>(parseNumber(fields[iz], source, "z"));
-    p.intensity = ii >= 0 ? static_cast<float>(parseNumber(fields[static_cast<std::size_t>(ii)], source, "intensity")) : 0.0f;
+    p.intensity =
+        ii >= 0 ? static_cast<float>(parseNumber(fields[static_cast<std::size_t>(ii)], source, "intensity"))
+                : 0.0f;
     cloud.push_back(p);
   }
   if (source.lineNumber() == 0) throw InputError(path, 0, "empty file");
@@ -422,7 +448,9 @@ Cloud loadKittiCloud(const std::string& path) {
   const auto bytes = static_cast<std::size_t>(fs::file_size(path));
   if (bytes == 0) throw InputError(path, 0, "empty file");
   if (bytes % 16 != 0)
-    throw InputError(path, 0, "size " + std::to_string(bytes) + " bytes is not a multiple of 16 (x, y, z, reflectance float32)");
+    throw InputError(
+        path, 0,
+        "size " + std::to_string(bytes) + " bytes is not a multiple of 16 (x, y, z, reflectance float32)");
   std::vector<float> raw(bytes / 4);
   in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(bytes));
   if (!in) throw InputError(path, 0, "read failed (truncated file?)");
@@ -443,9 +471,12 @@ std::vector<std::uint32_t> loadKittiLabels(const std::string& path, std::size_t 
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "cannot open: " + std::string(std::strerror(errno)));
   const auto bytes = static_cast<std::size_t>(fs::file_size(path));
-  if (bytes % 4 != 0) throw InputError(path, 0, "size " + std::to_string(bytes) + " bytes is not a multiple of 4 (uint32 labels)");
+  if (bytes % 4 != 0)
+    throw InputError(path, 0,
+                     "size " + std::to_string(bytes) + " bytes is not a multiple of 4 (uint32 labels)");
   if (expected_points != 0 && bytes / 4 != expected_points)
-    throw InputError(path, 0, std::to_string(bytes / 4) + " labels for " + std::to_string(expected_points) + " points");
+    throw InputError(
+        path, 0, std::to_string(bytes / 4) + " labels for " + std::to_string(expected_points) + " points");
   std::vector<std::uint32_t> labels(bytes / 4);
   in.read(reinterpret_cast<char*>(labels.data()), static_cast<std::streamsize>(bytes));
   if (!in) throw InputError(path, 0, "read failed (truncated file?)");
@@ -457,13 +488,18 @@ Cloud loadCloud(const std::string& path, Format format, bool* has_intensity) {
   Cloud cloud;
   switch (format) {
     case Format::Pcd:
-    case Format::Ply: cloud = loadWithPcl(path, format, has_intensity); break;  // drops NaN points
-    case Format::Csv: cloud = loadCsvCloud(path, has_intensity); break;
+    case Format::Ply:
+      cloud = loadWithPcl(path, format, has_intensity);
+      break;  // drops NaN points
+    case Format::Csv:
+      cloud = loadCsvCloud(path, has_intensity);
+      break;
     case Format::Kitti:
       cloud = loadKittiCloud(path);
       if (has_intensity) *has_intensity = true;  // the reflectance column
       break;
-    default: throw InputError(path, 0, "format '" + formatName(format) + "' is not a single cloud");
+    default:
+      throw InputError(path, 0, "format '" + formatName(format) + "' is not a single cloud");
   }
   requireFinite(cloud, path);
   return cloud;
@@ -476,7 +512,8 @@ std::vector<std::string> listSequenceFrames(const std::string& folder, const std
   const std::string where = sub.empty() ? std::string("the folder") : sub + "/";
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec))
-    if (entry.is_regular_file() && std::count(extensions.begin(), extensions.end(), entry.path().extension().string()))
+    if (entry.is_regular_file() &&
+        std::count(extensions.begin(), extensions.end(), entry.path().extension().string()))
       frames.push_back(entry.path().string());
   if (ec) throw InputError(folder, 0, "cannot list " + where + ": " + ec.message());
   std::string names;

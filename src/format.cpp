@@ -70,7 +70,8 @@ std::vector<std::string> firstWords(const std::string& head) {
 }
 
 bool looksNumeric(const std::string& w) {
-  return !w.empty() && (std::isdigit(static_cast<unsigned char>(w[0])) || w[0] == '-' || w[0] == '+' || w[0] == '.');
+  return !w.empty() &&
+         (std::isdigit(static_cast<unsigned char>(w[0])) || w[0] == '-' || w[0] == '+' || w[0] == '.');
 }
 
 Format detectText(const std::string& path, const std::string& head) {
@@ -85,15 +86,16 @@ Format detectText(const std::string& path, const std::string& head) {
     }
     if (w == "L" || w == "O") return Format::Cmu;
     if (k == "odometry" || k == "laser") return Format::Dpslam;
-    if (k == "flaser" || k == "rlaser" || k == "odom" || k == "param" || k == "robotlaser1" ||
-        k == "sync" || k == "truepos" || k == "neff")
+    if (k == "flaser" || k == "rlaser" || k == "odom" || k == "param" || k == "robotlaser1" || k == "sync" ||
+        k == "truepos" || k == "neff")
       return Format::Carmen;
     if (looksNumeric(w) || k == "x") return Format::Csv;
     const std::size_t first_line_end = head.find('\n');
     if (head.substr(0, first_line_end).find(',') != std::string::npos) return Format::Csv;  // a named header
     break;
   }
-  throw InputError(path, 0, "unknown format (not a CMU, CARMEN, DP-SLAM, PCD, PLY, CSV or KITTI file); use --format");
+  throw InputError(path, 0,
+                   "unknown format (not a CMU, CARMEN, DP-SLAM, PCD, PLY, CSV or KITTI file); use --format");
 }
 }  // namespace
 
@@ -137,7 +139,8 @@ Format detectFormat(const std::string& path) {
           path, 0,
           "a ROS 2 bag (rosbag2): not read, Debian 12 ships no rosbag2 library; convert it to a ROS 1 bag");
     throw InputError(path, 0,
-                     "folder is no sequence: expected pcd/ (DynamicMap), velodyne/ + poses.txt (KITTI) or clouds with trajectory.tum");
+                     "folder is no sequence: expected pcd/ (DynamicMap), velodyne/ + poses.txt (KITTI) or "
+                     "clouds with trajectory.tum");
   }
   // a pipe or device would lose the bytes read to detect its format (issue #21, case 9: the
   // reader then began mid-stream and blamed record '123')
@@ -160,7 +163,8 @@ Format detectFormat(const std::string& path) {
     if (startsWith(head, "ply")) return Format::Ply;
     if (startsWith(head, "# .PCD") || startsWith(head, "VERSION")) return Format::Pcd;
     if (fs::path(path).extension() == ".bin") return Format::Kitti;
-    throw InputError(path, 0, "unknown binary format (KITTI clouds need the .bin extension or --format kitti)");
+    throw InputError(path, 0,
+                     "unknown binary format (KITTI clouds need the .bin extension or --format kitti)");
   }
   return detectText(path, head);
 }

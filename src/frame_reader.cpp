@@ -13,9 +13,11 @@ namespace fs = std::filesystem;
 namespace {
 
 /// Rows of 12 numbers (a 3x4 row-major [R | t]), KITTI's poses.txt and calib.txt's "Tr:".
-Eigen::Isometry3d parseKittiPose(const std::vector<std::string_view>& fields, std::size_t first, const LineSource& source) {
+Eigen::Isometry3d parseKittiPose(const std::vector<std::string_view>& fields, std::size_t first,
+                                 const LineSource& source) {
   Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
-  for (int i = 0; i < 12; ++i) m(i / 4, i % 4) = parseNumber(fields[first + static_cast<std::size_t>(i)], source, "pose value");
+  for (int i = 0; i < 12; ++i)
+    m(i / 4, i % 4) = parseNumber(fields[first + static_cast<std::size_t>(i)], source, "pose value");
   Eigen::Isometry3d pose;
   pose.matrix() = m;
   return pose;
@@ -71,7 +73,9 @@ std::vector<Eigen::Isometry3d> readKittiPoses(const std::string& folder) {
     splitFields(line, fields);
     if (fields.empty()) continue;
     if (fields.size() != 12)
-      throw InputError(path, source.lineNumber(), "pose line has " + std::to_string(fields.size()) + " numbers, expected 12 (3x4 row-major)");
+      throw InputError(
+          path, source.lineNumber(),
+          "pose line has " + std::to_string(fields.size()) + " numbers, expected 12 (3x4 row-major)");
     poses.push_back(Tr_inverse * parseKittiPose(fields, 0, source) * Tr);
   }
   return poses;
@@ -91,7 +95,8 @@ FrameReader::FrameReader(const std::string& path, Format format, const BagTopics
     stamps_ = readKittiTimes(path, files_.size());
     if (poses_.size() != files_.size())
       throw InputError((fs::path(path) / "poses.txt").string(), 0,
-                       std::to_string(poses_.size()) + " poses for " + std::to_string(files_.size()) + " clouds in velodyne/");
+                       std::to_string(poses_.size()) + " poses for " + std::to_string(files_.size()) +
+                           " clouds in velodyne/");
   } else if (format_ == Format::CloudFolder) {
     files_ = listSequenceFrames(path, "", {".pcd", ".ply"});
     const std::string tum = (fs::path(path) / "trajectory.tum").string();
@@ -100,7 +105,8 @@ FrameReader::FrameReader(const std::string& path, Format format, const BagTopics
       stamps_.push_back(s.t);
     }
     if (poses_.size() != files_.size())
-      throw InputError(tum, 0, std::to_string(poses_.size()) + " poses for " + std::to_string(files_.size()) + " clouds");
+      throw InputError(
+          tum, 0, std::to_string(poses_.size()) + " poses for " + std::to_string(files_.size()) + " clouds");
   } else {
     files_ = {path};
   }
@@ -119,13 +125,14 @@ bool FrameReader::next(Frame& frame) {
   }
   if (next_file_ == files_.size()) return false;
   const Format file_format = format_ == Format::DynamicMap      ? Format::Pcd
-                            : format_ == Format::KittiSequence ? Format::Kitti
-                            : format_ == Format::CloudFolder   ? Format::Auto
-                                                               : format_;
+                             : format_ == Format::KittiSequence ? Format::Kitti
+                             : format_ == Format::CloudFolder   ? Format::Auto
+                                                                : format_;
   frame.cloud = loadCloud(files_[next_file_], file_format);
   if (!poses_.empty()) {
     const Eigen::Isometry3f pose = poses_[next_file_].cast<float>();
-    frame.cloud.sensor_origin_ = Eigen::Vector4f(pose.translation().x(), pose.translation().y(), pose.translation().z(), 0.0f);
+    frame.cloud.sensor_origin_ =
+        Eigen::Vector4f(pose.translation().x(), pose.translation().y(), pose.translation().z(), 0.0f);
     frame.cloud.sensor_orientation_ = Eigen::Quaternionf(pose.linear()).normalized();
   }
   frame.index = next_file_;

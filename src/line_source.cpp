@@ -1,12 +1,12 @@
 #include "landscape/line_source.h"
 
+#include <sys/stat.h>
 #include <zlib.h>
 
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <sys/stat.h>
 
 #include "landscape/error.h"
 
@@ -24,7 +24,8 @@ std::string quoted(std::string_view s) {
 
 LineSource::LineSource(const std::string& path) : path_(path), buffer_(kBufferBytes) {
   struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) throw InputError(path, 0, "cannot open: " + std::string(std::strerror(errno)));
+  if (::stat(path.c_str(), &st) != 0)
+    throw InputError(path, 0, "cannot open: " + std::string(std::strerror(errno)));
   if (S_ISDIR(st.st_mode)) throw InputError(path, 0, "is a folder, not a file");
   gz_ = gzopen(path.c_str(), "rb");
   if (gz_ == nullptr) throw InputError(path, 0, "cannot open: " + std::string(std::strerror(errno)));
@@ -70,8 +71,9 @@ bool LineSource::next(std::string_view& line) {
     const auto* nl = static_cast<const char*>(std::memchr(start, '\n', end_ - begin_));
     const std::size_t len = nl ? static_cast<std::size_t>(nl - start) : end_ - begin_;
     if (carry_.size() + len > kMaxLineBytes)
-      throw InputError(path_, line_number_ + 1,
-                       "line longer than " + std::to_string(kMaxLineBytes) + " bytes (binary or corrupt file?)");
+      throw InputError(
+          path_, line_number_ + 1,
+          "line longer than " + std::to_string(kMaxLineBytes) + " bytes (binary or corrupt file?)");
     have_any = true;
     if (nl != nullptr && carry_.empty()) {  // fast path: the whole line is in the buffer
       line = std::string_view(start, len);

@@ -23,7 +23,8 @@ struct PoseFields {
 bool equalsIgnoreCase(std::string_view a, const char* b) {
   std::size_t i = 0;
   for (; i < a.size() && b[i]; ++i)
-    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) return false;
+    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i])))
+      return false;
   return i == a.size() && !b[i];
 }
 
@@ -64,7 +65,8 @@ PoseFields poseFields(Format format, const std::vector<std::string_view>& f, con
 }
 
 Pose2D readPose(const std::vector<std::string_view>& f, int at, double scale, const LineSource& src) {
-  return {parseNumber(f[static_cast<std::size_t>(at)], src, "x") / scale, parseNumber(f[static_cast<std::size_t>(at + 1)], src, "y") / scale,
+  return {parseNumber(f[static_cast<std::size_t>(at)], src, "x") / scale,
+          parseNumber(f[static_cast<std::size_t>(at + 1)], src, "y") / scale,
           parseNumber(f[static_cast<std::size_t>(at + 2)], src, "theta")};
 }
 
@@ -80,7 +82,8 @@ void writePose(std::vector<std::string>& out, int at, const Pose2D& p, double sc
 
 }  // namespace
 
-void addOdometryNoise(const std::string& input, const std::string& output, const OdometryNoise& noise, std::uint64_t seed) {
+void addOdometryNoise(const std::string& input, const std::string& output, const OdometryNoise& noise,
+                      std::uint64_t seed) {
   const Format format = detectFormat(input);
   if (!isLaserLog(format)) throw InputError(input, 0, "not a laser log (CMU, CARMEN or DP-SLAM)");
   // the poses are rewritten in the log's own text lines
@@ -106,7 +109,9 @@ void addOdometryNoise(const std::string& input, const std::string& output, const
     }
     const Pose2D truth = readPose(fields, where.robot, where.scale, src);
     // q_k = q_{k-1} (+) perturb(p_{k-1}^-1 (+) p_k)
-    const Pose2D noisy = have_previous ? compose(previous_noisy, perturbIncrement(between(previous_true, truth), noise, rng)) : truth;
+    const Pose2D noisy =
+        have_previous ? compose(previous_noisy, perturbIncrement(between(previous_true, truth), noise, rng))
+                      : truth;
     rewritten.assign(fields.begin(), fields.end());
     writePose(rewritten, where.robot, noisy, where.scale);
     if (where.other >= 0) {

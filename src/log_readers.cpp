@@ -24,7 +24,7 @@ bool equalsIgnoreCase(std::string_view a, std::string_view b) {
 
 /// Shared machinery: lines, fields, stats, timestamp order, warnings.
 class TextLogReader : public LogReader {
-public:
+ public:
   explicit TextLogReader(const std::string& path) : source_(path) {
     // the first kWarningsShown on stderr, the rest counted once when the log ends
     warn_ = [this](const std::string& message) {
@@ -58,7 +58,8 @@ public:
     // a log without one scan is the wrong file or the wrong --format (a CARMEN reader skips
     // the records it does not know, so a CMU log read as CARMEN would be "empty")
     if (stats_.scans == 0)
-      fail(0, "no laser scans in " + std::to_string(stats_.lines) + " lines (not a " + formatName(format()) + " log? check --format)");
+      fail(0, "no laser scans in " + std::to_string(stats_.lines) + " lines (not a " + formatName(format()) +
+                  " log? check --format)");
     return false;
   }
 
@@ -66,7 +67,7 @@ public:
   const std::map<std::string, std::string>& params() const override { return params_; }
   void setWarningHandler(WarningHandler handler) override { warn_ = std::move(handler); }
 
-protected:
+ protected:
   /// Parses the record in fields_; true when it produced a scan.
   virtual bool parseRecord(Scan& scan) = 0;
 
@@ -84,7 +85,9 @@ protected:
     }
   }
 
-  double number(std::size_t field, const char* name) const { return parseNumber(fields_[field], source_, name); }
+  double number(std::size_t field, const char* name) const {
+    return parseNumber(fields_[field], source_, name);
+  }
 
   /// A range reading; negative values are errors.
   double range(std::size_t field, std::size_t beam) const {
@@ -103,14 +106,15 @@ protected:
   LogStats stats_;
   std::map<std::string, std::string> params_;
 
-private:
+ private:
   /// Finite numbers far beyond any building or city (1e300 cm parses) would overflow the float
   /// points, the map keys and the pose graph downstream: out of range is an input error.
   void checkPose(const Pose2D& pose, const char* what) const {
     for (double v : {pose.x, pose.y})
       if (std::abs(v) > kMaxCoordinate) {
         std::ostringstream os;
-        os << what << " position " << v << " m is out of range (at most " << kMaxCoordinate << " m from the origin)";
+        os << what << " position " << v << " m is out of range (at most " << kMaxCoordinate
+           << " m from the origin)";
         fail(os.str());
       }
   }
@@ -122,7 +126,8 @@ private:
       os.precision(17);
       if (last_timestamp_ - scan.timestamp > kMaxTimestampRegression) {
         os << "timestamp " << scan.timestamp << " goes back " << last_timestamp_ - scan.timestamp
-           << " s from the previous scan's (more than " << kMaxTimestampRegression << " s: concatenated logs?)";
+           << " s from the previous scan's (more than " << kMaxTimestampRegression
+           << " s: concatenated logs?)";
         fail(os.str());
       }
       os << source_.path() << ":" << source_.lineNumber() << ": timestamp " << scan.timestamp
@@ -140,12 +145,12 @@ private:
 // ---- CMU 16-833 ---------------------------------------------------------------------------
 /// `O x y theta ts` and `L x y theta xl yl thetal r1..r180 ts`; x, y, ranges in centimetres.
 class CmuReader final : public TextLogReader {
-public:
+ public:
   static constexpr std::size_t kBeams = 180;
   using TextLogReader::TextLogReader;
   Format format() const override { return Format::Cmu; }
 
-protected:
+ protected:
   bool parseRecord(Scan& scan) override {
     const std::string_view kind = fields_[0];
     if (kind == "O") {
@@ -154,10 +159,12 @@ protected:
       ++stats_.odometry_records;
       return false;
     }
-    if (kind != "L") fail("unknown record type '" + std::string(kind.substr(0, 16)) + "' (CMU logs have O and L)");
+    if (kind != "L")
+      fail("unknown record type '" + std::string(kind.substr(0, 16)) + "' (CMU logs have O and L)");
     expectFields(7 + kBeams + 1, "L (laser)");
     scan.odometry = {number(1, "x") / 100.0, number(2, "y") / 100.0, normalizeAngle(number(3, "theta"))};
-    scan.sensor = {number(4, "laser x") / 100.0, number(5, "laser y") / 100.0, normalizeAngle(number(6, "laser theta"))};
+    scan.sensor = {number(4, "laser x") / 100.0, number(5, "laser y") / 100.0,
+                   normalizeAngle(number(6, "laser theta"))};
     scan.timestamp = number(7 + kBeams, "timestamp");
     // Beam i (0-based) points at thetal - 90 deg + i deg: right to left, 1 degree apart.
     scan.angle_min = static_cast<float>(-M_PI / 2.0);
@@ -178,11 +185,11 @@ protected:
 constexpr float kCarmenDefaultRangeMax = 81.83f;
 
 class CarmenReader final : public TextLogReader {
-public:
+ public:
   using TextLogReader::TextLogReader;
   Format format() const override { return Format::Carmen; }
 
-protected:
+ protected:
   bool parseRecord(Scan& scan) override {
     const std::string_view kind = fields_[0];
     if (kind[0] == '#') {
@@ -196,18 +203,21 @@ protected:
       ++stats_.odometry_records;
       return false;
     }
-    if (kind == "FLASER") return parseOldLaser(scan, paramOr("robot_frontlaser_offset", 0.0), 0.0,
-                                               paramOr("robot_front_laser_max", 0.0));
-    if (kind == "RLASER") return parseOldLaser(scan, -paramOr("robot_rearlaser_offset", 0.0), M_PI,
-                                               paramOr("robot_rear_laser_max", 0.0));
+    if (kind == "FLASER")
+      return parseOldLaser(scan, paramOr("robot_frontlaser_offset", 0.0), 0.0,
+                           paramOr("robot_front_laser_max", 0.0));
+    if (kind == "RLASER")
+      return parseOldLaser(scan, -paramOr("robot_rearlaser_offset", 0.0), M_PI,
+                           paramOr("robot_rear_laser_max", 0.0));
     if (kind == "ROBOTLASER1") return parseRobotLaser(scan);
     ++stats_.skipped_records;  // NEFF, SYNC, TRUEPOS, ... carry nothing a scan needs
     return false;
   }
 
-private:
+ private:
   bool parseParam() {
-    if (fields_.size() < 3) fail("PARAM record has " + std::to_string(fields_.size()) + " fields, expected at least 3");
+    if (fields_.size() < 3)
+      fail("PARAM record has " + std::to_string(fields_.size()) + " fields, expected at least 3");
     const std::string name(fields_[1]), value(fields_[2]);
     checkNumericParam(name, value);
     params_[name] = value;
@@ -250,7 +260,8 @@ private:
     if (n == 0 || n > 100000) fail("beam count " + std::to_string(n) + " out of range 1..100000");
     expectFields(n + 11, std::string(fields_[0]).c_str());
     const std::size_t p = 2 + n;
-    scan.odometry = {number(p + 3, "odom_x"), number(p + 4, "odom_y"), normalizeAngle(number(p + 5, "odom_theta"))};
+    scan.odometry = {number(p + 3, "odom_x"), number(p + 4, "odom_y"),
+                     normalizeAngle(number(p + 5, "odom_theta"))};
     for (std::size_t i = p; i < p + 3; ++i) number(i, "pose value");
     scan.sensor = compose(scan.odometry, {offset, 0.0, yaw});
     scan.timestamp = number(p + 6, "timestamp");
@@ -264,7 +275,7 @@ private:
       if (!scan.hit[i] && r > 0.0) no_return_reading_ = std::max(no_return_reading_, scan.ranges[i]);
     }
     // The file's no-return reading: the PARAM when given, else the sentinel seen so far.
-    scan.range_max = range_max > 0.0      ? static_cast<float>(range_max)
+    scan.range_max = range_max > 0.0             ? static_cast<float>(range_max)
                      : no_return_reading_ > 0.0f ? no_return_reading_
                                                  : kCarmenDefaultRangeMax;
     return true;
@@ -276,7 +287,8 @@ private:
   ///  n r1..rn m e1..em laser_x laser_y laser_theta robot_x robot_y robot_theta
   ///  tv rv forward_safety side_safety turn_axis ts host logger_ts` (n + m + 24 fields).
   bool parseRobotLaser(Scan& scan) {
-    if (fields_.size() < 9) fail("ROBOTLASER1 record has " + std::to_string(fields_.size()) + " fields, too few");
+    if (fields_.size() < 9)
+      fail("ROBOTLASER1 record has " + std::to_string(fields_.size()) + " fields, too few");
     const std::size_t n = parseCount(fields_[8], source_, "beam count");
     if (n == 0 || n > 100000 || fields_.size() < 10 + n) fail("ROBOTLASER1 beam count does not fit the line");
     const std::size_t m = parseCount(fields_[9 + n], source_, "remission count");
@@ -286,8 +298,10 @@ private:
     scan.angle_increment = static_cast<float>(number(4, "angular_resolution"));
     const double range_max = number(5, "maximum_range");
     const std::size_t p = 10 + n + m;
-    scan.sensor = {number(p, "laser_x"), number(p + 1, "laser_y"), normalizeAngle(number(p + 2, "laser_theta"))};
-    scan.odometry = {number(p + 3, "robot_x"), number(p + 4, "robot_y"), normalizeAngle(number(p + 5, "robot_theta"))};
+    scan.sensor = {number(p, "laser_x"), number(p + 1, "laser_y"),
+                   normalizeAngle(number(p + 2, "laser_theta"))};
+    scan.odometry = {number(p + 3, "robot_x"), number(p + 4, "robot_y"),
+                     normalizeAngle(number(p + 5, "robot_theta"))};
     scan.timestamp = number(p + 11, "timestamp");
     scan.range_max = static_cast<float>(range_max);
     resizeScan(scan, n);
@@ -304,11 +318,11 @@ private:
 /// `Odometry x y theta` and `Laser n r1..rn` strictly alternate (mixed-case keywords, metres,
 /// no timestamps); the laser is 0.40 m ahead of the pivot and spans -90..+90 degrees.
 class DpslamReader final : public TextLogReader {
-public:
+ public:
   explicit DpslamReader(const std::string& path) : TextLogReader(path) { stats_.has_timestamps = false; }
   Format format() const override { return Format::Dpslam; }
 
-protected:
+ protected:
   bool parseRecord(Scan& scan) override {
     const std::string_view kind = fields_[0];
     if (equalsIgnoreCase(kind, "Odometry")) {
@@ -319,7 +333,8 @@ protected:
       return false;
     }
     if (!equalsIgnoreCase(kind, "Laser"))
-      fail("unknown record type '" + std::string(kind.substr(0, 16)) + "' (DP-SLAM logs have Odometry and Laser)");
+      fail("unknown record type '" + std::string(kind.substr(0, 16)) +
+           "' (DP-SLAM logs have Odometry and Laser)");
     if (!have_odometry_) fail("Laser record before any Odometry record");
     if (fields_.size() < 2) fail("Laser record without a beam count");
     const std::size_t n = parseCount(fields_[1], source_, "beam count");
@@ -339,7 +354,7 @@ protected:
     return true;
   }
 
-private:
+ private:
   Pose2D odometry_;
   bool have_odometry_ = false;
 };
@@ -348,10 +363,10 @@ private:
 
 bool carmenNoReturn(double range, double range_max) {
   if (range_max > 0.0 && range >= range_max) return true;
-  if (range >= 81.8) return true;                      // SICK LMS 8183 cm family (81.83, 81.87, 81.91)
-  if (std::abs(range - 50.0) < 0.005) return true;     // aces, acapulco
-  if (range >= 51.0 && range <= 51.3) return true;     // infinite-corridor, acapulco (51.05-51.25)
-  if (range >= 32.755 && range <= 32.775) return true; // orebro (32.76, 32.77)
+  if (range >= 81.8) return true;                       // SICK LMS 8183 cm family (81.83, 81.87, 81.91)
+  if (std::abs(range - 50.0) < 0.005) return true;      // aces, acapulco
+  if (range >= 51.0 && range <= 51.3) return true;      // infinite-corridor, acapulco (51.05-51.25)
+  if (range >= 32.755 && range <= 32.775) return true;  // orebro (32.76, 32.77)
   return false;
 }
 
@@ -360,10 +375,14 @@ std::unique_ptr<LogReader> openLog(const std::string& path, Format format, const
   switch (format) {
     case Format::RosBag:
       return openRosBag(path, topics);
-    case Format::Cmu: return std::make_unique<CmuReader>(path);
-    case Format::Carmen: return std::make_unique<CarmenReader>(path);
-    case Format::Dpslam: return std::make_unique<DpslamReader>(path);
-    default: throw InputError(path, 0, "format '" + formatName(format) + "' is a point cloud, not a laser log");
+    case Format::Cmu:
+      return std::make_unique<CmuReader>(path);
+    case Format::Carmen:
+      return std::make_unique<CarmenReader>(path);
+    case Format::Dpslam:
+      return std::make_unique<DpslamReader>(path);
+    default:
+      throw InputError(path, 0, "format '" + formatName(format) + "' is a point cloud, not a laser log");
   }
 }
 

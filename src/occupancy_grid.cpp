@@ -18,7 +18,10 @@ namespace landscape {
 namespace fs = std::filesystem;
 
 OccupancyGrid::OccupancyGrid(int w, int h, double res, Eigen::Vector2d o, float fill)
-    : resolution(res), origin(std::move(o)), width(w), height(h),
+    : resolution(res),
+      origin(std::move(o)),
+      width(w),
+      height(h),
       cells(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), fill) {}
 
 Eigen::Vector2i OccupancyGrid::cellOf(const Eigen::Vector2d& p) const {
@@ -202,7 +205,8 @@ std::vector<unsigned char> readPgm(const std::string& path, int& width, int& hei
   if (!in) throw InputError(path, 0, "cannot open the map image");
   std::string magic;
   in >> magic;
-  if (magic != "P5" && magic != "P2") throw InputError(path, 1, "not a PGM image (magic '" + magic.substr(0, 4) + "')");
+  if (magic != "P5" && magic != "P2")
+    throw InputError(path, 1, "not a PGM image (magic '" + magic.substr(0, 4) + "')");
   auto next = [&]() {
     for (;;) {
       in >> std::ws;
@@ -235,7 +239,8 @@ std::vector<unsigned char> readPgm(const std::string& path, int& width, int& hei
   } else {
     for (auto& p : pixels) {
       long v;
-      if (!(in >> v) || v < 0 || v > maxval) throw InputError(path, 0, "PGM pixel data truncated or malformed");
+      if (!(in >> v) || v < 0 || v > maxval)
+        throw InputError(path, 0, "PGM pixel data truncated or malformed");
       p = static_cast<unsigned char>(v * 255 / maxval);
     }
   }
@@ -259,8 +264,10 @@ OccupancyGrid readMapServer(const std::string& yaml_path) {
       const double v = pixels[static_cast<std::size_t>(image_row) * w + col];
       const double p = y.negate ? v / 255.0 : (255.0 - v) / 255.0;
       float value;
-      if (y.mode == "scale") value = static_cast<float>(p);
-      else value = p > y.occupied_thresh ? 1.0f : p < y.free_thresh ? 0.0f : OccupancyGrid::kUnknown;
+      if (y.mode == "scale")
+        value = static_cast<float>(p);
+      else
+        value = p > y.occupied_thresh ? 1.0f : p < y.free_thresh ? 0.0f : OccupancyGrid::kUnknown;
       grid.at(col, h - 1 - image_row) = value;
     }
   }
@@ -293,10 +300,14 @@ OccupancyGrid readWeanMap(const std::string& path) {
   const int lines = size_x, columns = size_y;
   OccupancyGrid grid(columns, lines, resolution_cm / 100.0, Eigen::Vector2d::Zero());
   for (int l = 0; l < lines; ++l) {
-    if (!source.next(line)) throw InputError(path, source.lineNumber(), "map ends after " + std::to_string(l) + " of " + std::to_string(lines) + " lines");
+    if (!source.next(line))
+      throw InputError(path, source.lineNumber(),
+                       "map ends after " + std::to_string(l) + " of " + std::to_string(lines) + " lines");
     splitFields(line, fields);
     if (static_cast<int>(fields.size()) != columns)
-      throw InputError(path, source.lineNumber(), "map line has " + std::to_string(fields.size()) + " values, expected " + std::to_string(columns));
+      throw InputError(
+          path, source.lineNumber(),
+          "map line has " + std::to_string(fields.size()) + " values, expected " + std::to_string(columns));
     for (int c = 0; c < columns; ++c) {
       const double p_free = parseNumber(fields[c], source, "cell");
       if (p_free > 1.0 || (p_free < 0.0 && p_free != -1.0))

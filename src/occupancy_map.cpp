@@ -21,9 +21,12 @@ namespace landscape {
 
 std::string mapInsertionName(MapInsertion m) {
   switch (m) {
-    case MapInsertion::Plain: return "plain";
-    case MapInsertion::Lazy: return "lazy";
-    case MapInsertion::Batched: return "batched";
+    case MapInsertion::Plain:
+      return "plain";
+    case MapInsertion::Lazy:
+      return "lazy";
+    case MapInsertion::Batched:
+      return "batched";
   }
   return "batched";
 }
@@ -34,7 +37,8 @@ MapInsertion parseMapInsertion(const std::string& name) {
   throw std::invalid_argument("unknown map insertion '" + name + "' (plain, lazy, batched)");
 }
 
-OccupancyMapBuilder::OccupancyMapBuilder(const MapSettings& settings) : settings_(settings), tree_(settings.resolution) {
+OccupancyMapBuilder::OccupancyMapBuilder(const MapSettings& settings)
+    : settings_(settings), tree_(settings.resolution) {
   if (!(settings_.resolution >= kMinMapResolution && settings_.resolution <= kMaxMapResolution))
     throw std::invalid_argument("map resolution " + std::to_string(settings_.resolution) +
                                 " m is out of range (0.01 to 10 m)");
@@ -53,7 +57,8 @@ octomap::point3d toOcto(const Eigen::Vector3f& p) { return {p.x(), p.y(), p.z()}
 
 /// The end of a no-return beam's clearing ray: clearing_range * kClearEndMargin along it, so
 /// that with max range = clearing_range OctoMap casts it as free space only.
-octomap::point3d clearEnd(const Eigen::Vector3f& along, const Eigen::Vector3f& origin, double clearing_range) {
+octomap::point3d clearEnd(const Eigen::Vector3f& along, const Eigen::Vector3f& origin,
+                          double clearing_range) {
   const Eigen::Vector3f d = (along - origin).normalized();
   return toOcto(origin + d * static_cast<float>(clearing_range * kClearEndMargin));
 }
@@ -64,7 +69,8 @@ octomap::point3d clearEnd(const Eigen::Vector3f& along, const Eigen::Vector3f& o
 /// are the same (the tests compare the leaves with OctoMap's own insertion). False when either
 /// end is outside the tree, as computeRayKeys.
 template <typename Visit>
-bool traverseRay(const octomap::OcTree& tree, const octomap::point3d& origin, const octomap::point3d& end, Visit&& visit) {
+bool traverseRay(const octomap::OcTree& tree, const octomap::point3d& origin, const octomap::point3d& end,
+                 Visit&& visit) {
   octomap::OcTreeKey key_origin, key_end;
   if (!tree.coordToKeyChecked(origin, key_origin) || !tree.coordToKeyChecked(end, key_end)) return false;
   if (key_origin == key_end) return true;
@@ -106,13 +112,15 @@ bool traverseRay(const octomap::OcTree& tree, const octomap::point3d& origin, co
     if (kx == ex && ky == ey && kz == ez) return true;
     // past the end without meeting its cell (rounding): stop, as OctoMap does
     if (std::min(std::min(tx, ty), tz) > length) return true;
-    visit(octomap::OcTreeKey(static_cast<octomap::key_type>(kx), static_cast<octomap::key_type>(ky), static_cast<octomap::key_type>(kz)));
+    visit(octomap::OcTreeKey(static_cast<octomap::key_type>(kx), static_cast<octomap::key_type>(ky),
+                             static_cast<octomap::key_type>(kz)));
   }
 }
 
 }  // namespace
 
-void OccupancyMapBuilder::insert(const std::vector<Eigen::Vector3f>& hits, const std::vector<Eigen::Vector3f>& clear_ends,
+void OccupancyMapBuilder::insert(const std::vector<Eigen::Vector3f>& hits,
+                                 const std::vector<Eigen::Vector3f>& clear_ends,
                                  const Eigen::Vector3f& origin) {
   ++scans_;
   points_ += hits.size() + clear_ends.size();
@@ -149,7 +157,9 @@ void OccupancyMapBuilder::castRay(const octomap::point3d& origin, const octomap:
 
 void OccupancyMapBuilder::apply(float& log_odds, float update) const {
   // OccupancyOcTreeBase::updateNode: no change once clamped in the update's direction ...
-  if ((update >= 0 && log_odds >= tree_.getClampingThresMaxLog()) || (update <= 0 && log_odds <= tree_.getClampingThresMinLog())) return;
+  if ((update >= 0 && log_odds >= tree_.getClampingThresMaxLog()) ||
+      (update <= 0 && log_odds <= tree_.getClampingThresMinLog()))
+    return;
   // ... updateNodeLogOdds: add, then clamp
   log_odds += update;
   if (log_odds < tree_.getClampingThresMinLog()) log_odds = tree_.getClampingThresMinLog();
@@ -173,7 +183,8 @@ void OccupancyMapBuilder::applyTouched() {
   touched_.clear();
 }
 
-void OccupancyMapBuilder::castScan(const std::vector<Eigen::Vector3f>& hits, const std::vector<Eigen::Vector3f>& clear_ends,
+void OccupancyMapBuilder::castScan(const std::vector<Eigen::Vector3f>& hits,
+                                   const std::vector<Eigen::Vector3f>& clear_ends,
                                    const Eigen::Vector3f& origin) {
   const octomap::point3d o = toOcto(origin);
   // the returns: the key sets of OcTree::computeUpdate (free along the ray, occupied at its end)
@@ -258,14 +269,16 @@ bool occupiedNear(const octomap::OcTree& tree, const Eigen::Vector3f& p, int cel
   for (int dx = -cells; dx <= cells; ++dx)
     for (int dy = -cells; dy <= cells; ++dy)
       for (int dz = -cells; dz <= cells; ++dz) {
-        const octomap::OcTreeKey key(static_cast<octomap::key_type>(centre[0] + dx), static_cast<octomap::key_type>(centre[1] + dy),
+        const octomap::OcTreeKey key(static_cast<octomap::key_type>(centre[0] + dx),
+                                     static_cast<octomap::key_type>(centre[1] + dy),
                                      static_cast<octomap::key_type>(centre[2] + dz));
         if ((dx || dy || dz) && occupied(key)) return true;
       }
   return false;
 }
 
-bool keptByCombinedRemoval(const octomap::OcTree& tree, const Eigen::Vector3f& p, bool filter_dynamic, bool ground) {
+bool keptByCombinedRemoval(const octomap::OcTree& tree, const Eigen::Vector3f& p, bool filter_dynamic,
+                           bool ground) {
   return !filter_dynamic && (ground || occupiedNear(tree, p));
 }
 
@@ -279,7 +292,8 @@ std::vector<Eigen::Vector3f> insertScan(OccupancyMapBuilder& builder, const Scan
     const double a = scan.angle(i);
     const double r = scan.hit[i] ? scan.ranges[i] : 1.0;  // a no-return beam: its direction only
     const double lx = r * std::cos(a), ly = r * std::sin(a);
-    const Eigen::Vector3f p(static_cast<float>(sensor.x + c * lx - s * ly), static_cast<float>(sensor.y + s * lx + c * ly), 0.0f);
+    const Eigen::Vector3f p(static_cast<float>(sensor.x + c * lx - s * ly),
+                            static_cast<float>(sensor.y + s * lx + c * ly), 0.0f);
     const Label l = labels ? (*labels)[i] : (scan.hit[i] ? Label::Static : Label::Invalid);
     if (!scan.hit[i] || l == Label::Invalid) {
       if (!scan.hit[i]) clear.push_back(p);
@@ -289,7 +303,8 @@ std::vector<Eigen::Vector3f> insertScan(OccupancyMapBuilder& builder, const Scan
       hits.push_back(p);
     }
   }
-  builder.insert(hits, clear, Eigen::Vector3f(static_cast<float>(sensor.x), static_cast<float>(sensor.y), 0.0f));
+  builder.insert(hits, clear,
+                 Eigen::Vector3f(static_cast<float>(sensor.x), static_cast<float>(sensor.y), 0.0f));
   if (static_points)
     for (const auto& p : hits) static_points->add(p);
   return dynamic;
@@ -406,7 +421,8 @@ std::unique_ptr<octomap::OcTree> readOctree(const std::string& path) {
   return std::unique_ptr<octomap::OcTree>(tree);
 }
 
-std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash> leafLogOdds(const octomap::OcTree& tree) {
+std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash> leafLogOdds(
+    const octomap::OcTree& tree) {
   std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash> out;
   const unsigned depth = tree.getTreeDepth();
   for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
@@ -417,7 +433,8 @@ std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash> leafL
     for (unsigned x = 0; x < span; ++x)
       for (unsigned y = 0; y < span; ++y)
         for (unsigned z = 0; z < span; ++z)
-          out[octomap::OcTreeKey(static_cast<octomap::key_type>((k[0] & mask) + x), static_cast<octomap::key_type>((k[1] & mask) + y),
+          out[octomap::OcTreeKey(static_cast<octomap::key_type>((k[0] & mask) + x),
+                                 static_cast<octomap::key_type>((k[1] & mask) + y),
                                  static_cast<octomap::key_type>((k[2] & mask) + z))] = it->getLogOdds();
   }
   return out;

@@ -19,16 +19,21 @@ namespace landscape {
 
 std::string registrationMethodName(RegistrationMethod m) {
   switch (m) {
-    case RegistrationMethod::Icp: return "icp";
-    case RegistrationMethod::Plane: return "plane";
-    case RegistrationMethod::Gicp: return "gicp";
-    case RegistrationMethod::Ndt: return "ndt";
+    case RegistrationMethod::Icp:
+      return "icp";
+    case RegistrationMethod::Plane:
+      return "plane";
+    case RegistrationMethod::Gicp:
+      return "gicp";
+    case RegistrationMethod::Ndt:
+      return "ndt";
   }
   return "icp";
 }
 
 RegistrationMethod parseRegistrationMethod(const std::string& name) {
-  for (auto m : {RegistrationMethod::Icp, RegistrationMethod::Plane, RegistrationMethod::Gicp, RegistrationMethod::Ndt})
+  for (auto m : {RegistrationMethod::Icp, RegistrationMethod::Plane, RegistrationMethod::Gicp,
+                 RegistrationMethod::Ndt})
     if (registrationMethodName(m) == name) return m;
   throw std::invalid_argument("unknown registration method '" + name + "' (icp, plane, gicp, ndt)");
 }
@@ -152,7 +157,8 @@ RegistrationResult iterate(const std::vector<Eigen::Vector3f>& source, const Ind
       } else {
         // GICP: r = q - t with weight M = (C_t + R C_s R^T)^-1 (plane-to-plane)
         const Eigen::Matrix3d M = (target_shape.covariance[static_cast<std::size_t>(j)] +
-                                   R * source_shape.covariance[i] * R.transpose()).inverse();
+                                   R * source_shape.covariance[i] * R.transpose())
+                                      .inverse();
         const Eigen::Vector3d res = -d;
         const double m = std::sqrt(res.dot(M * res));
         cost += m * m;
@@ -244,11 +250,13 @@ Eigen::Isometry3d readTransform(const std::string& path, const std::string& row)
     splitFields(text, fields);
     std::size_t first = 0;
     if (!row.empty()) {
-      if (fields.size() < 16) throw InputError(path, source.lineNumber(), "row '" + row + "' has fewer than 16 numbers");
+      if (fields.size() < 16)
+        throw InputError(path, source.lineNumber(), "row '" + row + "' has fewer than 16 numbers");
       first = fields.size() - 16;
       values.clear();
     }
-    for (std::size_t i = first; i < fields.size(); ++i) values.push_back(parseNumber(fields[i], source, "matrix entry"));
+    for (std::size_t i = first; i < fields.size(); ++i)
+      values.push_back(parseNumber(fields[i], source, "matrix entry"));
     at = source.lineNumber();
     if (!row.empty()) break;
   }
@@ -256,7 +264,8 @@ Eigen::Isometry3d readTransform(const std::string& path, const std::string& row)
     throw InputError(path, at, "expected 16 numbers (a 4x4 matrix), found " + std::to_string(values.size()));
   Eigen::Matrix4d m;
   for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = values[static_cast<std::size_t>(i)];
-  if (!m.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 1e-6)) throw InputError(path, at, "last row must be 0 0 0 1");
+  if (!m.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 1e-6))
+    throw InputError(path, at, "last row must be 0 0 0 1");
   if (std::abs(m.topLeftCorner<3, 3>().determinant() - 1.0) > 1e-3)
     throw InputError(path, at, "the rotation block is not a rotation (determinant != 1)");
   Eigen::Isometry3d T;
@@ -316,7 +325,8 @@ RegistrationSettings autoSettings(const std::vector<Eigen::Vector3f>& source,
   return base;
 }
 
-RegistrationResult registerClouds(const std::vector<Eigen::Vector3f>& source, const std::vector<Eigen::Vector3f>& target,
+RegistrationResult registerClouds(const std::vector<Eigen::Vector3f>& source,
+                                  const std::vector<Eigen::Vector3f>& target,
                                   const RegistrationSettings& settings, const Eigen::Isometry3d& init) {
   const auto started = std::chrono::steady_clock::now();
   std::size_t no_returns = 0;
@@ -332,7 +342,8 @@ RegistrationResult registerClouds(const std::vector<Eigen::Vector3f>& source, co
   r.source_points = src.size();
   r.target_points = dst.size();
   r.no_returns = no_returns;
-  r.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+  r.milliseconds =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
   return r;
 }
 

@@ -17,7 +17,8 @@ void writeTum(const std::string& path, const Trajectory& trajectory) {
   char line[256];
   for (const auto& s : trajectory) {
     const double h = 0.5 * s.pose.theta;
-    std::snprintf(line, sizeof line, "%.6f %.6f %.6f 0 0 0 %.9f %.9f\n", s.t, s.pose.x, s.pose.y, std::sin(h), std::cos(h));
+    std::snprintf(line, sizeof line, "%.6f %.6f %.6f 0 0 0 %.9f %.9f\n", s.t, s.pose.x, s.pose.y, std::sin(h),
+                  std::cos(h));
     text += line;
   }
   writeTextAtomic(path, text);
@@ -29,7 +30,8 @@ void writeTum(const std::string& path, const Trajectory3& trajectory) {
   for (const auto& s : trajectory) {
     const Eigen::Vector3d& p = s.pose.translation();
     const Eigen::Quaterniond q(s.pose.linear());
-    std::snprintf(line, sizeof line, "%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", s.t, p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w());
+    std::snprintf(line, sizeof line, "%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", s.t, p.x(), p.y(), p.z(),
+                  q.x(), q.y(), q.z(), q.w());
     text += line;
   }
   writeTextAtomic(path, text);
@@ -57,8 +59,8 @@ Trajectory3 toTrajectory3(const Trajectory& trajectory) {
 
 double ate3d(const std::vector<Eigen::Vector3d>& predicted, const std::vector<Eigen::Vector3d>& truth) {
   if (predicted.size() != truth.size() || predicted.empty())
-    throw std::invalid_argument("ate3d: " + std::to_string(predicted.size()) + " predicted and " + std::to_string(truth.size()) +
-                                " true positions");
+    throw std::invalid_argument("ate3d: " + std::to_string(predicted.size()) + " predicted and " +
+                                std::to_string(truth.size()) + " true positions");
   Eigen::Matrix3Xd a(3, predicted.size()), b(3, truth.size());
   for (std::size_t i = 0; i < predicted.size(); ++i) {
     a.col(static_cast<Eigen::Index>(i)) = predicted[i];
@@ -75,7 +77,8 @@ Trajectory readTum(const std::string& path) {
   Trajectory trajectory;
   for (const StampedPose3& s : readTum3(path)) {
     const Eigen::Matrix3d R = s.pose.linear();
-    trajectory.push_back({s.t, {s.pose.translation().x(), s.pose.translation().y(), std::atan2(R(1, 0), R(0, 0))}});
+    trajectory.push_back(
+        {s.t, {s.pose.translation().x(), s.pose.translation().y(), std::atan2(R(1, 0), R(0, 0))}});
   }
   return trajectory;
 }
@@ -89,7 +92,9 @@ Trajectory3 readTum3(const std::string& path) {
     splitFields(line, fields);
     if (fields.empty() || fields[0][0] == '#') continue;
     if (fields.size() != 8)
-      throw InputError(path, source.lineNumber(), "TUM line has " + std::to_string(fields.size()) + " fields, expected 8 (t x y z qx qy qz qw)");
+      throw InputError(
+          path, source.lineNumber(),
+          "TUM line has " + std::to_string(fields.size()) + " fields, expected 8 (t x y z qx qy qz qw)");
     double v[8];
     for (int i = 0; i < 8; ++i) v[i] = parseNumber(fields[i], source, "TUM value");
     // a pose of 1e308 gave ATE inf with exit 0 (issue #21)
@@ -99,7 +104,8 @@ Trajectory3 readTum3(const std::string& path) {
                          "position " + std::string(fields[i].substr(0, 24)) +
                              " m is out of range (at most 1e6 m from the origin)");
     const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
-    if (std::abs(q.norm() - 1.0) > 1e-3) throw InputError(path, source.lineNumber(), "quaternion is not unit length");
+    if (std::abs(q.norm() - 1.0) > 1e-3)
+      throw InputError(path, source.lineNumber(), "quaternion is not unit length");
     StampedPose3 s;
     s.t = v[0];
     s.pose.linear() = q.normalized().toRotationMatrix();

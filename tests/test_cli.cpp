@@ -139,24 +139,34 @@ const std::string kGoodLine = cmuScanLine();
 INSTANTIATE_TEST_SUITE_P(
     Cases, CliBadInput,
     ::testing::Values(
-        BadCase{"truncated_line", kGoodLine + kGoodLine.substr(0, 300) + "\n", "bad.log:2: L (laser) record has"},
-        BadCase{"over_long_line", kGoodLine + cmuScanLine(" 300", 180), "bad.log:2: L (laser) record has 189 fields"},
-        BadCase{"huge_line", kGoodLine + "O " + std::string(2 << 20, '1') + "\n", "bad.log:2: line longer than"},
+        BadCase{"truncated_line", kGoodLine + kGoodLine.substr(0, 300) + "\n",
+                "bad.log:2: L (laser) record has"},
+        BadCase{"over_long_line", kGoodLine + cmuScanLine(" 300", 180),
+                "bad.log:2: L (laser) record has 189 fields"},
+        BadCase{"huge_line", kGoodLine + "O " + std::string(2 << 20, '1') + "\n",
+                "bad.log:2: line longer than"},
         BadCase{"wrong_field_count", "O 1 2 3\n", "bad.log:1: O (odometry) record has 4 fields, expected 5"},
-        BadCase{"not_a_number", kGoodLine + "O 1 2 abc 4\n", "bad.log:2: odometry value 'abc' is not a number"},
+        BadCase{"not_a_number", kGoodLine + "O 1 2 abc 4\n",
+                "bad.log:2: odometry value 'abc' is not a number"},
         BadCase{"nan", "O 1 2 nan 4\n", "bad.log:1: odometry value 'nan' is not finite"},
-        BadCase{"inf", kGoodLine + "L 0 0 0 25 0 inf " + kGoodLine.substr(15), "bad.log:2: laser theta 'inf' is not finite"},
+        BadCase{"inf", kGoodLine + "L 0 0 0 25 0 inf " + kGoodLine.substr(15),
+                "bad.log:2: laser theta 'inf' is not finite"},
         BadCase{"negative_range", cmuScanLine(" -5", 179), "bad.log:1: negative range -5 at beam 179"},
         BadCase{"empty_file", "", "bad.log: empty file"},
         BadCase{"unknown_format", "hello world\n", "bad.log: unknown format"},
-        BadCase{"binary_garbage", std::string("\x01\x02\x00\x7f garbage", 12), "bad.log: unknown binary format"},
+        BadCase{"binary_garbage", std::string("\x01\x02\x00\x7f garbage", 12),
+                "bad.log: unknown binary format"},
         BadCase{"wrong_format_forced", kGoodLine, "bad.log:1: unknown record type 'L'", "--format dpslam"},
-        BadCase{"carmen_wrong_count", "FLASER 3 1 1 0 0 0 0 0 0 h 0\n", "bad.log:1: FLASER record has 12 fields, expected 14"},
+        BadCase{"carmen_wrong_count", "FLASER 3 1 1 0 0 0 0 0 0 h 0\n",
+                "bad.log:1: FLASER record has 12 fields, expected 14"},
         BadCase{"time_goes_back", kGoodLine + cmuScanLine("", 180, "100") + cmuScanLine("", 180, "20"),
                 "bad.log:3: timestamp 20 goes back 80 s"},
-        BadCase{"huge_position", "L 1e300" + kGoodLine.substr(3), "bad.log:1: robot position 1e+298 m is out of range"},
-        BadCase{"binary_forced", std::string("\x01\x02\x00\x7f garbage", 12), "bad.log:1: NUL byte", "--format cmu"},
-        BadCase{"no_scans_in_forced_format", kGoodLine + kGoodLine, "bad.log: no laser scans in 2 lines", "--format carmen"}),
+        BadCase{"huge_position", "L 1e300" + kGoodLine.substr(3),
+                "bad.log:1: robot position 1e+298 m is out of range"},
+        BadCase{"binary_forced", std::string("\x01\x02\x00\x7f garbage", 12), "bad.log:1: NUL byte",
+                "--format cmu"},
+        BadCase{"no_scans_in_forced_format", kGoodLine + kGoodLine, "bad.log: no laser scans in 2 lines",
+                "--format carmen"}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
 
 // The same bad logs through every command that reads one: the same one-line message, exit 2,
@@ -201,10 +211,11 @@ TEST(CliBadInputFiles, EveryCommandNamesAMissingInput) {
   const auto tum = landscape::test::sourcePath("data/sample/sample.tum");
   for (const std::string& args :
        {"classify " + missing + " --out " + dir.file("l.csv"), "slam " + missing + " --out " + dir.file("o"),
-        "map " + missing + " --trajectory " + tum + " --out " + dir.file("o"), "map " + good + " --trajectory " + missing + " --out " + dir.file("o"),
+        "map " + missing + " --trajectory " + tum + " --out " + dir.file("o"),
+        "map " + good + " --trajectory " + missing + " --out " + dir.file("o"),
         "convert " + missing + " --out " + dir.file("o"), "register " + missing + " " + missing,
-        "eval traj " + missing + " " + tum, "eval labels " + missing + " " + missing, "eval map " + missing + " " + missing,
-        "simulate noise " + missing + " --out " + dir.file("n.log")}) {
+        "eval traj " + missing + " " + tum, "eval labels " + missing + " " + missing,
+        "eval map " + missing + " " + missing, "simulate noise " + missing + " --out " + dir.file("n.log")}) {
     const auto r = runCli(args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
     EXPECT_NE(r.err.find(missing + ": cannot open"), std::string::npos) << args << ": " << r.err;
@@ -216,9 +227,10 @@ TEST(CliBadInputFiles, EveryCommandNamesAMissingInput) {
 TEST(CliBadInputFiles, AFullDiskIsAnErrorForEveryFileOutput) {
   const auto sample = landscape::test::sourcePath("data/sample/sample.log");
   const auto tum = landscape::test::sourcePath("data/sample/sample.tum");
-  for (const std::string& args : {"classify " + sample + " --out /dev/full", "info " + sample + " --json /dev/full",
-                                  "eval traj " + tum + " " + tum + " --json /dev/full",
-                                  "simulate noise " + sample + " --out /dev/full"}) {
+  for (const std::string& args :
+       {"classify " + sample + " --out /dev/full", "info " + sample + " --json /dev/full",
+        "eval traj " + tum + " " + tum + " --json /dev/full",
+        "simulate noise " + sample + " --out /dev/full"}) {
     const auto r = runCli(args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
     EXPECT_NE(r.err.find("/dev/full"), std::string::npos) << args << ": " << r.err;
@@ -230,12 +242,16 @@ TEST(CliBadInputFiles, AFullDiskIsAnErrorForEveryFileOutput) {
 TEST(CliBadInputFiles, ATruncatedGzipLogIsAnInputError) {
   TempDir dir;
   const auto gz = dir.file("cut.log.gz");
-  ASSERT_EQ(std::system(("gzip -c " + landscape::test::sourcePath("data/sample/sample.log") + " | head -c 20000 > " + gz).c_str()), 0);
+  ASSERT_EQ(std::system(("gzip -c " + landscape::test::sourcePath("data/sample/sample.log") +
+                         " | head -c 20000 > " + gz)
+                            .c_str()),
+            0);
   for (const std::string command : {"info", "classify", "slam"}) {
     const auto r = runCli(command + " " + gz + (command == "info" ? "" : " --out " + dir.file("out")));
     EXPECT_EQ(r.exit_code, 2) << command << ": " << r.err;
     EXPECT_NE(r.err.find("cut.log.gz"), std::string::npos) << command << ": " << r.err;
-    EXPECT_FALSE(fs::exists(dir.file("out")) && countEntries(dir.file("out")) > 0) << command << ": partial output";
+    EXPECT_FALSE(fs::exists(dir.file("out")) && countEntries(dir.file("out")) > 0)
+        << command << ": partial output";
   }
 }
 
@@ -268,8 +284,8 @@ TEST(CliBadInputFiles, UsageErrorsExitTwo) {
 TEST(CliClassify, LabelsEveryBeamOfTheBundledSampleWithSummaryAndPictures) {
   TempDir dir;
   const auto sample = landscape::test::sourcePath("data/sample/sample.log");
-  const auto r = runCli("classify " + sample + " --out " + dir.file("labels.csv") + " --json " + dir.file("s.json") +
-                        " --png " + dir.file("png") + " --png-count 2");
+  const auto r = runCli("classify " + sample + " --out " + dir.file("labels.csv") + " --json " +
+                        dir.file("s.json") + " --png " + dir.file("png") + " --png-count 2");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto labels = readLabels(dir.file("labels.csv"));
   ASSERT_EQ(labels.size(), 300u * 180u);
@@ -283,7 +299,8 @@ TEST(CliClassify, LabelsEveryBeamOfTheBundledSampleWithSummaryAndPictures) {
   EXPECT_GT(j["dynamic_fraction"].get<double>(), 0.005);
   EXPECT_TRUE(j["ms_per_scan"].contains("median"));
   EXPECT_EQ(countEntries(dir.file("png")), 3u);  // two pictures and .landscape-outputs
-  const auto eval = runCli("eval labels " + dir.file("labels.csv") + " " + landscape::test::sourcePath("data/sample/sample.labels.csv") + " --json -");
+  const auto eval = runCli("eval labels " + dir.file("labels.csv") + " " +
+                           landscape::test::sourcePath("data/sample/sample.labels.csv") + " --json -");
   ASSERT_EQ(eval.exit_code, 0) << eval.err;
   EXPECT_GT(nlohmann::json::parse(eval.out)["iou"].get<double>(), 0.8);
 }
@@ -307,7 +324,8 @@ TEST(CliClassify, BadInputAndOptions) {
 TEST(CliRegister, AlignsTheKoidePairWithinTheReferenceAndRejectsBadMatrices) {
   TempDir dir;
   const auto k = sharedData("registration-pairs/koide");
-  const auto r = runCli("register " + k + "/251371071.pcd " + k + "/251370668.pcd --method icp --voxel 0.25 --min-range 0.5 --json " +
+  const auto r = runCli("register " + k + "/251371071.pcd " + k +
+                        "/251370668.pcd --method icp --voxel 0.25 --min-range 0.5 --json " +
                         dir.file("r.json") + " --out " + dir.file("aligned.pcd"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::ifstream js(dir.file("r.json"));

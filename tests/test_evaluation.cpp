@@ -99,7 +99,8 @@ TEST(LabelMetrics, MissingAndExtraRowsAreErrorsWithTheirLine) {
 
 TEST(LabelsReader, StreamsOneScanAtATimeAndNamesTheLineOfAnOutOfOrderRow) {
   TempDir dir;
-  const auto good = dir.write("l.csv", "scan,beam,label\n0,0,static\n0,1,dynamic\n1,0,invalid\n1,1,static\n1,2,dynamic\n");
+  const auto good =
+      dir.write("l.csv", "scan,beam,label\n0,0,static\n0,1,dynamic\n1,0,invalid\n1,1,static\n1,2,dynamic\n");
   LabelsReader reader(good);
   std::uint32_t scan = 99;
   std::vector<Label> labels;
@@ -120,9 +121,9 @@ TEST(LabelsReader, StreamsOneScanAtATimeAndNamesTheLineOfAnOutOfOrderRow) {
     }
     return 0;
   };
-  EXPECT_EQ(lineOfError("scan,beam,label\n0,0,static\n0,2,static\n"), 3u);             // beam skipped
-  EXPECT_EQ(lineOfError("scan,beam,label\n0,0,static\n1,0,static\n0,1,static\n"), 4u); // scan split
-  EXPECT_EQ(lineOfError("scan,beam,label\n0,0,moving\n"), 2u);                           // unknown label
+  EXPECT_EQ(lineOfError("scan,beam,label\n0,0,static\n0,2,static\n"), 3u);              // beam skipped
+  EXPECT_EQ(lineOfError("scan,beam,label\n0,0,static\n1,0,static\n0,1,static\n"), 4u);  // scan split
+  EXPECT_EQ(lineOfError("scan,beam,label\n0,0,moving\n"), 2u);                          // unknown label
   EXPECT_THROW(LabelsReader(dir.write("h.csv", "scan,label\n")), InputError);
 }
 
@@ -207,7 +208,8 @@ TEST(MapIo, MapServerRoundTrip) {
   EXPECT_NEAR(back.origin.x(), g.origin.x(), 1e-12);
   EXPECT_NEAR(back.origin.y(), g.origin.y(), 1e-12);
   for (int r = 0; r < g.height; ++r)
-    for (int c = 0; c < g.width; ++c) ASSERT_EQ(classify(back.at(c, r)), classify(g.at(c, r))) << c << "," << r;
+    for (int c = 0; c < g.width; ++c)
+      ASSERT_EQ(classify(back.at(c, r)), classify(g.at(c, r))) << c << "," << r;
   // map_server semantics: a negated scale map reads v / 255 as occupancy.
   dir.write("n.pgm", std::string("P2\n2 1\n255\n0 255\n"));
   dir.write("n.yaml", "image: n.pgm\nresolution: 0.1\norigin: [1.0, 2.0, 0.0]\nnegate: 1\nmode: scale\n");
@@ -295,13 +297,16 @@ TEST(TumIo, RoundTripAndErrors) {
 TEST(EvalCli, SimulatedGroundTruthAgainstItself) {
   TempDir dir;
   ASSERT_EQ(runCli("simulate --scene sample --scans 60 --out " + dir.path()).exit_code, 0);
-  const auto labels = runCli("eval labels " + dir.file("sample.labels.csv") + " " + dir.file("sample.labels.csv") + " --json -");
+  const auto labels = runCli("eval labels " + dir.file("sample.labels.csv") + " " +
+                             dir.file("sample.labels.csv") + " --json -");
   ASSERT_EQ(labels.exit_code, 0) << labels.err;
   EXPECT_DOUBLE_EQ(nlohmann::json::parse(labels.out)["iou"].get<double>(), 1.0);
-  const auto traj = runCli("eval traj " + dir.file("sample.tum") + " " + dir.file("sample.tum") + " --json -");
+  const auto traj =
+      runCli("eval traj " + dir.file("sample.tum") + " " + dir.file("sample.tum") + " --json -");
   ASSERT_EQ(traj.exit_code, 0) << traj.err;
   EXPECT_LT(nlohmann::json::parse(traj.out)["ate_rmse_m"].get<double>(), 1e-6);
-  const auto map = runCli("eval map " + dir.file("sample.map.yaml") + " " + dir.file("sample.map.yaml") + " --json -");
+  const auto map =
+      runCli("eval map " + dir.file("sample.map.yaml") + " " + dir.file("sample.map.yaml") + " --json -");
   ASSERT_EQ(map.exit_code, 0) << map.err;
   EXPECT_DOUBLE_EQ(nlohmann::json::parse(map.out)["occupied_precision"].get<double>(), 1.0);
   // a truncated prediction names the first missing row
@@ -384,7 +389,8 @@ TEST(DynamicMapMetrics, TheCliReadsPcdsAndNeedsTheGroundTruthsIntensity) {
   }
   savePcdAtomic(dir.file("gt_cloud.pcd"), truth);
   savePcdAtomic(dir.file("out.pcd"), output);
-  const auto r = runCli("eval dynamic-map " + dir.file("out.pcd") + " " + dir.file("gt_cloud.pcd") + " --json -");
+  const auto r =
+      runCli("eval dynamic-map " + dir.file("out.pcd") + " " + dir.file("gt_cloud.pcd") + " --json -");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_DOUBLE_EQ(j["sa"].get<double>(), 100.0);
@@ -415,7 +421,8 @@ TEST(DynamicMapMetrics, TheCliReadsPcdsAndNeedsTheGroundTruthsIntensity) {
   const std::string csv = dir.write("gt.csv", "x,y,z\n0,0,0\n1,1,1\n");
   const auto bad = runCli("eval dynamic-map " + dir.file("out.pcd") + " " + csv);
   EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_NE(bad.err.find("gt.csv: the ground-truth map has no intensity field"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("gt.csv: the ground-truth map has no intensity field"), std::string::npos)
+      << bad.err;
 }
 
 namespace {
@@ -436,13 +443,15 @@ TEST(RevisitFit, TheTrueTrajectoryFitsTheRevisitsBetterThanAJitteredOne) {
   // the scene without people: the robot drives its corridor back and forth (revisits)
   ASSERT_EQ(runCli("simulate --scene static --out " + dir.path()).exit_code, 0);
   const std::string truth = dir.file("static.tum"), jittered = jitteredTum(truth, 0.03, 0.01);
-  const auto run = runCli("eval revisit-fit " + dir.file("static.log") + " " + truth + " " + jittered + " --json -");
+  const auto run =
+      runCli("eval revisit-fit " + dir.file("static.log") + " " + truth + " " + jittered + " --json -");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const auto j = nlohmann::json::parse(run.out);
   const std::size_t pairs = j["pairs"].get<std::size_t>();
   ASSERT_GE(pairs, 100u);
   const auto& t = j["trajectories"];
-  const double true_residual = t[0]["residual_m"].get<double>(), jittered_residual = t[1]["residual_m"].get<double>();
+  const double true_residual = t[0]["residual_m"].get<double>(),
+               jittered_residual = t[1]["residual_m"].get<double>();
   // the simulated ranges carry about 1 cm of noise: the truth scores near that, the jitter well above
   EXPECT_LT(true_residual, 0.012);
   EXPECT_GT(jittered_residual, 1.5 * true_residual);
@@ -454,9 +463,12 @@ TEST(RevisitFit, ATrajectoryShorterThanTheLogNamesItsFile) {
   TempDir dir;
   ASSERT_EQ(runCli("simulate --scene sample --scans 60 --out " + dir.path()).exit_code, 0);
   dir.write("short.tum", "0 0 0 0 0 0 0 1\n");
-  const auto bad = runCli("eval revisit-fit " + dir.file("sample.log") + " " + dir.file("sample.tum") + " " + dir.file("short.tum"));
+  const auto bad = runCli("eval revisit-fit " + dir.file("sample.log") + " " + dir.file("sample.tum") + " " +
+                          dir.file("short.tum"));
   EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_NE(bad.err.find("short.tum:1: the trajectory has 1 poses but the log has more scans"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("short.tum:1: the trajectory has 1 poses but the log has more scans"),
+            std::string::npos)
+      << bad.err;
 }
 
 TEST(RevisitFit, PointToLineScoreOfAKnownOffset) {

@@ -1,11 +1,11 @@
 // The PCL filter's contract, in the style of PCL's own filter tests: typed over the precompiled
 // point types, parameterised over seeds of simulated scenes.
+#include <gtest/gtest.h>
+#include <pcl/point_types.h>
+
 #include <algorithm>
 #include <limits>
 #include <set>
-
-#include <gtest/gtest.h>
-#include <pcl/point_types.h>
 
 #include "landscape/filters/landscape_filter.h"
 #include "landscape/scan_cloud.h"
@@ -96,7 +96,8 @@ TYPED_TEST(LandscapeFilterTest, CloudOutputEqualsIndicesAndInPlaceEqualsOutOfPla
   pcl::PointCloud<TypeParam> out;
   filter.filter(out);
   ASSERT_EQ(out.size(), kept.size());
-  for (std::size_t k = 0; k < kept.size(); ++k) EXPECT_EQ(out[k].x, (*w.cloud)[static_cast<std::size_t>(kept[k])].x);
+  for (std::size_t k = 0; k < kept.size(); ++k)
+    EXPECT_EQ(out[k].x, (*w.cloud)[static_cast<std::size_t>(kept[k])].x);
   auto in_place = std::make_shared<pcl::PointCloud<TypeParam>>(*w.cloud);
   filter.setInputCloud(in_place);
   filter.filter(*in_place);

@@ -1,19 +1,19 @@
 // OctoMap insertion (three modes, one map), projection, file round trips, `landscape map`.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <unordered_map>
 
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-
 #include "landscape/cloud_io.h"
 #include "landscape/error.h"
-#include "landscape/flat_key_map.h"
 #include "landscape/evaluation.h"
+#include "landscape/flat_key_map.h"
 #include "landscape/labels.h"
 #include "landscape/log_reader.h"
 #include "landscape/occupancy_map.h"
@@ -51,7 +51,8 @@ const Sample& sample() {
   return s;
 }
 
-std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash> buildSample(MapInsertion mode, std::size_t scans) {
+std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash> buildSample(MapInsertion mode,
+                                                                                       std::size_t scans) {
   MapSettings settings;
   settings.insertion = mode;
   settings.max_range = 8.0;  // some returns beyond it: the max-range rule is exercised too
@@ -142,7 +143,8 @@ TEST(OccupancyMap, AWallInFrontOfTheSensorIsOccupiedAndTheSpaceBeforeItFree) {
   EXPECT_EQ(at(2.5, 0.0), nullptr);
 
   const OccupancyGrid g = projectTo2D(tree, -0.05, 0.05);
-  const Eigen::Vector2i wall = g.cellOf({2.02, 0.0}), before = g.cellOf({1.0, 0.0}), behind = g.cellOf({2.5, 0.0});
+  const Eigen::Vector2i wall = g.cellOf({2.02, 0.0}), before = g.cellOf({1.0, 0.0}),
+                        behind = g.cellOf({2.5, 0.0});
   ASSERT_TRUE(g.inside(wall.x(), wall.y()));
   EXPECT_GT(g.at(wall.x(), wall.y()), 0.5f);
   EXPECT_LT(g.at(before.x(), before.y()), 0.5f);
@@ -166,7 +168,8 @@ TEST(OccupancyMap, OccupiedNearReachesTheNeighbouringCellsOnly) {
   EXPECT_FALSE(occupiedNear(tree, {1.85f, 0.05f, 0.05f})) << "two cells before the hit";
   EXPECT_FALSE(occupiedNear(tree, {2.05f, 0.25f, 0.05f})) << "two cells aside";
   EXPECT_FALSE(occupiedNear(tree, {1.85f, 0.05f, 0.05f}, 0));
-  EXPECT_FALSE(occupiedNear(tree, {1.95f, 0.05f, 0.05f}, 0)) << "without the neighbourhood: its own cell only";
+  EXPECT_FALSE(occupiedNear(tree, {1.95f, 0.05f, 0.05f}, 0))
+      << "without the neighbourhood: its own cell only";
   EXPECT_TRUE(occupiedNear(tree, {1.85f, 0.05f, 0.05f}, 2));
 }
 
@@ -197,7 +200,8 @@ TEST(OccupancyMap, ReadsTheSharedGeb079Map) {
   const auto tree = readOctree(landscape::test::sharedData("octomap/geb079.bt"));
   EXPECT_GT(tree->getNumLeafNodes(), 10000u);
   std::size_t occupied = 0;
-  for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it) occupied += tree->isNodeOccupied(*it);
+  for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it)
+    occupied += tree->isNodeOccupied(*it);
   EXPECT_GT(occupied, 1000u);
   EXPECT_GT(tree->getResolution(), 0.0);
 }
@@ -212,10 +216,11 @@ TEST(OccupancyMap, NotAnOctreeIsAnInputError) {
 TEST(MapCli, WritesEveryProductAndTheMapMatchesTheTruth) {
   landscape::test::TempDir dir;
   const std::string base = landscape::test::sourcePath("data/sample/sample");
-  const auto r = landscape::test::runCli("map " + base + ".log --trajectory " + base + ".tum --labels " + base +
-                                         ".labels.csv --ot --out " + dir.file("out"));
+  const auto r = landscape::test::runCli("map " + base + ".log --trajectory " + base + ".tum --labels " +
+                                         base + ".labels.csv --ot --out " + dir.file("out"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* f : {"map.bt", "map.ot", "map.pgm", "map.yaml", "map.png", "static_points.pcd", "map.json"})
+  for (const char* f :
+       {"map.bt", "map.ot", "map.pgm", "map.yaml", "map.png", "static_points.pcd", "map.json"})
     EXPECT_TRUE(std::ifstream(dir.file(std::string("out/") + f)).good()) << f;
   // the PGM/YAML re-read by the project's map_server parser; on the true trajectory, walls land
   // on the true map's walls and the filter leaves (almost) no ghosts
@@ -230,9 +235,11 @@ TEST(MapCli, WritesEveryProductAndTheMapMatchesTheTruth) {
   png.read(magic, 8);
   EXPECT_EQ(std::string(magic + 1, 3), "PNG");
   // without the filter the people leave ghosts on identical poses
-  const auto nf = landscape::test::runCli("map " + base + ".log --trajectory " + base + ".tum --no-filter --out " + dir.file("nf"));
+  const auto nf = landscape::test::runCli("map " + base + ".log --trajectory " + base +
+                                          ".tum --no-filter --out " + dir.file("nf"));
   ASSERT_EQ(nf.exit_code, 0) << nf.err;
-  const MapMetrics m_nf = evaluateMap(readMapServer(dir.file("nf/map.yaml")), readMapServer(base + ".map.yaml"), kMapTolerance, false);
+  const MapMetrics m_nf = evaluateMap(readMapServer(dir.file("nf/map.yaml")),
+                                      readMapServer(base + ".map.yaml"), kMapTolerance, false);
   EXPECT_GT(m_nf.ghosts, m.ghosts + 10);
 }
 
@@ -240,7 +247,8 @@ TEST(MapCli, ATrajectoryOfTheWrongLengthIsRejectedWithNoOutput) {
   landscape::test::TempDir dir;
   const std::string base = landscape::test::sourcePath("data/sample/sample");
   const std::string tum = dir.write("short.tum", "0 0 0 0 0 0 0 1\n0.2 0.1 0 0 0 0 0 1\n");
-  const auto r = landscape::test::runCli("map " + base + ".log --trajectory " + tum + " --out " + dir.file("out"));
+  const auto r =
+      landscape::test::runCli("map " + base + ".log --trajectory " + tum + " --out " + dir.file("out"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("short.tum"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("out")));  // not even the folder the run created
@@ -333,12 +341,14 @@ void writeCrossingSequence(const std::string& folder, int frames) {
   Cloud truth;
   for (int f = 0; f < frames; ++f) {
     const double y = -1.5 + 3.0 * f / (frames - 1);  // the person's centre
-    const Eigen::Vector3d person_lo(2.75, y - 0.25, -1.0), person_hi(3.25, y + 0.25, 0.8);  // sensor frame (z 0 = 1 m)
+    const Eigen::Vector3d person_lo(2.75, y - 0.25, -1.0),
+        person_hi(3.25, y + 0.25, 0.8);  // sensor frame (z 0 = 1 m)
     Cloud cloud;
     for (int i = 0; i < 40; ++i)
       for (int j = 0; j < 30; ++j) {
         const double yaw = -0.6 + 1.2 * i / 39.0, pitch = -0.35 + 0.6 * j / 29.0;
-        const Eigen::Vector3d d(std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw), std::sin(pitch));
+        const Eigen::Vector3d d(std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw),
+                                std::sin(pitch));
         const double wall = rayBox(d, {6.0, -10.0, -1.0}, {6.5, 10.0, 5.0});
         const double floor = d.z() < 0 ? -1.0 / d.z() : std::numeric_limits<double>::infinity();
         const double person = rayBox(d, person_lo, person_hi);
@@ -371,21 +381,25 @@ void writeCrossingSequence(const std::string& folder, int frames) {
 TEST(SequenceMap, TheOctoMapBaselineRemovesTheCrossingPersonAndKeepsTheWalls) {
   landscape::test::TempDir dir;
   writeCrossingSequence(dir.file("seq"), 12);
-  const auto r = landscape::test::runCli("map " + dir.file("seq") + " --resolution 0.1 --out " + dir.file("out"));
+  const auto r =
+      landscape::test::runCli("map " + dir.file("seq") + " --resolution 0.1 --out " + dir.file("out"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"map.bt", "static_points.pcd", "removed_points.pcd", "map.json"})
     EXPECT_TRUE(std::filesystem::exists(dir.file(std::string("out/") + f))) << f;
-  const auto eval = landscape::test::runCli("eval dynamic-map " + dir.file("out/static_points.pcd") + " " + dir.file("seq/gt_cloud.pcd") + " --json -");
+  const auto eval = landscape::test::runCli("eval dynamic-map " + dir.file("out/static_points.pcd") + " " +
+                                            dir.file("seq/gt_cloud.pcd") + " --json -");
   ASSERT_EQ(eval.exit_code, 0) << eval.err;
   const auto j = nlohmann::json::parse(eval.out);
   EXPECT_GT(j["dynamic_points"].get<int>(), 300);
   EXPECT_GT(j["da"].get<double>(), 90.0) << eval.out;
   EXPECT_GT(j["sa"].get<double>(), 90.0) << eval.out;
   // a point sequence carries its poses: a trajectory is a usage error
-  const auto bad = landscape::test::runCli("map " + dir.file("seq") + " --trajectory x.tum --out " + dir.file("out2"));
+  const auto bad =
+      landscape::test::runCli("map " + dir.file("seq") + " --trajectory x.tum --out " + dir.file("out2"));
   EXPECT_EQ(bad.exit_code, 2);
   // and a laser log carries none: it needs one
-  const auto no_poses = landscape::test::runCli("map " + landscape::test::sourcePath("data/sample/sample.log") + " --out " + dir.file("out3"));
+  const auto no_poses = landscape::test::runCli(
+      "map " + landscape::test::sourcePath("data/sample/sample.log") + " --out " + dir.file("out3"));
   EXPECT_EQ(no_poses.exit_code, 2);
   EXPECT_NE(no_poses.err.find("--trajectory is required"), std::string::npos) << no_poses.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("out3")));

@@ -49,7 +49,8 @@ TEST(PoseGraph, ALoopClosureRemovesTheDriftOfASquare) {
   }
   auto error = [&] {
     double e = 0;
-    for (std::size_t i = 0; i < truth.size(); ++i) e = std::max(e, std::hypot(g.poses()[i].x - truth[i].x, g.poses()[i].y - truth[i].y));
+    for (std::size_t i = 0; i < truth.size(); ++i)
+      e = std::max(e, std::hypot(g.poses()[i].x - truth[i].x, g.poses()[i].y - truth[i].y));
     return e;
   };
   const double before = error();
@@ -124,10 +125,12 @@ TEST(SlamCli, WritesTrajectoryLabelsAndSummaryForTheSample) {
   EXPECT_EQ(landscape::test::countEntries(dir.file("out")), 9u);
   EXPECT_TRUE(j["map"].contains("leaves"));
   // the map from the SLAM poses lies on the true map's walls once aligned, with few ghosts
-  const MapMetrics map_metrics = evaluateMap(readMapServer(dir.file("out/map.yaml")), readMapServer(sample + ".map.yaml"), kMapTolerance, true);
+  const MapMetrics map_metrics = evaluateMap(readMapServer(dir.file("out/map.yaml")),
+                                             readMapServer(sample + ".map.yaml"), kMapTolerance, true);
   EXPECT_GT(map_metrics.precision, 0.95);
   EXPECT_LT(map_metrics.ghost_fraction, 0.02);
-  const auto odo = landscape::test::runCli("slam " + sample + ".log --odometry-only --out " + dir.file("odo"));
+  const auto odo =
+      landscape::test::runCli("slam " + sample + ".log --odometry-only --out " + dir.file("odo"));
   ASSERT_EQ(odo.exit_code, 0) << odo.err;
   EXPECT_EQ(readTum(dir.file("odo/trajectory.tum")).size(), 300u);
 }
@@ -164,9 +167,11 @@ TEST(SlamCli, NoFilterSkipsTheClassifierAndReportsWhatTheFilterDid) {
 TEST(SlamCli, TheCorrelativeFrontEndTracksTheSampleToo) {
   landscape::test::TempDir dir;
   const auto sample = landscape::test::sourcePath("data/sample/sample");
-  const auto r = landscape::test::runCli("slam " + sample + ".log --correlative-front-end true --no-png --out " + dir.file("out"));
+  const auto r = landscape::test::runCli(
+      "slam " + sample + ".log --correlative-front-end true --no-png --out " + dir.file("out"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const TrajectoryMetrics m = evaluateTrajectory(readTum(dir.file("out/trajectory.tum")), readTum(sample + ".tum"), true);
+  const TrajectoryMetrics m =
+      evaluateTrajectory(readTum(dir.file("out/trajectory.tum")), readTum(sample + ".tum"), true);
   EXPECT_LT(m.ate_rmse, 0.1);
   const auto help = landscape::test::runCli("slam --help");
   EXPECT_NE(help.out.find("--correlative-front-end BOOLEAN=0"), std::string::npos) << help.out;
@@ -176,7 +181,8 @@ TEST(SlamCli, TheCorrelativeFrontEndTracksTheSampleToo) {
 /// along the corridor; the default search must reach it and the closures stay consistent.
 TEST(SlamCli, Loop5ClosesItsLoopWithTheDefaultSearch) {
   landscape::test::TempDir dir;
-  const auto r = landscape::test::runCli("slam " + landscape::test::sharedData("dpslam-loop5/loop5.log") + " --no-png --out " + dir.file("out"));
+  const auto r = landscape::test::runCli("slam " + landscape::test::sharedData("dpslam-loop5/loop5.log") +
+                                         " --no-png --out " + dir.file("out"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::ifstream js(dir.file("out/summary.json"));
   const auto loops = nlohmann::json::parse(js)["loop_closures"];
@@ -197,7 +203,8 @@ std::vector<Eigen::Vector3f> roomPoints() {
     pts.emplace_back(0.0f, float(t), 0.0f);
     pts.emplace_back(6.0f, float(t), 0.0f);
   }
-  for (double a = 0; a < 2 * M_PI; a += 0.05) pts.emplace_back(float(4.0 + 0.3 * std::cos(a)), float(1.5 + 0.3 * std::sin(a)), 0.0f);
+  for (double a = 0; a < 2 * M_PI; a += 0.05)
+    pts.emplace_back(float(4.0 + 0.3 * std::cos(a)), float(1.5 + 0.3 * std::sin(a)), 0.0f);
   return pts;
 }
 
@@ -257,16 +264,19 @@ TEST(CorrelativeMatcher, ReportsNothingBelowTheMinimumScore) {
   const CorrelativeMatcher matcher(map, st);
   // a scan of a different room (a 2 m square) cannot reach 0.9 anywhere
   std::vector<Eigen::Vector3f> other;
-  for (double t = 0; t <= 2.0; t += 0.02) other.emplace_back(float(t), 1.0f, 0.0f), other.emplace_back(1.0f, float(t), 0.0f);
+  for (double t = 0; t <= 2.0; t += 0.02)
+    other.emplace_back(float(t), 1.0f, 0.0f), other.emplace_back(1.0f, float(t), 0.0f);
   EXPECT_FALSE(matcher.match(other, {3, 2, 0}).found);
 }
 
 TEST(CorrelativeMatcher, ThePriorPicksTheNearestOfEquallyGoodPosesInACorridor) {
   // two long parallel walls: every shift along x scores the same
   std::vector<Eigen::Vector3f> corridor;
-  for (double t = -10; t <= 10; t += 0.02) corridor.emplace_back(float(t), -1.0f, 0.0f), corridor.emplace_back(float(t), 1.0f, 0.0f);
+  for (double t = -10; t <= 10; t += 0.02)
+    corridor.emplace_back(float(t), -1.0f, 0.0f), corridor.emplace_back(float(t), 1.0f, 0.0f);
   std::vector<Eigen::Vector3f> scan;
-  for (double t = -3; t <= 3; t += 0.05) scan.emplace_back(float(t), -1.0f, 0.0f), scan.emplace_back(float(t), 1.0f, 0.0f);
+  for (double t = -3; t <= 3; t += 0.05)
+    scan.emplace_back(float(t), -1.0f, 0.0f), scan.emplace_back(float(t), 1.0f, 0.0f);
   CorrelativeSettings st;
   st.linear_window = 1.0;
   st.angular_window = 0.1;
@@ -320,7 +330,9 @@ bool catches(pid_t pid, int sig) {
 TEST(SlamCli, SigintStopsWithinASecondAndLeavesNoOutput) {
   for (int sig : {SIGINT, SIGTERM}) {
     landscape::test::TempDir dir;
-    const pid_t pid = spawnCli({"slam", landscape::test::sharedData("cmu16833/robotdata2.log"), "--out", dir.file("out")}, dir.file("log.txt"));
+    const pid_t pid =
+        spawnCli({"slam", landscape::test::sharedData("cmu16833/robotdata2.log"), "--out", dir.file("out")},
+                 dir.file("log.txt"));
     ASSERT_GT(pid, 0);
     ASSERT_TRUE(catches(pid, sig));
     std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // well into the log (about 8 s of work)
@@ -380,7 +392,8 @@ TEST(SlamCli, TheSameInputGivesByteIdenticalOutputs) {
     std::ifstream in(path, std::ios::binary);
     return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   };
-  for (const char* f : {"labels.csv", "trajectory.tum", "map.bt", "map.ot", "map.pgm", "map.yaml", "map.png", "static_points.pcd"}) {
+  for (const char* f : {"labels.csv", "trajectory.tum", "map.bt", "map.ot", "map.pgm", "map.yaml", "map.png",
+                        "static_points.pcd"}) {
     const std::string a = bytes(dir.file(std::string("a/") + f)), b = bytes(dir.file(std::string("b/") + f));
     EXPECT_FALSE(a.empty()) << f;
     EXPECT_TRUE(a == b) << f << " differs between two runs";

@@ -244,7 +244,9 @@ void addClassifyCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--delta-motion", p.delta_motion, "hua2016: motion noise in delta, m per sqrt(scan)")
       ->capture_default_str();
-  cmd->add_option("--displacement-excess", p.displacement_excess, "m beyond the slide bound that counts as moved")->capture_default_str();
+  cmd->add_option("--displacement-excess", p.displacement_excess,
+                  "m beyond the slide bound that counts as moved")
+      ->capture_default_str();
   cmd->add_option("--object-gap", p.object_gap, "m: points closer belong to one object cluster")
       ->capture_default_str();
   cmd->add_option("--object-extent", p.object_extent, "m: clusters at most this large move as one (0: off)")

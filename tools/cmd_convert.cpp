@@ -1,9 +1,9 @@
 // `landscape convert FILE --out DIR`: one PCD per scan (VIEWPOINT = sensor pose) and, with
 // --merged, all scans in the odometry frame in one PCD.
+#include <pcl/common/transforms.h>
+
 #include <cstdio>
 #include <iostream>
-
-#include <pcl/common/transforms.h>
 
 #include "commands.h"
 #include "landscape/atomic_output.h"
@@ -66,7 +66,9 @@ void runConvert(const ConvertOptions& opt) {
 void addConvertCommand(CLI::App& app) {
   auto opt = std::make_shared<ConvertOptions>();
   CLI::App* cmd = app.add_subcommand("convert", "write one PCD per scan (VIEWPOINT = sensor pose)");
-  cmd->add_option("input", opt->input, "laser log, cloud or 3D sequence folder (DynamicMap, KITTI, clouds + trajectory.tum)")->required();
+  cmd->add_option("input", opt->input,
+                  "laser log, cloud or 3D sequence folder (DynamicMap, KITTI, clouds + trajectory.tum)")
+      ->required();
   cmd->add_option("--out", opt->out, "output folder (created if missing)")->required();
   addLogOptions(*cmd, opt->format, opt->topics);
   cmd->add_flag("--merged", opt->merged, "also write merged.pcd: every scan in the odometry frame");

@@ -33,7 +33,8 @@ struct EvalOptions {
   BagTopics topics;
 };
 
-void emit(const EvalOptions& opt, const nlohmann::json& j, const std::vector<std::pair<std::string, std::string>>& rows) {
+void emit(const EvalOptions& opt, const nlohmann::json& j,
+          const std::vector<std::pair<std::string, std::string>>& rows) {
   if (opt.json == "-") {
     std::cout << j.dump(2) << "\n";
     return;
@@ -49,20 +50,33 @@ std::string num(double v, int precision = 4) {
 }
 
 void runLabels(const EvalOptions& opt) {
-  const LabelMetrics m = evaluateLabels(readLabels(opt.predicted), readLabels(opt.truth), opt.predicted, opt.truth);
-  const nlohmann::json j = {{"predicted", opt.predicted}, {"truth", opt.truth},
-                            {"true_positive", m.true_positive}, {"false_positive", m.false_positive},
-                            {"false_negative", m.false_negative}, {"true_negative", m.true_negative},
-                            {"excluded", m.excluded}, {"precision", m.precision}, {"recall", m.recall},
-                            {"f1", m.f1}, {"iou", m.iou}, {"static_accuracy", m.static_accuracy},
+  const LabelMetrics m =
+      evaluateLabels(readLabels(opt.predicted), readLabels(opt.truth), opt.predicted, opt.truth);
+  const nlohmann::json j = {{"predicted", opt.predicted},
+                            {"truth", opt.truth},
+                            {"true_positive", m.true_positive},
+                            {"false_positive", m.false_positive},
+                            {"false_negative", m.false_negative},
+                            {"true_negative", m.true_negative},
+                            {"excluded", m.excluded},
+                            {"precision", m.precision},
+                            {"recall", m.recall},
+                            {"f1", m.f1},
+                            {"iou", m.iou},
+                            {"static_accuracy", m.static_accuracy},
                             {"predicted_dynamic_rate", m.predicted_dynamic_rate},
                             {"true_dynamic_rate", m.true_dynamic_rate}};
   emit(opt, j,
-       {{"dynamic precision", num(m.precision)}, {"dynamic recall", num(m.recall)}, {"dynamic F1", num(m.f1)},
-        {"dynamic IoU", num(m.iou)}, {"static accuracy", num(m.static_accuracy)},
-        {"predicted dynamic rate", num(m.predicted_dynamic_rate)}, {"true dynamic rate", num(m.true_dynamic_rate)},
-        {"TP / FP / FN / TN", std::to_string(m.true_positive) + " / " + std::to_string(m.false_positive) + " / " +
-                                  std::to_string(m.false_negative) + " / " + std::to_string(m.true_negative)},
+       {{"dynamic precision", num(m.precision)},
+        {"dynamic recall", num(m.recall)},
+        {"dynamic F1", num(m.f1)},
+        {"dynamic IoU", num(m.iou)},
+        {"static accuracy", num(m.static_accuracy)},
+        {"predicted dynamic rate", num(m.predicted_dynamic_rate)},
+        {"true dynamic rate", num(m.true_dynamic_rate)},
+        {"TP / FP / FN / TN", std::to_string(m.true_positive) + " / " + std::to_string(m.false_positive) +
+                                  " / " + std::to_string(m.false_negative) + " / " +
+                                  std::to_string(m.true_negative)},
         {"excluded (invalid in GT)", std::to_string(m.excluded)}});
 }
 
@@ -82,16 +96,32 @@ void runTrajectory(const EvalOptions& opt) {
   nlohmann::json rpe = nlohmann::json::array();
   std::vector<std::pair<std::string, std::string>> rows = {
       {"matched poses", std::to_string(m.matched) + " (" + std::to_string(m.unmatched) + " unmatched)"},
-      {"alignment x y yaw", opt.no_align ? "none (--no-align)" : num(m.alignment.x) + " " + num(m.alignment.y) + " " + num(m.alignment.theta * 180 / M_PI, 3) + " deg"},
-      {"ATE RMSE (m)", num(m.ate_rmse)}, {"ATE mean (m)", num(m.ate_mean)}, {"ATE max (m)", num(m.ate_max)}};
+      {"alignment x y yaw", opt.no_align ? "none (--no-align)"
+                                         : num(m.alignment.x) + " " + num(m.alignment.y) + " " +
+                                               num(m.alignment.theta * 180 / M_PI, 3) + " deg"},
+      {"ATE RMSE (m)", num(m.ate_rmse)},
+      {"ATE mean (m)", num(m.ate_mean)},
+      {"ATE max (m)", num(m.ate_max)}};
   for (const auto& e : m.rpe) {
-    rpe.push_back({{"delta_m", e.delta}, {"pairs", e.pairs}, {"translation_rmse_m", e.translation_rmse}, {"rotation_rmse_deg", e.rotation_rmse_deg}});
-    rows.push_back({"RPE " + num(e.delta, 0) + " m (m / deg)", num(e.translation_rmse) + " / " + num(e.rotation_rmse_deg, 3) + " (" + std::to_string(e.pairs) + " pairs)"});
+    rpe.push_back({{"delta_m", e.delta},
+                   {"pairs", e.pairs},
+                   {"translation_rmse_m", e.translation_rmse},
+                   {"rotation_rmse_deg", e.rotation_rmse_deg}});
+    rows.push_back({"RPE " + num(e.delta, 0) + " m (m / deg)", num(e.translation_rmse) + " / " +
+                                                                   num(e.rotation_rmse_deg, 3) + " (" +
+                                                                   std::to_string(e.pairs) + " pairs)"});
   }
-  const nlohmann::json j = {{"predicted", opt.predicted}, {"truth", opt.truth}, {"matched", m.matched},
-                            {"unmatched", m.unmatched}, {"aligned", !opt.no_align},
-                            {"alignment", {{"x", m.alignment.x}, {"y", m.alignment.y}, {"yaw", m.alignment.theta}}},
-                            {"ate_rmse_m", m.ate_rmse}, {"ate_mean_m", m.ate_mean}, {"ate_max_m", m.ate_max}, {"rpe", rpe}};
+  const nlohmann::json j = {
+      {"predicted", opt.predicted},
+      {"truth", opt.truth},
+      {"matched", m.matched},
+      {"unmatched", m.unmatched},
+      {"aligned", !opt.no_align},
+      {"alignment", {{"x", m.alignment.x}, {"y", m.alignment.y}, {"yaw", m.alignment.theta}}},
+      {"ate_rmse_m", m.ate_rmse},
+      {"ate_mean_m", m.ate_mean},
+      {"ate_max_m", m.ate_max},
+      {"rpe", rpe}};
   emit(opt, j, rows);
 }
 
@@ -99,22 +129,33 @@ void runMap(const EvalOptions& opt) {
   const OccupancyGrid predicted = readOccupancyGrid(opt.predicted);
   const OccupancyGrid reference = readOccupancyGrid(opt.truth);
   // Frames differ for the Wean map (not a map_server YAML): search the alignment then.
-  const bool wean = opt.truth.find(".yaml") == std::string::npos && opt.truth.find(".yml") == std::string::npos;
+  const bool wean =
+      opt.truth.find(".yaml") == std::string::npos && opt.truth.find(".yml") == std::string::npos;
   const bool search = opt.align || (wean && !opt.no_align);
   const MapMetrics m = evaluateMap(predicted, reference, opt.tolerance, search);
-  const nlohmann::json j = {{"predicted", opt.predicted}, {"reference", opt.truth}, {"tolerance_m", opt.tolerance},
-                            {"aligned", search},
-                            {"alignment", {{"x", m.alignment.x}, {"y", m.alignment.y}, {"yaw", m.alignment.theta}}},
-                            {"alignment_score_m", m.alignment_score},
-                            {"predicted_occupied", m.predicted_occupied}, {"reference_occupied", m.reference_occupied},
-                            {"observed_reference", m.observed_reference},
-                            {"occupied_precision", m.precision}, {"occupied_recall", m.recall},
-                            {"ghosts", m.ghosts}, {"ghost_fraction", m.ghost_fraction}};
+  const nlohmann::json j = {
+      {"predicted", opt.predicted},
+      {"reference", opt.truth},
+      {"tolerance_m", opt.tolerance},
+      {"aligned", search},
+      {"alignment", {{"x", m.alignment.x}, {"y", m.alignment.y}, {"yaw", m.alignment.theta}}},
+      {"alignment_score_m", m.alignment_score},
+      {"predicted_occupied", m.predicted_occupied},
+      {"reference_occupied", m.reference_occupied},
+      {"observed_reference", m.observed_reference},
+      {"occupied_precision", m.precision},
+      {"occupied_recall", m.recall},
+      {"ghosts", m.ghosts},
+      {"ghost_fraction", m.ghost_fraction}};
   emit(opt, j,
-       {{"alignment x y yaw", search ? num(m.alignment.x, 3) + " " + num(m.alignment.y, 3) + " " + num(m.alignment.theta * 180 / M_PI, 2) + " deg" : "identity"},
+       {{"alignment x y yaw", search ? num(m.alignment.x, 3) + " " + num(m.alignment.y, 3) + " " +
+                                           num(m.alignment.theta * 180 / M_PI, 2) + " deg"
+                                     : "identity"},
         {"alignment score (m)", num(m.alignment_score)},
-        {"occupied precision", num(m.precision) + " (" + std::to_string(m.matched_predicted) + " / " + std::to_string(m.predicted_occupied) + ")"},
-        {"occupied recall", num(m.recall) + " (" + std::to_string(m.matched_reference) + " / " + std::to_string(m.observed_reference) + " observed)"},
+        {"occupied precision", num(m.precision) + " (" + std::to_string(m.matched_predicted) + " / " +
+                                   std::to_string(m.predicted_occupied) + ")"},
+        {"occupied recall", num(m.recall) + " (" + std::to_string(m.matched_reference) + " / " +
+                                std::to_string(m.observed_reference) + " observed)"},
         {"ghost fraction", num(m.ghost_fraction) + " (" + std::to_string(m.ghosts) + " cells)"},
         {"tolerance (m)", num(opt.tolerance, 3)}});
 }
@@ -145,10 +186,18 @@ void runDynamicMap(const EvalOptions& opt) {
     dynamic.push_back(p.intensity > 0.5f);
   }
   const DynamicMapMetrics m = evaluateDynamicMap(out, gt, dynamic, opt.distance);
-  const nlohmann::json j = {{"output", opt.predicted}, {"truth", opt.truth}, {"distance_m", opt.distance},
-                            {"output_points", m.output_points}, {"static_points", m.static_points},
-                            {"dynamic_points", m.dynamic_points}, {"kept_static", m.kept_static},
-                            {"removed_dynamic", m.removed_dynamic}, {"sa", m.sa}, {"da", m.da}, {"aa", m.aa}, {"ha", m.ha}};
+  const nlohmann::json j = {{"output", opt.predicted},
+                            {"truth", opt.truth},
+                            {"distance_m", opt.distance},
+                            {"output_points", m.output_points},
+                            {"static_points", m.static_points},
+                            {"dynamic_points", m.dynamic_points},
+                            {"kept_static", m.kept_static},
+                            {"removed_dynamic", m.removed_dynamic},
+                            {"sa", m.sa},
+                            {"da", m.da},
+                            {"aa", m.aa},
+                            {"ha", m.ha}};
   emit(opt, j,
        {{"SA (static kept, %)", score(m.sa, "static") + " (" + std::to_string(m.kept_static) + " / " +
                                     std::to_string(m.static_points) + ")"},
@@ -224,7 +273,8 @@ void readRevisitInputs(const EvalOptions& opt, std::vector<std::vector<Eigen::Ve
     progress.update(scans.size());
   }
   progress.finish();
-  for (std::size_t k = 0; k < trajectories.size(); ++k) checkPosesPerScan(opt.trajectories[k], trajectories[k].size(), scans.size(), true);
+  for (std::size_t k = 0; k < trajectories.size(); ++k)
+    checkPosesPerScan(opt.trajectories[k], trajectories[k].size(), scans.size(), true);
 }
 
 void runRevisitFit(const EvalOptions& opt) {
@@ -235,14 +285,23 @@ void runRevisitFit(const EvalOptions& opt) {
   nlohmann::json per = nlohmann::json::array();
   std::vector<std::pair<std::string, std::string>> rows = {{"revisit pairs", std::to_string(fit.pairs)}};
   for (std::size_t k = 0; k < opt.trajectories.size(); ++k) {
-    per.push_back({{"trajectory", opt.trajectories[k]}, {"residual_m", fit.residual[k]}, {"best_pairs", fit.best[k]}});
-    rows.push_back({opt.trajectories[k], num(1000.0 * fit.residual[k], 2) + " mm, lowest in " + std::to_string(fit.best[k]) + " pairs"});
+    per.push_back(
+        {{"trajectory", opt.trajectories[k]}, {"residual_m", fit.residual[k]}, {"best_pairs", fit.best[k]}});
+    rows.push_back({opt.trajectories[k], num(1000.0 * fit.residual[k], 2) + " mm, lowest in " +
+                                             std::to_string(fit.best[k]) + " pairs"});
   }
   const RevisitFitSettings& s = opt.revisit;
-  const nlohmann::json j = {{"log", opt.log}, {"pairs", fit.pairs}, {"trajectories", per},
-                            {"settings", {{"distance_m", s.distance}, {"yaw_rad", s.yaw}, {"min_separation", s.min_separation},
-                                          {"max_pairs", s.max_pairs}, {"max_gap_m", s.max_gap}, {"cap_m", s.cap},
-                                          {"kept_fraction", s.kept_fraction}}}};
+  const nlohmann::json j = {{"log", opt.log},
+                            {"pairs", fit.pairs},
+                            {"trajectories", per},
+                            {"settings",
+                             {{"distance_m", s.distance},
+                              {"yaw_rad", s.yaw},
+                              {"min_separation", s.min_separation},
+                              {"max_pairs", s.max_pairs},
+                              {"max_gap_m", s.max_gap},
+                              {"cap_m", s.cap},
+                              {"kept_fraction", s.kept_fraction}}}};
   emit(opt, j, rows);
 }
 
@@ -263,9 +322,11 @@ void addEvalCommand(CLI::App& app) {
   eval->require_subcommand(1);
   addPair(eval, "labels", "dynamic precision / recall / F1 / IoU of a labels CSV", *opt, "labels CSV")
       ->callback([opt] { runLabels(*opt); });
-  CLI::App* traj = addPair(eval, "traj", "ATE and RPE (1 m, 5 m) of a TUM trajectory", *opt, "TUM trajectory");
+  CLI::App* traj =
+      addPair(eval, "traj", "ATE and RPE (1 m, 5 m) of a TUM trajectory", *opt, "TUM trajectory");
   traj->add_flag("--no-align", opt->no_align, "no rigid SE(2) alignment before ATE");
-  traj->add_option("--max-dt", opt->max_dt, "largest time difference of matched poses, s")->capture_default_str();
+  traj->add_option("--max-dt", opt->max_dt, "largest time difference of matched poses, s")
+      ->capture_default_str();
   traj->add_flag("--by-index", opt->by_index,
                  "match pose i with pose i instead of by time stamp (both files one pose per scan)");
   traj->callback([opt] { runTrajectory(*opt); });
@@ -286,26 +347,43 @@ void addEvalCommand(CLI::App& app) {
   relations->callback([opt] { runRelations(*opt); });
   CLI::App* map = addPair(eval, "map", "occupied precision / recall and ghost fraction of a map", *opt,
                           "map (map_server YAML, or wean.dat[.gz])");
-  map->add_option("--tolerance", opt->tolerance, "m a wall may be off and still match")->capture_default_str();
+  map->add_option("--tolerance", opt->tolerance, "m a wall may be off and still match")
+      ->capture_default_str();
   map->add_flag("--align", opt->align, "search the best rigid alignment (always done for wean.dat)");
   map->add_flag("--no-align", opt->no_align, "never search an alignment");
   map->callback([opt] { runMap(*opt); });
-  CLI::App* dynamic = addPair(eval, "dynamic-map", "DynamicMap benchmark scores (SA, DA, AA, HA) of a cleaned 3D map", *opt,
-                              "cloud (the cleaned map; ground truth: intensity 1 marks dynamic points)");
-  dynamic->add_option("--distance", opt->distance, "m: a ground-truth point is kept when an output point is this close")
+  CLI::App* dynamic =
+      addPair(eval, "dynamic-map", "DynamicMap benchmark scores (SA, DA, AA, HA) of a cleaned 3D map", *opt,
+              "cloud (the cleaned map; ground truth: intensity 1 marks dynamic points)");
+  dynamic
+      ->add_option("--distance", opt->distance,
+                   "m: a ground-truth point is kept when an output point is this close")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   dynamic->callback([opt] { runDynamicMap(*opt); });
-  CLI::App* revisit = eval->add_subcommand("revisit-fit", "how well trajectories lay a log's scans onto the scans they revisit (no ground truth; lower is better)");
+  CLI::App* revisit = eval->add_subcommand("revisit-fit",
+                                           "how well trajectories lay a log's scans onto the scans they "
+                                           "revisit (no ground truth; lower is better)");
   revisit->add_option("log", opt->log, "laser log (CMU, CARMEN, DP-SLAM)")->required();
-  revisit->add_option("trajectories", opt->trajectories, "TUM trajectories of that log, one pose per scan (robot base)")->required();
-  revisit->add_option("--json", opt->json, "also write the metrics as JSON to this file ('-': stdout, no table)");
+  revisit
+      ->add_option("trajectories", opt->trajectories,
+                   "TUM trajectories of that log, one pose per scan (robot base)")
+      ->required();
+  revisit->add_option("--json", opt->json,
+                      "also write the metrics as JSON to this file ('-': stdout, no table)");
   addLogOptions(*revisit, opt->format, opt->topics);
-  revisit->add_option("--distance", opt->revisit.distance, "m: a revisit's two poses at most this far apart in every trajectory")
-      ->capture_default_str()->check(CLI::PositiveNumber);
-  revisit->add_option("--yaw", opt->revisit.yaw, "rad: ... and at most this much turned")->capture_default_str()->check(CLI::PositiveNumber);
-  revisit->add_option("--min-separation", opt->revisit.min_separation, "scans between a revisit's two scans")->capture_default_str();
-  revisit->add_option("--pairs", opt->revisit.max_pairs, "pairs scored (evenly strided over the revisits)")->capture_default_str()
+  revisit
+      ->add_option("--distance", opt->revisit.distance,
+                   "m: a revisit's two poses at most this far apart in every trajectory")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  revisit->add_option("--yaw", opt->revisit.yaw, "rad: ... and at most this much turned")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  revisit->add_option("--min-separation", opt->revisit.min_separation, "scans between a revisit's two scans")
+      ->capture_default_str();
+  revisit->add_option("--pairs", opt->revisit.max_pairs, "pairs scored (evenly strided over the revisits)")
+      ->capture_default_str()
       ->check(CLI::PositiveNumber);
   revisit->callback([opt] { runRevisitFit(*opt); });
 }

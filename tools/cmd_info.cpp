@@ -4,7 +4,6 @@
 #include <iomanip>
 #include <iostream>
 #include <limits>
-
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
@@ -61,9 +60,9 @@ InfoSummary summarise(FrameReader& reader) {
     s.returns += frame.cloud.size();
     s.no_returns += frame.beams - frame.cloud.size();
     // Odometry path: laser logs use the robot's odometry pose, clouds their sensor pose.
-    const Eigen::Vector3d position = reader.log() ? Eigen::Vector3d(reader.lastScan().odometry.x,
-                                                                    reader.lastScan().odometry.y, 0.0)
-                                                  : sensorPose(frame.cloud).translation();
+    const Eigen::Vector3d position =
+        reader.log() ? Eigen::Vector3d(reader.lastScan().odometry.x, reader.lastScan().odometry.y, 0.0)
+                     : sensorPose(frame.cloud).translation();
     if (s.scans > 0) s.path_length += (position - previous).norm();
     previous = position;
     ++s.scans;
@@ -146,11 +145,15 @@ void runInfo(const InfoOptions& opt) {
 void addInfoCommand(CLI::App& app) {
   auto opt = std::make_shared<InfoOptions>();
   CLI::App* cmd = app.add_subcommand("info", "print what a log, cloud or sequence holds");
-  cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM), cloud (PCD, PLY, CSV, KITTI) or 3D sequence folder (DynamicMap, KITTI, clouds + trajectory.tum)")
+  cmd->add_option("input", opt->input,
+                  "laser log (CMU, CARMEN, DP-SLAM), cloud (PCD, PLY, CSV, KITTI) or 3D sequence folder "
+                  "(DynamicMap, KITTI, clouds + trajectory.tum)")
       ->required();
   addLogOptions(*cmd, opt->format, opt->topics);
-  CLI::Option* json = cmd->add_option("--json", opt->json, "print the summary as JSON instead of the table; with a file name, write it there too")
-                           ->expected(0, 1);
+  CLI::Option* json =
+      cmd->add_option("--json", opt->json,
+                      "print the summary as JSON instead of the table; with a file name, write it there too")
+          ->expected(0, 1);
   cmd->callback([opt, json] {
     if (json->count() > 0 && opt->json.empty()) opt->json = "-";  // bare --json: JSON on stdout
     runInfo(*opt);

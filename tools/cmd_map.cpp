@@ -41,7 +41,8 @@ struct MapCommandOptions {
 
 /// The points of a frame in the map frame.
 std::vector<Eigen::Vector3f> worldPoints(const Cloud& cloud) {
-  const Eigen::Isometry3f T = Eigen::Translation3f(cloud.sensor_origin_.head<3>()) * cloud.sensor_orientation_;
+  const Eigen::Isometry3f T =
+      Eigen::Translation3f(cloud.sensor_origin_.head<3>()) * cloud.sensor_orientation_;
   std::vector<Eigen::Vector3f> world;
   world.reserve(cloud.size());
   for (const auto& p : cloud) world.push_back(T * Eigen::Vector3f(p.x, p.y, p.z));
@@ -59,7 +60,8 @@ std::vector<Eigen::Vector3f> worldPoints(const Cloud& cloud) {
 void runSequenceMap(MapCommandOptions& opt, Format format) {
   const auto started = std::chrono::steady_clock::now();
   if (!opt.trajectory.empty() || !opt.labels.empty())
-    throw CLI::ValidationError("--trajectory and --labels are for laser logs; a point sequence carries its poses (VIEWPOINT)");
+    throw CLI::ValidationError(
+        "--trajectory and --labels are for laser logs; a point sequence carries its poses (VIEWPOINT)");
   const bool classify = opt.removal != Removal::OctoMap;
   const SequenceClassifierParams sequence = opt.sequence.params();
   const bool ray_cast_removal = opt.removal != Removal::Landscape;
@@ -84,8 +86,10 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
     if (frame_labels) {
       std::size_t n = 0;
       for (std::size_t i = 0; i < world.size(); ++i) {
-        if ((*frame_labels)[i] == Label::Static) world[n++] = world[i];
-        else if (!ray_cast_removal) removed.add(world[i]);
+        if ((*frame_labels)[i] == Label::Static)
+          world[n++] = world[i];
+        else if (!ray_cast_removal)
+          removed.add(world[i]);
       }
       filter_dynamic += world.size() - n;
       world.resize(n);
@@ -108,7 +112,9 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
       if (!ray_cast_removal) return;
       std::vector<std::uint8_t> d(c.labels.size());
       for (std::size_t i = 0; i < d.size(); ++i)
-        d[i] = c.labels[i] == Label::Dynamic ? kDynamic : c.evidence[i] == Evidence::Ground ? kGround : kStatic;
+        d[i] = c.labels[i] == Label::Dynamic       ? kDynamic
+               : c.evidence[i] == Evidence::Ground ? kGround
+                                                   : kStatic;
       decisions.push_back(std::move(d));
     });
   } else {
@@ -132,7 +138,8 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
       for (std::size_t i = 0; i < world.size(); ++i) {
         const Eigen::Vector3f& p = world[i];
         // the baseline: its own cell occupied
-        const bool keep = classify ? keptByCombinedRemoval(tree, p, decisions[done][i] == kDynamic, decisions[done][i] == kGround)
+        const bool keep = classify ? keptByCombinedRemoval(tree, p, decisions[done][i] == kDynamic,
+                                                           decisions[done][i] == kGround)
                                    : occupiedNear(tree, p, 0);
         kept_points += keep ? 1 : 0;
         (keep ? kept : removed).add(p);
@@ -168,13 +175,15 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
               static_cast<std::size_t>(tree.getNumLeafNodes()), tree.getResolution(), seconds);
   std::printf("  per frame: classify %.1f ms, insert %.1f ms\n", frames ? classify_ms / frames : 0.0,
               frames ? insert_ms / frames : 0.0);
-  std::printf("wrote %s/{map.bt,%sstatic_points.pcd,removed_points.pcd,map.json}\n", opt.out.c_str(), opt.map.ot ? "map.ot," : "");
+  std::printf("wrote %s/{map.bt,%sstatic_points.pcd,removed_points.pcd,map.json}\n", opt.out.c_str(),
+              opt.map.ot ? "map.ot," : "");
 }
 
 void runMap(MapCommandOptions& opt) {
   const Format format = opt.format == Format::Auto ? detectFormat(opt.input) : opt.format;
   if (isSequence(format)) return runSequenceMap(opt, format);
-  if (opt.trajectory.empty()) throw CLI::ValidationError("--trajectory is required for a laser log (one pose per scan)");
+  if (opt.trajectory.empty())
+    throw CLI::ValidationError("--trajectory is required for a laser log (one pose per scan)");
   const auto started = std::chrono::steady_clock::now();
   const Trajectory trajectory = readTum(opt.trajectory);
   auto log = openLog(opt.input, opt.format, opt.topics);
@@ -194,7 +203,8 @@ void runMap(MapCommandOptions& opt) {
   }
   OccupancyMapBuilder builder(opt.map.map);
   MapProducts products(opt.map.map.resolution);
-  const double insert_ms = insertLog(*log, trajectory, opt.trajectory, labels.get(), builder, products, "map: scan");
+  const double insert_ms =
+      insertLog(*log, trajectory, opt.trajectory, labels.get(), builder, products, "map: scan");
   const std::size_t n = trajectory.size();
   nlohmann::json summary = writeMapOutputs(out, builder, trajectory, products, opt.map);
   summary["input"] = opt.input;
@@ -206,27 +216,36 @@ void runMap(MapCommandOptions& opt) {
   summary["total_ms"] = seconds * 1000.0;
   writeTextAtomic(out.stagedPath("map.json"), summary.dump(2) + "\n");
   out.commit();
-  std::printf("map: %zu scans, %zu static and %zu dynamic points, %zu x %zu cells (%zu occupied) in %.2f s\n", n,
-              products.static_points.size(), products.dynamic_points.size(), summary["grid"]["width"].get<std::size_t>(),
-              summary["grid"]["height"].get<std::size_t>(), summary["grid"]["occupied_cells"].get<std::size_t>(), seconds);
-  std::printf("wrote %s/{map.bt,%smap.pgm,map.yaml,%sstatic_points.pcd,map.json}\n", opt.out.c_str(), opt.map.ot ? "map.ot," : "",
-              opt.map.png ? "map.png," : "");
+  std::printf("map: %zu scans, %zu static and %zu dynamic points, %zu x %zu cells (%zu occupied) in %.2f s\n",
+              n, products.static_points.size(), products.dynamic_points.size(),
+              summary["grid"]["width"].get<std::size_t>(), summary["grid"]["height"].get<std::size_t>(),
+              summary["grid"]["occupied_cells"].get<std::size_t>(), seconds);
+  std::printf("wrote %s/{map.bt,%smap.pgm,map.yaml,%sstatic_points.pcd,map.json}\n", opt.out.c_str(),
+              opt.map.ot ? "map.ot," : "", opt.map.png ? "map.png," : "");
 }
 
 }  // namespace
 
 void addMapCommand(CLI::App& app) {
   auto opt = std::make_shared<MapCommandOptions>();
-  CLI::App* cmd = app.add_subcommand("map", "OctoMap occupancy map of a log from a given trajectory (and labels), or of a 3D point sequence");
-  cmd->add_option("input", opt->input, "laser log (CMU, CARMEN, DP-SLAM), or a 3D sequence folder: DynamicMap (pcd/NNNNNN.pcd, pose in VIEWPOINT), KITTI (velodyne/*.bin + poses.txt) or clouds (*.pcd, *.ply) + trajectory.tum")->required();
-  cmd->add_option("--trajectory", opt->trajectory, "TUM trajectory, one pose per scan (robot base); laser logs only");
+  CLI::App* cmd = app.add_subcommand(
+      "map",
+      "OctoMap occupancy map of a log from a given trajectory (and labels), or of a 3D point sequence");
+  cmd->add_option(
+         "input", opt->input,
+         "laser log (CMU, CARMEN, DP-SLAM), or a 3D sequence folder: DynamicMap (pcd/NNNNNN.pcd, pose in "
+         "VIEWPOINT), KITTI (velodyne/*.bin + poses.txt) or clouds (*.pcd, *.ply) + trajectory.tum")
+      ->required();
+  cmd->add_option("--trajectory", opt->trajectory,
+                  "TUM trajectory, one pose per scan (robot base); laser logs only");
   cmd->add_option("--labels", opt->labels, "labels CSV (scan,beam,label): dynamic beams are left out");
   cmd->add_option("--out", opt->out, "output folder")->required();
   addLogOptions(*cmd, opt->format, opt->topics);
   cmd->add_flag("--no-filter", opt->no_filter, "insert every return (ignore --labels)");
   cmd->add_option_function<std::string>(
          "--removal", [opt](const std::string& name) { opt->removal = kRemovals.at(name); },
-         "3D sequences: dynamic-point removal by octomap (ray casting), landscape (the filter) or combined (both)")
+         "3D sequences: dynamic-point removal by octomap (ray casting), landscape (the filter) or combined "
+         "(both)")
       ->check(CLI::IsMember({"octomap", "landscape", "combined"}))
       ->default_str(removalName(opt->removal));
   addSequenceOptions(*cmd, opt->sequence);

@@ -90,13 +90,15 @@ void runRegister(RegisterOptions& opt) {
   if (!opt.out.empty()) {
     Cloud aligned;
     pcl::transformPointCloud(source, aligned, T.cast<float>());
-    aligned.sensor_origin_.head<3>() = (r.T_target_source * source.sensor_origin_.head<3>().cast<double>()).cast<float>();
+    aligned.sensor_origin_.head<3>() =
+        (r.T_target_source * source.sensor_origin_.head<3>().cast<double>()).cast<float>();
     savePcdAtomic(opt.out, aligned);
   }
   if (!opt.json.empty()) writeTextAtomic(opt.json, j.dump(2) + "\n");
-  std::printf("T_target_source (%s, %s, %d iterations, %.1f ms):\n", opt.method.c_str(), r.converged ? "converged" : "not converged",
-              r.iterations, r.milliseconds);
-  for (int i = 0; i < 4; ++i) std::printf("  %12.6f %12.6f %12.6f %12.6f\n", T(i, 0), T(i, 1), T(i, 2), T(i, 3));
+  std::printf("T_target_source (%s, %s, %d iterations, %.1f ms):\n", opt.method.c_str(),
+              r.converged ? "converged" : "not converged", r.iterations, r.milliseconds);
+  for (int i = 0; i < 4; ++i)
+    std::printf("  %12.6f %12.6f %12.6f %12.6f\n", T(i, 0), T(i, 1), T(i, 2), T(i, 3));
   std::printf(
       "fitness %.6f m^2 (residual %.6f), inlier ratio %.3f, %zu source / %zu target points (voxel %.2f m, "
       "huber %.2f m; %zu no-returns left out)\n",
@@ -115,14 +117,16 @@ void addRegisterCommand(CLI::App& app) {
   cmd->add_option("target", opt->target, "cloud to align onto")->required();
   addFormatOption(*cmd, opt->format);
   cmd->add_option("--method", opt->method, "icp, plane (point-to-plane), gicp or ndt")
-      ->check(CLI::IsMember({"icp", "plane", "gicp", "ndt"}))->capture_default_str();
+      ->check(CLI::IsMember({"icp", "plane", "gicp", "ndt"}))
+      ->capture_default_str();
   char voxel_rule[96];
   std::snprintf(voxel_rule, sizeof voxel_rule, "auto: 1/%g of the median range, %g-%g m",
                 1.0 / kVoxelPerMedianRange, kMinAutoVoxel, kMaxAutoVoxel);
   cmd->add_option("--voxel", opt->voxel, "voxel downsampling, m (0: none; " + std::string(voxel_rule) + ")")
       ->check(checkLength)
       ->capture_default_str();
-  cmd->add_option("--max-distance", s.max_distance, "correspondence rejection distance, m")->capture_default_str();
+  cmd->add_option("--max-distance", s.max_distance, "correspondence rejection distance, m")
+      ->capture_default_str();
   cmd->add_option("--max-iterations", s.max_iterations, "iteration limit")->capture_default_str();
   cmd->add_option("--huber", opt->huber, "Huber kernel width, m (0: least squares; auto: the voxel)")
       ->check(checkLength)
@@ -130,9 +134,11 @@ void addRegisterCommand(CLI::App& app) {
   cmd->add_option("--neighbours", s.neighbours, "points per normal / covariance")->capture_default_str();
   cmd->add_option("--ndt-resolution", s.ndt_resolution, "NDT cell size, m")->capture_default_str();
   cmd->add_flag("--planar", s.planar, "estimate x, y and yaw only");
-  cmd->add_option("--min-range", opt->min_range, "drop points closer than this to the sensor, m")->capture_default_str();
+  cmd->add_option("--min-range", opt->min_range, "drop points closer than this to the sensor, m")
+      ->capture_default_str();
   cmd->add_option("--init", opt->init, "initial guess: a 4x4 row-major matrix file");
-  cmd->add_option("--json", opt->json, "write T_target_source (row-major), converged, iterations, fitness, time_ms");
+  cmd->add_option("--json", opt->json,
+                  "write T_target_source (row-major), converged, iterations, fitness, time_ms");
   cmd->add_option("--out", opt->out, "write the source, aligned, as PCD");
   cmd->callback([opt] { runRegister(*opt); });
 }

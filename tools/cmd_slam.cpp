@@ -11,9 +11,9 @@
 #include "landscape/frame_reader.h"
 #include "landscape/log_reader.h"
 #include "landscape/sequence_classifier.h"
+#include "landscape/slam2d.h"
 #include "landscape/slam3d.h"
 #include "landscape/trajectory.h"
-#include "landscape/slam2d.h"
 #include "map_outputs.h"
 
 namespace landscape::cli {
@@ -125,27 +125,34 @@ void runSequenceSlam(SlamOptions& opt, Format format) {
   writeMapPoints(out.stagedPath("static_points.pcd"), out.finalPath("static_points.pcd"), kept);
   writeMapPoints(out.stagedPath("removed_points.pcd"), out.finalPath("removed_points.pcd"), removed);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  const nlohmann::json summary = {
-      {"input", opt.input},
-      {"frames", frames},
-      {"points", points},
-      {"dynamic_points", dynamic},
-      {"filter", !opt.no_filter},
-      {"odometry_only", opt.odometry_only},
-      {"keyframes", slam.keyframes()},
-      {"registrations_rejected", slam.rejected()},
-      {"time_ms",
-       {{"classify", classify_ms}, {"register", slam.registrationMilliseconds()}, {"insert", insert_ms}, {"total", seconds * 1000.0}}},
-      {"map", {{"resolution_m", tree.getResolution()}, {"leaves", tree.getNumLeafNodes()}, {"static_points", kept.size()}}}};
+  const nlohmann::json summary = {{"input", opt.input},
+                                  {"frames", frames},
+                                  {"points", points},
+                                  {"dynamic_points", dynamic},
+                                  {"filter", !opt.no_filter},
+                                  {"odometry_only", opt.odometry_only},
+                                  {"keyframes", slam.keyframes()},
+                                  {"registrations_rejected", slam.rejected()},
+                                  {"time_ms",
+                                   {{"classify", classify_ms},
+                                    {"register", slam.registrationMilliseconds()},
+                                    {"insert", insert_ms},
+                                    {"total", seconds * 1000.0}}},
+                                  {"map",
+                                   {{"resolution_m", tree.getResolution()},
+                                    {"leaves", tree.getNumLeafNodes()},
+                                    {"static_points", kept.size()}}}};
   writeTextAtomic(out.stagedPath("summary.json"), summary.dump(2) + "\n");
   out.commit();
   const double per = frames ? 1.0 / static_cast<double>(frames) : 0.0;
-  std::printf("slam (3D): %zu frames, %zu keyframes, %zu registrations rejected; %.2f %% of the points dynamic\n", frames,
-              slam.keyframes(), slam.rejected(), points ? 100.0 * static_cast<double>(dynamic) / static_cast<double>(points) : 0.0);
-  std::printf("  per frame: classify %.1f ms, register %.1f ms, insert %.1f ms; %.2f s in all\n", classify_ms * per,
-              slam.registrationMilliseconds() * per, insert_ms * per, seconds);
-  std::printf("wrote %s/{trajectory.tum,summary.json,map.bt,%sstatic_points.pcd,removed_points.pcd}\n", opt.out.c_str(),
-              opt.map.ot ? "map.ot," : "");
+  std::printf(
+      "slam (3D): %zu frames, %zu keyframes, %zu registrations rejected; %.2f %% of the points dynamic\n",
+      frames, slam.keyframes(), slam.rejected(),
+      points ? 100.0 * static_cast<double>(dynamic) / static_cast<double>(points) : 0.0);
+  std::printf("  per frame: classify %.1f ms, register %.1f ms, insert %.1f ms; %.2f s in all\n",
+              classify_ms * per, slam.registrationMilliseconds() * per, insert_ms * per, seconds);
+  std::printf("wrote %s/{trajectory.tum,summary.json,map.bt,%sstatic_points.pcd,removed_points.pcd}\n",
+              opt.out.c_str(), opt.map.ot ? "map.ot," : "");
 }
 
 /// Each closure that passed registration: its two scans, how far it moved the later keyframe (m,
@@ -169,7 +176,8 @@ void runSlam(SlamOptions& opt) {
   // the map is built in a second pass over the log once the trajectory is final, so that no
   // scan is kept in memory: the log must be a file that can be read twice
   if (!std::filesystem::is_regular_file(opt.input) && std::filesystem::exists(opt.input))
-    throw InputError(opt.input, 0, "slam reads the log twice (trajectory, then map): give a file, not a pipe");
+    throw InputError(opt.input, 0,
+                     "slam reads the log twice (trajectory, then map): give a file, not a pipe");
   auto reader = openLog(opt.input, opt.format, opt.topics);
   StagedFolder out(opt.out);
   std::ofstream labels(out.stagedPath("labels.csv"), std::ios::binary);
@@ -232,9 +240,11 @@ void runSlam(SlamOptions& opt) {
   second_pass->setWarningHandler([](const std::string&) {});  // said once already, by the first pass
   std::unique_ptr<LabelsReader> beam_labels;
   if (!opt.no_filter) beam_labels = std::make_unique<LabelsReader>(out.stagedPath("labels.csv"));
-  insertLog(*second_pass, trajectory, out.finalPath("trajectory.tum"), beam_labels.get(), builder, products, "slam: map, scan");
+  insertLog(*second_pass, trajectory, out.finalPath("trajectory.tum"), beam_labels.get(), builder, products,
+            "slam: map, scan");
   nlohmann::json map_summary = writeMapOutputs(out, builder, trajectory, products, opt.map);
-  const double map_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - map_start).count();
+  const double map_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - map_start).count();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   const SlamSummary& s = slam.summary();
   const double duration = last_t - first_t;
@@ -274,8 +284,10 @@ void runSlam(SlamOptions& opt) {
       {"real_time_factor", seconds > 0 ? duration / seconds : 0.0}};
   writeTextAtomic(out.stagedPath("summary.json"), summary.dump(2) + "\n");
   out.commit();
-  std::printf("slam: %zu scans, %zu keyframes, %zu loop closures (%zu rejected by registration, %zu inconsistent), %zu scan matches rejected\n",
-              scans, s.keyframes, s.loops_accepted, s.loops_rejected, s.loops_inconsistent, s.matches_rejected);
+  std::printf(
+      "slam: %zu scans, %zu keyframes, %zu loop closures (%zu rejected by registration, %zu inconsistent), "
+      "%zu scan matches rejected\n",
+      scans, s.keyframes, s.loops_accepted, s.loops_rejected, s.loops_inconsistent, s.matches_rejected);
   if (!opt.no_filter)
     std::printf(
         "filter: %.2f %% of %zu returns dynamic; abstained in %zu of %zu windows (fewer than %zu scans "
@@ -283,7 +295,8 @@ void runSlam(SlamOptions& opt) {
         valid_beams ? 100.0 * static_cast<double>(dynamic_beams) / static_cast<double>(valid_beams) : 0.0,
         valid_beams, abstained, scans, opt.classifier.min_window, opt.classifier.window_reach);
   std::printf(
-      "%.2f s for %.1f s of data (%.0fx real time); wrote %s/{trajectory.tum,labels.csv,summary.json,map.bt,map.pgm,map.yaml,map.png,static_points.pcd}\n",
+      "%.2f s for %.1f s of data (%.0fx real time); wrote "
+      "%s/{trajectory.tum,labels.csv,summary.json,map.bt,map.pgm,map.yaml,map.png,static_points.pcd}\n",
       seconds, duration, seconds > 0 ? duration / seconds : 0.0, opt.out.c_str());
 }
 
@@ -320,22 +333,31 @@ void addSlamCommand(CLI::App& app) {
       ->capture_default_str();
   RegistrationSettings& r3 = opt->slam3d.registration;
   cmd->add_option(
-         "--method", [&r3](const CLI::results_t& v) { r3.method = parseRegistrationMethod(v[0]); return true; },
+         "--method",
+         [&r3](const CLI::results_t& v) {
+           r3.method = parseRegistrationMethod(v[0]);
+           return true;
+         },
          "3D sequences: registration onto the submap by icp, plane (point-to-plane), gicp or ndt")
       ->check(CLI::IsMember({"icp", "plane", "gicp", "ndt"}))
       ->default_str(registrationMethodName(r3.method));
-  cmd->add_option("--voxel", r3.voxel, "3D sequences: the registration's voxel downsampling, m")->capture_default_str();
-  cmd->add_option("--max-distance", r3.max_distance, "3D sequences: the registration's correspondence rejection distance, m")
+  cmd->add_option("--voxel", r3.voxel, "3D sequences: the registration's voxel downsampling, m")
       ->capture_default_str();
-  cmd->add_option("--min-range", opt->slam3d.min_range, "3D sequences: points closer than this to the sensor are not registered, m")
+  cmd->add_option("--max-distance", r3.max_distance,
+                  "3D sequences: the registration's correspondence rejection distance, m")
+      ->capture_default_str();
+  cmd->add_option("--min-range", opt->slam3d.min_range,
+                  "3D sequences: points closer than this to the sensor are not registered, m")
       ->capture_default_str();
   cmd->add_option("--loop-radius", opt->slam.loop_search_radius,
                   "m: loop candidates within this (+ loop drift of the path between)")
       ->capture_default_str();
   cmd->add_option("--loop-max-fitness", opt->slam.loop_max_fitness,
-                  "m^2: a closure's mean squared point-to-line residual may reach this, or --loop-fitness-factor x the scan matches' median")
+                  "m^2: a closure's mean squared point-to-line residual may reach this, or "
+                  "--loop-fitness-factor x the scan matches' median")
       ->capture_default_str();
-  cmd->add_option("--loop-fitness-factor", opt->slam.loop_fitness_factor, "see --loop-max-fitness")->capture_default_str();
+  cmd->add_option("--loop-fitness-factor", opt->slam.loop_fitness_factor, "see --loop-max-fitness")
+      ->capture_default_str();
   cmd->add_option("--loop-drift", opt->slam.loop_drift, "share of the path a loop may have drifted")
       ->capture_default_str();
   cmd->add_option("--loop-optimise-chi2", opt->slam.loop_optimise_chi2,
@@ -357,7 +379,8 @@ void addSlamCommand(CLI::App& app) {
   cmd->add_option("--motion-check-sigmas", opt->slam.motion_check_sigmas,
                   "a scan match may disagree with odometry by this many sigmas of the odometry noise ...")
       ->capture_default_str();
-  cmd->add_option("--motion-check-translation", opt->slam.motion_check_translation, "... and at least by this (m) ...")
+  cmd->add_option("--motion-check-translation", opt->slam.motion_check_translation,
+                  "... and at least by this (m) ...")
       ->capture_default_str();
   cmd->add_option("--motion-check-rotation", opt->slam.motion_check_rotation, "... and this (rad)")
       ->capture_default_str();

@@ -33,7 +33,8 @@ void addWindowEvidenceOptions(CLI::App& command, ClassifierParams& params);
 /// log are known so far; before the end of the log (`log_ended` false) a trajectory may not have
 /// fewer poses than that, at its end it must have exactly as many.
 /// \throws InputError naming the trajectory file.
-void checkPosesPerScan(const std::string& trajectory_path, std::size_t poses, std::size_t scans, bool log_ended);
+void checkPosesPerScan(const std::string& trajectory_path, std::size_t poses, std::size_t scans,
+                       bool log_ended);
 
 /// \brief Thrown at the next progress step after SIGINT or SIGTERM: the command unwinds, its
 /// staged outputs are removed, main() says so and exits 128 + signal.
@@ -55,12 +56,12 @@ constexpr double kProgressLogInterval = 10.0;
 
 /// Progress of a long run: a live line on a terminal, else a line every kProgressLogInterval.
 class Progress {
-public:
+ public:
   Progress(std::string label, std::size_t total = 0);
   void update(std::size_t done);
   void finish();
 
-private:
+ private:
   std::string label_;
   std::size_t total_;
   bool enabled_;

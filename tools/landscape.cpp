@@ -44,12 +44,16 @@ void addWindowEvidenceOptions(CLI::App& command, ClassifierParams& params) {
       ->capture_default_str();
 }
 
-void checkPosesPerScan(const std::string& trajectory_path, std::size_t poses, std::size_t scans, bool log_ended) {
+void checkPosesPerScan(const std::string& trajectory_path, std::size_t poses, std::size_t scans,
+                       bool log_ended) {
   if (!log_ended && poses < scans)
-    throw InputError(trajectory_path, poses, "the trajectory has " + std::to_string(poses) + " poses but the log has more scans (one pose per scan)");
+    throw InputError(trajectory_path, poses,
+                     "the trajectory has " + std::to_string(poses) +
+                         " poses but the log has more scans (one pose per scan)");
   if (log_ended && poses != scans)
-    throw InputError(trajectory_path, poses, "the trajectory has " + std::to_string(poses) + " poses for a log of " +
-                                                 std::to_string(scans) + " scans (one pose per scan)");
+    throw InputError(trajectory_path, poses,
+                     "the trajectory has " + std::to_string(poses) + " poses for a log of " +
+                         std::to_string(scans) + " scans (one pose per scan)");
 }
 
 bool stderrIsTerminal() { return ::isatty(2) != 0; }

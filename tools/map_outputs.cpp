@@ -24,10 +24,18 @@ void addMapOptions(CLI::App& cmd, MapOutputOptions& o) {
           CLI::Validator(
               [](std::string& v) { return std::isfinite(std::atof(v.c_str())) ? "" : "not a finite number"; },
               "FINITE"));
-  cmd.add_option("--prob-hit", o.map.prob_hit, "map: P(occupied) of a return")->capture_default_str()->check(CLI::Range(0.5, 1.0));
-  cmd.add_option("--prob-miss", o.map.prob_miss, "map: P(occupied) of a pass-through")->capture_default_str()->check(CLI::Range(0.0, 0.5));
-  cmd.add_option("--clamping-min", o.map.clamping_min, "map: lower probability clamp")->capture_default_str()->check(CLI::Range(0.0, 0.5));
-  cmd.add_option("--clamping-max", o.map.clamping_max, "map: upper probability clamp")->capture_default_str()->check(CLI::Range(0.5, 1.0));
+  cmd.add_option("--prob-hit", o.map.prob_hit, "map: P(occupied) of a return")
+      ->capture_default_str()
+      ->check(CLI::Range(0.5, 1.0));
+  cmd.add_option("--prob-miss", o.map.prob_miss, "map: P(occupied) of a pass-through")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.5));
+  cmd.add_option("--clamping-min", o.map.clamping_min, "map: lower probability clamp")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.5));
+  cmd.add_option("--clamping-max", o.map.clamping_max, "map: upper probability clamp")
+      ->capture_default_str()
+      ->check(CLI::Range(0.5, 1.0));
   char rule[160];
   std::snprintf(rule, sizeof rule,
                 "auto: 2D logs the %g quantile of the returns' ranges, at most the sensor's; 3D no limit",
@@ -44,12 +52,15 @@ void addMapOptions(CLI::App& cmd, MapOutputOptions& o) {
                    ? std::string()
                    : "'" + v + "' is neither auto nor a number";
       });
-  cmd.add_option("--clearing-range", o.map.clearing_range, "map: no-return beams clear space up to this, m (0: off)")->capture_default_str();
+  cmd.add_option("--clearing-range", o.map.clearing_range,
+                 "map: no-return beams clear space up to this, m (0: off)")
+      ->capture_default_str();
   cmd.add_option_function<std::string>(
          "--insertion", [&o](const std::string& name) { o.map.insertion = parseMapInsertion(name); },
          "map: plain (insertPointCloud per scan), lazy, batched (same map, faster)")
       ->default_str(mapInsertionName(o.map.insertion));
-  cmd.add_option("--ray-voxel", o.map.ray_voxel, "map: one free-space ray per cube of this edge, m (0: every return; batched)")
+  cmd.add_option("--ray-voxel", o.map.ray_voxel,
+                 "map: one free-space ray per cube of this edge, m (0: every return; batched)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   cmd.add_flag("--ot", o.ot, "also write map.ot (full probabilities)");
@@ -66,17 +77,28 @@ void resolveMaxRange(MapOutputOptions& o, const RangeSurvey* survey) {
 
 void addSequenceOptions(CLI::App& cmd, SequenceOptions& o) {
   SequenceClassifierParams& p = o.sequence;
-  cmd.add_option("--frame-window", p.window, "3D sequences: other frames in each filter window")->capture_default_str();
-  cmd.add_option("--node-voxel", p.node_voxel, "3D sequences: the filter's node voxel, m")->capture_default_str();
-  cmd.add_option("--ground", p.ground_threshold, "3D sequences: ground plane distance, m (0: no ground)")->capture_default_str();
-  cmd.add_option("--rings", p.rings, "3D sequences: the LiDAR's rings, for the filter's range image (0: none)")->capture_default_str();
-  cmd.add_option("--columns", p.columns, "3D sequences: the LiDAR's columns per revolution")->capture_default_str();
-  cmd.add_option("--elevation-min", o.elevation_min_deg, "3D sequences: the lowest ring's elevation, deg")->capture_default_str();
-  cmd.add_option("--elevation-max", o.elevation_max_deg, "3D sequences: the highest ring's elevation, deg")->capture_default_str();
+  cmd.add_option("--frame-window", p.window, "3D sequences: other frames in each filter window")
+      ->capture_default_str();
+  cmd.add_option("--node-voxel", p.node_voxel, "3D sequences: the filter's node voxel, m")
+      ->capture_default_str();
+  cmd.add_option("--ground", p.ground_threshold, "3D sequences: ground plane distance, m (0: no ground)")
+      ->capture_default_str();
+  cmd.add_option("--rings", p.rings,
+                 "3D sequences: the LiDAR's rings, for the filter's range image (0: none)")
+      ->capture_default_str();
+  cmd.add_option("--columns", p.columns, "3D sequences: the LiDAR's columns per revolution")
+      ->capture_default_str();
+  cmd.add_option("--elevation-min", o.elevation_min_deg, "3D sequences: the lowest ring's elevation, deg")
+      ->capture_default_str();
+  cmd.add_option("--elevation-max", o.elevation_max_deg, "3D sequences: the highest ring's elevation, deg")
+      ->capture_default_str();
   cmd.add_flag("--align-window", p.classifier.align_window,
                "3D sequences: correct each window frame's pose by trimmed ICP (poses from odometry)");
-  cmd.add_option("--gate", p.classifier.gate_radius, "3D sequences: correspondence gate radius, m")->capture_default_str();
-  cmd.add_option("--consistency-floor", p.classifier.consistency_floor, "3D sequences: rigidity bound floor, m")->capture_default_str();
+  cmd.add_option("--gate", p.classifier.gate_radius, "3D sequences: correspondence gate radius, m")
+      ->capture_default_str();
+  cmd.add_option("--consistency-floor", p.classifier.consistency_floor,
+                 "3D sequences: rigidity bound floor, m")
+      ->capture_default_str();
 }
 
 SequenceClassifierParams SequenceOptions::params() const {
@@ -85,8 +107,9 @@ SequenceClassifierParams SequenceOptions::params() const {
   p.elevation_max = elevation_max_deg * M_PI / 180.0;
   if (p.window == 0 || !(p.node_voxel > 0.0) || !(p.ground_threshold >= 0.0) ||
       (p.rings > 0 && (p.columns == 0 || !(elevation_max_deg > elevation_min_deg))))
-    throw CLI::ValidationError("--frame-window and --node-voxel must be positive, --ground non-negative, and a range image "
-                               "needs --columns > 0 and --elevation-max above --elevation-min");
+    throw CLI::ValidationError(
+        "--frame-window and --node-voxel must be positive, --ground non-negative, and a range image "
+        "needs --columns > 0 and --elevation-max above --elevation-min");
   return p;
 }
 
@@ -123,8 +146,10 @@ void writeMapPoints(const std::string& path, const std::string& shown_as, const 
   cloud.width = static_cast<std::uint32_t>(cloud.size());
   cloud.height = 1;
   if (cloud.empty()) {  // PCL refuses to write an empty cloud
-    writeTextAtomic(path, "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
-                          "COUNT 1 1 1\nWIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA ascii\n");
+    writeTextAtomic(
+        path,
+        "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+        "COUNT 1 1 1\nWIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA ascii\n");
     return;
   }
   int status = -1;
@@ -148,14 +173,18 @@ nlohmann::json writeMapOutputs(StagedFolder& out, OccupancyMapBuilder& builder, 
   const std::string pgm = out.stagedPath("map.pgm");
   out.stagedPath("map.yaml");
   writeMapServer(grid, pgm.substr(0, pgm.size() - 4));
-  if (options.png) drawMap(out.stagedPath("map.png"), grid, trajectory, options.png_dynamic ? &products.dynamic_points.points() : nullptr);
-  writeMapPoints(out.stagedPath("static_points.pcd"), out.finalPath("static_points.pcd"), products.static_points);
+  if (options.png)
+    drawMap(out.stagedPath("map.png"), grid, trajectory,
+            options.png_dynamic ? &products.dynamic_points.points() : nullptr);
+  writeMapPoints(out.stagedPath("static_points.pcd"), out.finalPath("static_points.pcd"),
+                 products.static_points);
   std::size_t occupied = 0, free = 0;
   for (float v : grid.cells) {
     if (v == 1.0f) ++occupied;
     if (v == 0.0f) ++free;
   }
-  const double write_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double write_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return {
       {"resolution_m", res},
       {"insertion", mapInsertionName(builder.settings().insertion)},
@@ -173,8 +202,9 @@ nlohmann::json writeMapOutputs(StagedFolder& out, OccupancyMapBuilder& builder, 
       {"write_ms", write_ms}};
 }
 
-double insertLog(LogReader& log, const Trajectory& trajectory, const std::string& trajectory_path, LabelsReader* labels,
-                 OccupancyMapBuilder& builder, MapProducts& products, const char* progress_label) {
+double insertLog(LogReader& log, const Trajectory& trajectory, const std::string& trajectory_path,
+                 LabelsReader* labels, OccupancyMapBuilder& builder, MapProducts& products,
+                 const char* progress_label) {
   const std::string labels_path = labels ? labels->path() : std::string();
   Progress progress(progress_label, trajectory.size());
   Scan scan;
@@ -189,9 +219,11 @@ double insertLog(LogReader& log, const Trajectory& trajectory, const std::string
     if (!pose)
       throw InputError(trajectory_path, 0,
                        "no pose for scan " + std::to_string(n) + " (each pose serves one scan)");
-    if (labels && (!labels->next(labelled_scan, scan_labels) || labelled_scan != n || scan_labels.size() != scan.size()))
-      throw InputError(labels_path, 0, "no row for every beam of scan " + std::to_string(n) + " (" + std::to_string(scan.size()) +
-                                           " beams; rows list every scan in log order)");
+    if (labels && (!labels->next(labelled_scan, scan_labels) || labelled_scan != n ||
+                   scan_labels.size() != scan.size()))
+      throw InputError(labels_path, 0,
+                       "no row for every beam of scan " + std::to_string(n) + " (" +
+                           std::to_string(scan.size()) + " beams; rows list every scan in log order)");
     const auto t0 = std::chrono::steady_clock::now();
     products.insert(builder, scan, *pose, labels ? &scan_labels : nullptr);
     insert_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -200,7 +232,9 @@ double insertLog(LogReader& log, const Trajectory& trajectory, const std::string
   progress.finish();
   checkPosesPerScan(trajectory_path, trajectory.size(), n, true);
   if (labels && labels->next(labelled_scan, scan_labels))
-    throw InputError(labels_path, 0, "rows for scan " + std::to_string(labelled_scan) + " but the log has " + std::to_string(n) + " scans");
+    throw InputError(labels_path, 0,
+                     "rows for scan " + std::to_string(labelled_scan) + " but the log has " +
+                         std::to_string(n) + " scans");
   return insert_ms;
 }
 

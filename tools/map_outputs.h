@@ -2,12 +2,11 @@
 // The occupancy-map products that `landscape slam` and `landscape map` write into their output
 // folder, and the options that configure them (shared, so both commands read the same flags).
 
-#include <string>
-#include <vector>
-
 #include <CLI/CLI.hpp>
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "landscape/atomic_output.h"
 #include "landscape/labels.h"
@@ -22,8 +21,8 @@ struct MapOutputOptions {
   MapSettings map;
   /// --max-range as given: "auto" (2D logs: RangeSurvey; 3D sequences: no limit) or metres.
   std::string max_range = "auto";
-  bool ot = false;            ///< also write map.ot (full probabilities)
-  bool png = true;            ///< map.png: the map, the trajectory and the removed dynamic points
+  bool ot = false;  ///< also write map.ot (full probabilities)
+  bool png = true;  ///< map.png: the map, the trajectory and the removed dynamic points
   bool png_dynamic = true;
 };
 
@@ -50,12 +49,13 @@ void addSequenceOptions(CLI::App& command, SequenceOptions& options);
 /// it), so that memory grows with the mapped area, not with the log's length.
 struct MapProducts {
   explicit MapProducts(double resolution) : static_points(resolution), dynamic_points(resolution) {}
-  VoxelPoints static_points;   ///< map frame
-  VoxelPoints dynamic_points;  ///< map frame, left out of the map
+  VoxelPoints static_points;        ///< map frame
+  VoxelPoints dynamic_points;       ///< map frame, left out of the map
   std::size_t dynamic_returns = 0;  ///< every dynamic return, before thinning
 
   /// One scan into `builder` at the robot pose (insertScan), its points gathered here.
-  void insert(OccupancyMapBuilder& builder, const Scan& scan, const Pose2D& robot, const std::vector<Label>* labels) {
+  void insert(OccupancyMapBuilder& builder, const Scan& scan, const Pose2D& robot,
+              const std::vector<Label>* labels) {
     const auto dynamic = insertScan(builder, scan, robot, labels, &static_points);
     dynamic_returns += dynamic.size();
     for (const auto& p : dynamic) dynamic_points.add(p);
@@ -66,8 +66,9 @@ struct MapProducts {
 /// from `trajectory_path`), leaving out the dynamic beams of `labels` (every return is static
 /// when it is null). Memory: one scan. Returns the milliseconds spent inserting.
 /// \throws InputError when the trajectory or the labels do not have one entry per scan (beam).
-double insertLog(LogReader& log, const Trajectory& trajectory, const std::string& trajectory_path, LabelsReader* labels,
-                 OccupancyMapBuilder& builder, MapProducts& products, const char* progress_label);
+double insertLog(LogReader& log, const Trajectory& trajectory, const std::string& trajectory_path,
+                 LabelsReader* labels, OccupancyMapBuilder& builder, MapProducts& products,
+                 const char* progress_label);
 
 /// Writes `points` as a binary PCD (fields x y z; an empty cloud as a valid empty PCD) to the
 /// staged path `path`; `shown_as` names it in errors. \throws OutputError.

@@ -11,7 +11,7 @@ namespace landscape {
 /// removed, so no half-written output is left behind. A target that is a device or a pipe
 /// (/dev/stdout, /dev/full) is written in place.
 class AtomicFile {
-public:
+ public:
   /// \throws OutputError when the target folder does not exist or is not writable.
   explicit AtomicFile(std::string path);
   ~AtomicFile();
@@ -23,11 +23,11 @@ public:
   /// Renames the temporary file to path(). \throws OutputError on failure.
   void commit();
 
-private:
+ private:
   std::string path_;
   std::string temporary_;
   bool committed_ = false;
-  bool device_ = false;  // the target is a device or pipe: written in place
+  bool device_ = false;               // the target is a device or pipe: written in place
   std::vector<std::string> created_;  // folders made for the file, deepest first (removed on failure)
 };
 
@@ -47,7 +47,7 @@ void writeTextTo(const std::string& path, const std::string& shown_as, const std
 /// one did not, and never a file the project did not write. Staging left by dead processes is
 /// removed.
 class StagedFolder {
-public:
+ public:
   /// Creates `folder` if needed. \throws OutputError when it cannot be created or written.
   explicit StagedFolder(std::string folder);
   ~StagedFolder();
@@ -61,14 +61,14 @@ public:
   /// Moves every staged file into the folder. \throws OutputError on failure.
   void commit();
 
-private:
- void release();
+ private:
+  void release();
 
- std::string folder_;
- std::string staging_;
- std::vector<std::string> names_;
- bool created_ = false, committed_ = false;
- int lock_ = -1;
+  std::string folder_;
+  std::string staging_;
+  std::vector<std::string> names_;
+  bool created_ = false, committed_ = false;
+  int lock_ = -1;
 };
 
 }  // namespace landscape

@@ -10,7 +10,7 @@ namespace landscape {
 /// \brief Thrown by every reader on bad input. `what()` is "FILE:LINE: problem"
 /// ("FILE: problem" when no line applies). The CLI prints it and exits with code 2.
 class InputError : public std::runtime_error {
-public:
+ public:
   InputError(std::string file, std::size_t line, const std::string& problem);
 
   const std::string& file() const { return file_; }
@@ -18,7 +18,7 @@ public:
   std::size_t line() const { return line_; }
   const std::string& problem() const { return problem_; }
 
-private:
+ private:
   std::string file_;
   std::size_t line_;
   std::string problem_;
@@ -26,7 +26,7 @@ private:
 
 /// \brief Thrown when an output cannot be written (unwritable folder, full disk).
 class OutputError : public std::runtime_error {
-public:
+ public:
   OutputError(const std::string& path, const std::string& problem);
 };
 

@@ -25,25 +25,25 @@ struct Frame {
 /// by `calib.txt`'s Tr when there is one) or a cloud folder (`*.pcd` / `*.ply`, the poses from
 /// `trajectory.tum`, whose stamps become the frames' timestamps).
 class FrameReader {
-public:
+ public:
   /// \throws InputError for a missing or unreadable input.
- explicit FrameReader(const std::string& path, Format format = Format::Auto, const BagTopics& topics = {});
- ~FrameReader();
+  explicit FrameReader(const std::string& path, Format format = Format::Auto, const BagTopics& topics = {});
+  ~FrameReader();
 
- /// Next frame; false at the end. \throws InputError on bad input.
- bool next(Frame& frame);
- Format format() const { return format_; }
- /// Whether the frames carry real time stamps (a cloud folder's trajectory.tum, a KITTI
- /// sequence's times.txt, a laser log with times); else Frame::timestamp is the frame index.
- bool hasStamps() const { return log_ ? log_->stats().has_timestamps : !stamps_.empty(); }
- /// The underlying laser log reader, or nullptr for clouds.
- const LogReader* log() const { return log_.get(); }
- /// Frames the input holds, when known before reading (clouds and folders), else 0.
- std::size_t knownFrameCount() const { return files_.size(); }
- /// The last scan read (laser logs only).
- const Scan& lastScan() const { return scan_; }
+  /// Next frame; false at the end. \throws InputError on bad input.
+  bool next(Frame& frame);
+  Format format() const { return format_; }
+  /// Whether the frames carry real time stamps (a cloud folder's trajectory.tum, a KITTI
+  /// sequence's times.txt, a laser log with times); else Frame::timestamp is the frame index.
+  bool hasStamps() const { return log_ ? log_->stats().has_timestamps : !stamps_.empty(); }
+  /// The underlying laser log reader, or nullptr for clouds.
+  const LogReader* log() const { return log_.get(); }
+  /// Frames the input holds, when known before reading (clouds and folders), else 0.
+  std::size_t knownFrameCount() const { return files_.size(); }
+  /// The last scan read (laser logs only).
+  const Scan& lastScan() const { return scan_; }
 
-private:
+ private:
   std::string path_;
   Format format_;
   std::unique_ptr<LogReader> log_;

@@ -20,13 +20,13 @@ constexpr std::size_t kWarningsShown = 3;
 
 /// \brief Counts a reader gathers while streaming.
 struct LogStats {
-  std::size_t lines = 0;             ///< lines read
-  std::size_t scans = 0;             ///< scans delivered
-  std::size_t odometry_records = 0;  ///< stand-alone odometry records (O, ODOM, Odometry)
-  std::size_t skipped_records = 0;   ///< records of other kinds (comments, NEFF, SYNC, ...)
+  std::size_t lines = 0;                  ///< lines read
+  std::size_t scans = 0;                  ///< scans delivered
+  std::size_t odometry_records = 0;       ///< stand-alone odometry records (O, ODOM, Odometry)
+  std::size_t skipped_records = 0;        ///< records of other kinds (comments, NEFF, SYNC, ...)
   std::size_t timestamp_regressions = 0;  ///< scans whose time is before the previous scan's
-  bool has_timestamps = true;        ///< false for formats without time (DP-SLAM)
-  std::size_t bytes = 0;             ///< decompressed bytes read
+  bool has_timestamps = true;             ///< false for formats without time (DP-SLAM)
+  std::size_t bytes = 0;                  ///< decompressed bytes read
 };
 
 /// \brief Reads a laser log one scan at a time; memory does not grow with the file.
@@ -35,7 +35,7 @@ struct LogStats {
 /// landscape::InputError naming the file, the line and the problem. Scans whose timestamp is
 /// earlier than the previous one are kept in file order and reported to the warning handler.
 class LogReader {
-public:
+ public:
   virtual ~LogReader() = default;
 
   /// Reads the next scan into `scan`; false at the end of the log.

@@ -1,12 +1,11 @@
 #pragma once
 /// \file occupancy_grid.h  2D occupancy grids: ROS map_server PGM + YAML, the Wean Hall map.
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace landscape {
 
@@ -20,7 +19,7 @@ struct OccupancyGrid {
   double resolution = 0.05;                          ///< metres per cell
   Eigen::Vector2d origin = Eigen::Vector2d::Zero();  ///< world position of cell (0, 0)'s corner
   int width = 0, height = 0;
-  std::vector<float> cells;                          ///< row-major, row 0 at the bottom
+  std::vector<float> cells;  ///< row-major, row 0 at the bottom
 
   OccupancyGrid() = default;
   OccupancyGrid(int width, int height, double resolution, Eigen::Vector2d origin, float fill = kUnknown);

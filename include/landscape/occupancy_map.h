@@ -3,6 +3,9 @@
 /// from the sensor origin (free space along every beam, no-return beams up to a clearing range),
 /// exports (.bt, .ot, map_server PGM + YAML projection, PCD of the static points).
 
+#include <octomap/OcTree.h>
+
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <deque>
@@ -10,9 +13,6 @@
 #include <string>
 #include <unordered_map>
 #include <vector>
-
-#include <Eigen/Core>
-#include <octomap/OcTree.h>
 
 #include "landscape/flat_key_map.h"
 #include "landscape/labels.h"
@@ -41,14 +41,14 @@ constexpr double kMaxMapResolution = 10.0;
 
 /// OctoMap's defaults (OccupancyOcTreeBase's constructor) and the project's ranges.
 struct MapSettings {
-  double resolution = 0.05;       ///< m, leaf size (kMinMapResolution to kMaxMapResolution)
-  double prob_hit = 0.7;          ///< P(occupied | return in the cell)
-  double prob_miss = 0.4;         ///< P(occupied | beam through the cell)
-  double clamping_min = 0.1192;   ///< probability clamps of the log-odds
+  double resolution = 0.05;      ///< m, leaf size (kMinMapResolution to kMaxMapResolution)
+  double prob_hit = 0.7;         ///< P(occupied | return in the cell)
+  double prob_miss = 0.4;        ///< P(occupied | beam through the cell)
+  double clamping_min = 0.1192;  ///< probability clamps of the log-odds
   double clamping_max = 0.971;
   double occupancy_threshold = 0.5;
-  double max_range = -1.0;        ///< m, returns farther away only clear space up to here (< 0: no limit)
-  double clearing_range = 4.0;    ///< m, no-return beams clear space up to here (0: they clear nothing)
+  double max_range = -1.0;      ///< m, returns farther away only clear space up to here (< 0: no limit)
+  double clearing_range = 4.0;  ///< m, no-return beams clear space up to here (0: they clear nothing)
   MapInsertion insertion = MapInsertion::Batched;
   /// m: > 0 casts the free-space ray of one return per cube of this edge (the first of the
   /// scan to reach it), every return still marking its own cell occupied (batched insertion
@@ -81,7 +81,7 @@ class RangeSurvey {
 
 /// \brief Builds an octomap::OcTree scan by scan. Points and origins are in the map frame.
 class OccupancyMapBuilder {
-public:
+ public:
   explicit OccupancyMapBuilder(const MapSettings& settings);
 
   /// One scan: `hits` (returns, cast from `origin` and occupied at their end) and `clear_ends`
@@ -96,18 +96,18 @@ public:
   std::size_t scans() const { return scans_; }
   std::size_t points() const { return points_; }
 
-private:
+ private:
   /// The leaves of 8 x 8 x 8 neighbouring keys (OctoMap's finest level) in one block: a ray
   /// crosses about 10 cells of a brick in a row, so it looks a brick up once and then sets bits
   /// of one 64-byte mask per cell, where a table of single cells cost a cache miss per cell.
   static constexpr unsigned kBrickBits = 3, kBrickCells = 1u << (3 * kBrickBits);
   struct Brick {
     using Mask = std::array<std::uint64_t, kBrickCells / 64>;
-    std::uint64_t key = 0;      ///< the brick's packed key (each axis's key >> kBrickBits)
-    std::uint32_t stamp = 0;    ///< the update (scan) that last touched it
-    alignas(64) Mask free{};    ///< this update's cells: traversed by a ray ...
-    alignas(64) Mask occupied{};  ///< ... or holding a return (occupied wins over free)
-    Mask known{};               ///< cells updated at least once: the tree's leaves
+    std::uint64_t key = 0;                      ///< the brick's packed key (each axis's key >> kBrickBits)
+    std::uint32_t stamp = 0;                    ///< the update (scan) that last touched it
+    alignas(64) Mask free{};                    ///< this update's cells: traversed by a ray ...
+    alignas(64) Mask occupied{};                ///< ... or holding a return (occupied wins over free)
+    Mask known{};                               ///< cells updated at least once: the tree's leaves
     std::array<float, kBrickCells> log_odds{};  ///< a new leaf starts at 0, as in OctoMap
   };
   static std::uint64_t pack(unsigned k0, unsigned k1, unsigned k2) {
@@ -142,9 +142,9 @@ private:
 
   MapSettings settings_;
   octomap::OcTree tree_;
-  std::deque<Brick> bricks_;  ///< stable references as it grows
+  std::deque<Brick> bricks_;               ///< stable references as it grows
   FlatKeyMap<std::uint32_t> brick_index_;  ///< brick key -> its place in bricks_
-  std::vector<Brick*> touched_;  ///< the bricks of this update
+  std::vector<Brick*> touched_;            ///< the bricks of this update
   Brick* last_brick_ = nullptr;
   FlatKeySet ray_cubes_;  ///< the ray voxels of this scan that cast a ray
   std::uint32_t stamp_ = 0;
@@ -155,7 +155,7 @@ private:
 /// \brief Points thinned to the first one in each voxel of edge `resolution` (voxels aligned at
 /// the origin): a map's point cloud that grows with the mapped area, not with the log's length.
 class VoxelPoints {
-public:
+ public:
   explicit VoxelPoints(double resolution);
   /// Keeps `p` when its voxel has no point yet; returns whether it was kept.
   bool add(const Eigen::Vector3f& p);
@@ -163,7 +163,7 @@ public:
   std::size_t size() const { return points_.size(); }
   double resolution() const { return resolution_; }
 
-private:
+ private:
   double resolution_;
   std::vector<Eigen::Vector3f> points_;
   FlatKeySet voxels_;
@@ -190,14 +190,16 @@ bool occupiedNear(const octomap::OcTree& tree, const Eigen::Vector3f& p, int cel
 /// The filter + OctoMap removal (`landscape map --removal combined`): a point the filter calls
 /// dynamic is removed, its ground is kept (seen only at grazing incidence far away), its other
 /// static points are kept where occupiedNear.
-bool keptByCombinedRemoval(const octomap::OcTree& tree, const Eigen::Vector3f& p, bool filter_dynamic, bool ground);
+bool keptByCombinedRemoval(const octomap::OcTree& tree, const Eigen::Vector3f& p, bool filter_dynamic,
+                           bool ground);
 
 /// \brief A 2D scan into the builder with the robot at `robot` (map frame, z = 0): returns
 /// labelled static (every return when `labels` is null) are hits, no-return beams clear space up
 /// to the clearing range, dynamic returns are left out. Returns the dynamic points (map frame);
 /// the static ones go into `static_points` when given.
 std::vector<Eigen::Vector3f> insertScan(OccupancyMapBuilder& builder, const Scan& scan, const Pose2D& robot,
-                                        const std::vector<Label>* labels, VoxelPoints* static_points = nullptr);
+                                        const std::vector<Label>* labels,
+                                        VoxelPoints* static_points = nullptr);
 
 /// The clear_ends of no-return beams for OccupancyMapBuilder::insert are placed this much beyond
 /// the clearing range, so that OctoMap's max-range rule treats them as free rays only.
@@ -216,6 +218,7 @@ void writeOctree(const octomap::OcTree& tree, const std::string& path);
 std::unique_ptr<octomap::OcTree> readOctree(const std::string& path);
 
 /// Leaf log-odds of a tree at its finest resolution (pruned leaves expanded), for comparing maps.
-std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash> leafLogOdds(const octomap::OcTree& tree);
+std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash> leafLogOdds(
+    const octomap::OcTree& tree);
 
 }  // namespace landscape

@@ -16,7 +16,7 @@ namespace landscape {
 /// and the same points in the odometry frame behind a KD-tree (built once, reused by every
 /// window the scan belongs to).
 class IndexedScan {
-public:
+ public:
   /// `points` in the sensor frame; `pose` maps the sensor frame into the odometry frame.
   IndexedScan(std::vector<Eigen::Vector3f> points, const Eigen::Isometry3d& pose);
   ~IndexedScan();
@@ -70,7 +70,7 @@ public:
   /// Indices of the points within `radius` of `query` (odometry frame).
   void within(const Eigen::Vector3f& query, float radius, std::vector<int>& out) const;
 
-private:
+ private:
   struct Tree;
   std::vector<Eigen::Vector3f> sensor_, odometry_;
   Eigen::Isometry3d pose_;

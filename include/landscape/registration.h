@@ -3,10 +3,9 @@
 /// ICP, point-to-plane ICP (point-to-line in 2D), GICP (own code, nanoflann) and NDT (PCL's).
 /// Composed as in small_gicp: one settings struct with defaulted fields, one result struct.
 
+#include <Eigen/Geometry>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 namespace landscape {
 
@@ -19,15 +18,15 @@ RegistrationMethod parseRegistrationMethod(const std::string& name);
 /// into the target frame.
 struct RegistrationSettings {
   RegistrationMethod method = RegistrationMethod::Gicp;
-  double voxel = 0.0;               ///< m; VoxelGrid downsampling of both clouds (0: none)
-  double max_distance = 1.0;        ///< m; correspondences farther apart are rejected
+  double voxel = 0.0;         ///< m; VoxelGrid downsampling of both clouds (0: none)
+  double max_distance = 1.0;  ///< m; correspondences farther apart are rejected
   int max_iterations = 64;
   double translation_epsilon = 1e-4;  ///< m; converged when an update moves less ...
   double rotation_epsilon = 1e-4;     ///< rad; ... and turns less than this
-  double huber = 0.0;               ///< m; Huber robust kernel width (0: least squares)
-  int neighbours = 20;              ///< points for each normal / covariance
-  bool planar = false;              ///< estimate x, y, yaw only (2D scans, ground robots)
-  double ndt_resolution = 1.0;      ///< m; NDT cell size
+  double huber = 0.0;                 ///< m; Huber robust kernel width (0: least squares)
+  int neighbours = 20;                ///< points for each normal / covariance
+  bool planar = false;                ///< estimate x, y, yaw only (2D scans, ground robots)
+  double ndt_resolution = 1.0;        ///< m; NDT cell size
 };
 
 /// Points this close to the origin of their cloud (m), or with a non-finite coordinate, are no
@@ -54,7 +53,7 @@ struct RegistrationResult {
   Eigen::Isometry3d T_target_source = Eigen::Isometry3d::Identity();
   bool converged = false;
   int iterations = 0;
-  double fitness = 0.0;       ///< mean squared distance (m^2) of the inlier correspondences
+  double fitness = 0.0;  ///< mean squared distance (m^2) of the inlier correspondences
   /// Mean squared residual of the method's own cost at the inlier correspondences: the
   /// point-to-plane (2D: point-to-line) distance for plane, the point distance for icp (= fitness),
   /// the Mahalanobis distance for gicp (unitless), 0 for ndt. Unlike fitness it does not grow
@@ -62,14 +61,15 @@ struct RegistrationResult {
   double residual_fitness = 0.0;
   double inlier_ratio = 0.0;  ///< share of source points with a correspondence within max_distance
   Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();  ///< (rx ry rz tx ty tz)
-  std::size_t source_points = 0, target_points = 0;  ///< after downsampling
-  std::size_t no_returns = 0;                        ///< points of both clouds left out (kNoReturnRadius)
-  double milliseconds = 0.0;  ///< everything: downsampling, KD-tree, normals, iterations
+  std::size_t source_points = 0, target_points = 0;                               ///< after downsampling
+  std::size_t no_returns = 0;  ///< points of both clouds left out (kNoReturnRadius)
+  double milliseconds = 0.0;   ///< everything: downsampling, KD-tree, normals, iterations
 };
 
 /// \brief Registers `source` onto `target` from the initial guess `init`. No-returns
 /// (kNoReturnRadius) are left out of both.
-RegistrationResult registerClouds(const std::vector<Eigen::Vector3f>& source, const std::vector<Eigen::Vector3f>& target,
+RegistrationResult registerClouds(const std::vector<Eigen::Vector3f>& source,
+                                  const std::vector<Eigen::Vector3f>& target,
                                   const RegistrationSettings& settings,
                                   const Eigen::Isometry3d& init = Eigen::Isometry3d::Identity());
 

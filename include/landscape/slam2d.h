@@ -15,11 +15,11 @@
 namespace landscape {
 
 struct SlamParams {
-  bool filter = true;                 ///< false: every point static (the baseline)
-  double keyframe_distance = 0.3;     ///< m travelled before a new keyframe
-  double keyframe_angle = 0.2;        ///< rad turned before a new keyframe
-  int submap_keyframes = 15;          ///< keyframes in the local submap
-  double submap_voxel = 0.05;         ///< m
+  bool filter = true;              ///< false: every point static (the baseline)
+  double keyframe_distance = 0.3;  ///< m travelled before a new keyframe
+  double keyframe_angle = 0.2;     ///< rad turned before a new keyframe
+  int submap_keyframes = 15;       ///< keyframes in the local submap
+  double submap_voxel = 0.05;      ///< m
   RegistrationSettings registration = [] {
     RegistrationSettings s;
     s.method = RegistrationMethod::Plane;
@@ -30,7 +30,7 @@ struct SlamParams {
     s.huber = 0.1;
     return s;
   }();
-  double min_inlier_ratio = 0.5;      ///< a scan match needs this share of points matched
+  double min_inlier_ratio = 0.5;  ///< a scan match needs this share of points matched
   /// Front end: a correlative search (Olson 2009) around the odometry prediction seeds the scan's
   /// ICP against the submap, so that ICP starts in the right basin (a wrong local minimum was the
   /// front end's largest error on intel). Off: ICP starts at the prediction.
@@ -61,9 +61,12 @@ struct SlamParams {
   /// m, plus loop_drift of the path since the candidate. 4 m reaches loop5's ends (the robot stops
   /// 4.6 m short of its start); 2.5 m did not, and 4 m leaves the simulated scenes within 1 mm.
   double loop_search_radius = 4.0;
-  int loop_min_separation = 40;       ///< keyframes between a loop's two ends
-  double loop_max_fitness = 0.003;    ///< m^2 mean squared point-to-line residual (RegistrationResult::residual_fitness) an accepted closure may have, ...
-  double loop_fitness_factor = 2.0;   ///< ... or this times the median of the scan matches so far (the sensor's scale)
+  int loop_min_separation = 40;  ///< keyframes between a loop's two ends
+  double loop_max_fitness =
+      0.003;  ///< m^2 mean squared point-to-line residual (RegistrationResult::residual_fitness) an accepted
+              ///< closure may have, ...
+  double loop_fitness_factor =
+      2.0;  ///< ... or this times the median of the scan matches so far (the sensor's scale)
   double loop_min_inlier_ratio = 0.75;
   /// A closure must also hold on every return of the keyframe, the filter's removals included: at
   /// least this share of them (within loop_max_range) lands within loop_overlap_distance of the
@@ -71,20 +74,23 @@ struct SlamParams {
   /// wrong one in a crowd that 92 kept points of 326 supported, 0.39.
   double loop_min_overlap = 0.5;
   double loop_overlap_distance = 0.1;  ///< m
-  double loop_max_correction = 0.3;   ///< m: the loop search window is +- this, plus loop_drift of the path between ...
-  double loop_max_window = 4.0;       ///< ... but at most this
-  double loop_angular_window = 0.2;   ///< rad: the search covers +- this, plus loop_angular_drift per m of path ...
+  double loop_max_correction =
+      0.3;  ///< m: the loop search window is +- this, plus loop_drift of the path between ...
+  double loop_max_window = 4.0;  ///< ... but at most this
+  double loop_angular_window =
+      0.2;  ///< rad: the search covers +- this, plus loop_angular_drift per m of path ...
   double loop_angular_drift = 0.005;
   double loop_max_angular_window = 0.8;  ///< ... but at most this
-  double loop_sigma = 0.03;           ///< m, a closure's uncertainty along its best-constrained direction
-  double loop_resolution = 0.1;       ///< m, cell of the correlative search's likelihood field
-  double loop_max_range = 15.0;       ///< m, scan points the correlative search uses
-  double loop_min_score = 0.5;        ///< mean likelihood (correlative matching) a closure needs
-  double loop_max_refinement = 0.15;  ///< m (and 2x in rad) ICP may move a closure from the correlative answer
-  double loop_drift = 0.03;           ///< share of the path between a loop's ends it may have drifted
-  int loop_candidates = 3;            ///< closures tried per keyframe (the nearest, spread along the path)
-  int loop_candidate_spacing = 10;    ///< keyframes between two candidates of one keyframe
-  double loop_max_chi2 = 16.0;        ///< a closure whose error after optimisation exceeds this is dropped
+  double loop_sigma = 0.03;              ///< m, a closure's uncertainty along its best-constrained direction
+  double loop_resolution = 0.1;          ///< m, cell of the correlative search's likelihood field
+  double loop_max_range = 15.0;          ///< m, scan points the correlative search uses
+  double loop_min_score = 0.5;           ///< mean likelihood (correlative matching) a closure needs
+  double loop_max_refinement =
+      0.15;                         ///< m (and 2x in rad) ICP may move a closure from the correlative answer
+  double loop_drift = 0.03;         ///< share of the path between a loop's ends it may have drifted
+  int loop_candidates = 3;          ///< closures tried per keyframe (the nearest, spread along the path)
+  int loop_candidate_spacing = 10;  ///< keyframes between two candidates of one keyframe
+  double loop_max_chi2 = 16.0;      ///< a closure whose error after optimisation exceeds this is dropped
   /// Closures that the graph already agrees with (chi2 at the current poses at most this) are
   /// added without optimising; finish() optimises them all. Revisits of a closed area add many,
   /// and optimising the whole graph for each makes the cost quadratic in the log
@@ -125,21 +131,21 @@ struct SlamSummary {
 /// \brief Feed classified scans in order; finish() closes loops, optimises and returns the
 /// trajectory (one pose per scan, robot base, first at the origin with yaw 0).
 class Slam2D {
-public:
+ public:
   explicit Slam2D(const SlamParams& params);
   void add(const ClassifiedScan& scan);
   Trajectory finish();
   const SlamSummary& summary() const { return summary_; }
 
-private:
+ private:
   struct Keyframe {
-    int node;                            // pose graph node
-    std::vector<Eigen::Vector3f> points; // static points in the keyframe's sensor frame
-    Pose2D mount;                        // sensor in the robot frame
-    double path;                         // m travelled when taken
-    Pose2D odometry;                     // the robot's odometry pose when taken
-    std::size_t scan;                    // index of the scan it was taken at
-    std::vector<Eigen::Vector3f> all;    // every return (the dynamic ones too) when the filter removed some
+    int node;                             // pose graph node
+    std::vector<Eigen::Vector3f> points;  // static points in the keyframe's sensor frame
+    Pose2D mount;                         // sensor in the robot frame
+    double path;                          // m travelled when taken
+    Pose2D odometry;                      // the robot's odometry pose when taken
+    std::size_t scan;                     // index of the scan it was taken at
+    std::vector<Eigen::Vector3f> all;     // every return (the dynamic ones too) when the filter removed some
   };
   struct ScanRef {
     double t;

@@ -1,10 +1,9 @@
 #pragma once
 /// \file trajectory.h  Trajectories in the TUM format: `t x y z qx qy qz qw` per line.
 
+#include <Eigen/Geometry>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "landscape/pose.h"
 

@@ -66,7 +66,7 @@ namespace landscape {
  */
 template <typename PointT>
 class LandscapeFilter : public pcl::FilterIndices<PointT> {
-protected:
+ protected:
   using PointCloud = typename pcl::FilterIndices<PointT>::PointCloud;
   using PointCloudConstPtr = typename PointCloud::ConstPtr;
   using pcl::FilterIndices<PointT>::negative_;
@@ -77,20 +77,20 @@ protected:
   using pcl::Filter<PointT>::getClassName;
   using pcl::Filter<PointT>::filter_name_;
 
-public:
+ public:
   using Ptr = std::shared_ptr<LandscapeFilter<PointT>>;
   using ConstPtr = std::shared_ptr<const LandscapeFilter<PointT>>;
 
   /** \brief Constructor.
-    * \param[in] extract_removed_indices Set to true to retrieve the removed (dynamic) indices. */
+   * \param[in] extract_removed_indices Set to true to retrieve the removed (dynamic) indices. */
   explicit LandscapeFilter(bool extract_removed_indices = false)
       : pcl::FilterIndices<PointT>(extract_removed_indices) {
     filter_name_ = "LandscapeFilter";
   }
 
   /** \brief Set the window: other clouds of the same sensor, each with its sensor pose.
-    * \param[in] clouds the clouds; by default cloud i is taken as i + 1 scans before the input
-    * (setWindowOffsets says otherwise). */
+   * \param[in] clouds the clouds; by default cloud i is taken as i + 1 scans before the input
+   * (setWindowOffsets says otherwise). */
   void setWindow(const std::vector<PointCloudConstPtr>& clouds) {
     window_ = clouds;
     offsets_.clear();
@@ -99,7 +99,7 @@ public:
   const std::vector<PointCloudConstPtr>& getWindow() const { return window_; }
 
   /** \brief Set how many scans each window cloud is from the input (negative: earlier).
-    * \param[in] offsets one per window cloud; they scale the noise bounds. */
+   * \param[in] offsets one per window cloud; they scale the noise bounds. */
   void setWindowOffsets(const std::vector<int>& offsets) { offsets_ = offsets; }
   /** \brief Get the window offsets (the defaults -1, -2, ... when not set). */
   std::vector<int> getWindowOffsets() const;
@@ -130,18 +130,19 @@ public:
   double getConsistencyFloor() const { return params_.consistency_floor; }
 
   /** \brief Set the beam geometry of a planar scanner: beam i at angle_min + i * increment in the
-    * sensor's x-y plane, `count` beams. Enables the free-space evidence; 0 beams disables it. */
+   * sensor's x-y plane, `count` beams. Enables the free-space evidence; 0 beams disables it. */
   void setBeamGeometry(float angle_min, float angle_increment, std::size_t count) {
     beam_angle_min_ = angle_min;
     beam_angle_increment_ = angle_increment;
     beam_count_ = count;
-    params_.angular_resolution = std::abs(angle_increment) > 0.0f ? std::abs(angle_increment) : params_.angular_resolution;
+    params_.angular_resolution =
+        std::abs(angle_increment) > 0.0f ? std::abs(angle_increment) : params_.angular_resolution;
   }
 
   /** \brief Set the node voxel (m): with a positive size the classifier's nodes are voxels of a
-    * grid fixed in the common frame, each at the centroid of its points, and every point takes
-    * its voxel's label (METHOD.md 5: how a 3D scan of 1e5 points is classified). 0 (default):
-    * every point is a node, as a planar scan wants. */
+   * grid fixed in the common frame, each at the centroid of its points, and every point takes
+   * its voxel's label (METHOD.md 5: how a 3D scan of 1e5 points is classified). 0 (default):
+   * every point is a node, as a planar scan wants. */
   void setNodeVoxelSize(double size) {
     node_voxel_ = size;
     cache_.clear();  // the window clouds were indexed at the old size
@@ -150,23 +151,24 @@ public:
   double getNodeVoxelSize() const { return node_voxel_; }
 
   /** \brief Set the beam geometry of a spinning 3D LiDAR: `rings` beams spread evenly over
-    * [elevation_min, elevation_max] (rad, in the sensor frame), each sampled at `columns`
-    * azimuths over 360 degrees. Every cloud becomes a range image for the free-space evidence (a
-    * later or earlier scan that sees through a point's place says it moved); 0 rings disables it. */
+   * [elevation_min, elevation_max] (rad, in the sensor frame), each sampled at `columns`
+   * azimuths over 360 degrees. Every cloud becomes a range image for the free-space evidence (a
+   * later or earlier scan that sees through a point's place says it moved); 0 rings disables it. */
   void setRangeImage(std::size_t rings, float elevation_min, float elevation_max, std::size_t columns) {
     image_rows_ = rings > 1 && columns > 0 ? rings : 0;
     image_columns_ = columns;
     image_elevation_min_ = elevation_min;
-    image_elevation_increment_ = rings > 1 ? (elevation_max - elevation_min) / static_cast<float>(rings - 1) : 0.0f;
+    image_elevation_increment_ =
+        rings > 1 ? (elevation_max - elevation_min) / static_cast<float>(rings - 1) : 0.0f;
     cache_.clear();
   }
 
   /** \brief Set the ground threshold (m): with a positive value, the points within it of the
-    * ground plane under the sensor (landscape::groundMask) are static and are not nodes (the
-    * ground cannot move, and its sparse rings make poor correspondences), except those at least
-    * landscape::kGroundContactHeight above the plane whose nearest node (within a voxel
-    * diagonal) is dynamic: the feet and wheels of movers (Evidence::GroundContact).
-    * 0 (default): off. */
+   * ground plane under the sensor (landscape::groundMask) are static and are not nodes (the
+   * ground cannot move, and its sparse rings make poor correspondences), except those at least
+   * landscape::kGroundContactHeight above the plane whose nearest node (within a voxel
+   * diagonal) is dynamic: the feet and wheels of movers (Evidence::GroundContact).
+   * 0 (default): off. */
   void setGroundThreshold(double threshold) {
     ground_threshold_ = threshold;
     cache_.clear();
@@ -187,7 +189,7 @@ public:
   /** \brief What the last filter() call found (reliability, node counts, energy). */
   const WindowResult& getWindowResult() const { return result_; }
   /** \brief What decided the label of each point of the last input cloud (indexed like the cloud;
-    * Evidence::None for the points not classified). */
+   * Evidence::None for the points not classified). */
   const std::vector<Evidence>& getEvidence() const { return evidence_; }
   /** \brief False when the last window had no clearly rigid group (e.g. a crowd filled the view). */
   bool isReliable() const { return result_.reliable; }
@@ -197,16 +199,17 @@ public:
 
  protected:
   /** \brief Filtered results are indexed by an indices array.
-    * \param[out] indices The resultant indices. */
+   * \param[out] indices The resultant indices. */
   void applyFilter(pcl::Indices& indices) override;
 
-private:
+ private:
   /// The cloud as the classifier sees it: its finite points (`cloud_index` maps them back to the
   /// cloud), or with a node voxel their voxel nodes (`node_of_point`: each finite point's node,
   /// -1 for a ground point, which is no node; `ground_height`, when given: each finite point's
   /// height above the ground plane).
   std::shared_ptr<IndexedScan> index(const PointCloud& cloud, std::vector<int>& cloud_index,
-                                     std::vector<int>& node_of_point, std::vector<float>* ground_height = nullptr) const;
+                                     std::vector<int>& node_of_point,
+                                     std::vector<float>* ground_height = nullptr) const;
   /// Whether a ground point (sensor frame) `height` above the plane is the foot or wheel of a
   /// mover: at least kGroundContactHeight high, its nearest node (within a voxel diagonal) dynamic.
   bool onDynamicNode(const IndexedScan& reference, const Eigen::Vector3f& sensor_point, float height,
@@ -243,17 +246,17 @@ private:
 };
 
 /** \brief Streaming helper: keeps the last `window` clouds of a sequence and filters each new
-  * cloud against them (online: earlier clouds only).
-  * \code
-  * landscape::LandscapeStream<pcl::PointXYZ> stream (10);
-  * for (const auto& cloud : sequence) {
-  *   pcl::PointCloud<pcl::PointXYZ> static_points;
-  *   stream.filter (cloud, static_points);  // then remembers `cloud`
-  * }
-  * \endcode */
+ * cloud against them (online: earlier clouds only).
+ * \code
+ * landscape::LandscapeStream<pcl::PointXYZ> stream (10);
+ * for (const auto& cloud : sequence) {
+ *   pcl::PointCloud<pcl::PointXYZ> static_points;
+ *   stream.filter (cloud, static_points);  // then remembers `cloud`
+ * }
+ * \endcode */
 template <typename PointT>
 class LandscapeStream {
-public:
+ public:
   using PointCloud = pcl::PointCloud<PointT>;
   using PointCloudConstPtr = typename PointCloud::ConstPtr;
 
@@ -269,7 +272,7 @@ public:
     if (history_.size() > window_size_) history_.erase(history_.begin());
   }
 
-private:
+ private:
   std::size_t window_size_;
   std::vector<PointCloudConstPtr> history_;
   LandscapeFilter<PointT> filter_{true};

@@ -31,7 +31,8 @@ typename LandscapeFilter<PointT>::CacheKey LandscapeFilter<PointT>::cacheKey(con
 }
 
 template <typename PointT>
-std::shared_ptr<IndexedScan> LandscapeFilter<PointT>::index(const PointCloud& cloud, std::vector<int>& cloud_index,
+std::shared_ptr<IndexedScan> LandscapeFilter<PointT>::index(const PointCloud& cloud,
+                                                            std::vector<int>& cloud_index,
                                                             std::vector<int>& node_of_point,
                                                             std::vector<float>* ground_height) const {
   std::vector<Eigen::Vector3f> points;
@@ -47,7 +48,9 @@ std::shared_ptr<IndexedScan> LandscapeFilter<PointT>::index(const PointCloud& cl
   pose.translation() = cloud.sensor_origin_.template head<3>().template cast<double>();
   pose.linear() = cloud.sensor_orientation_.template cast<double>().normalized().toRotationMatrix();
   // the beam geometry from every return (before any reduction to voxel nodes)
-  IndexedScan::Beams beams = beam_count_ > 0 ? planarBeams(points) : image_rows_ > 0 ? rangeImage(points) : IndexedScan::Beams();
+  IndexedScan::Beams beams = beam_count_ > 0   ? planarBeams(points)
+                             : image_rows_ > 0 ? rangeImage(points)
+                                               : IndexedScan::Beams();
   // ground points are no nodes
   if (ground_threshold_ > 0.0) {
     std::vector<float> height = groundHeights(points, ground_threshold_);
@@ -85,13 +88,14 @@ std::shared_ptr<IndexedScan> LandscapeFilter<PointT>::index(const PointCloud& cl
 }
 
 template <typename PointT>
-bool LandscapeFilter<PointT>::onDynamicNode(const IndexedScan& reference, const Eigen::Vector3f& sensor_point, float height,
-                                            const std::vector<int>& query_of_node) const {
+bool LandscapeFilter<PointT>::onDynamicNode(const IndexedScan& reference, const Eigen::Vector3f& sensor_point,
+                                            float height, const std::vector<int>& query_of_node) const {
   if (!(height >= static_cast<float>(kGroundContactHeight))) return false;
   // the lowest node of what stands there lies within a voxel diagonal of its foot (without node
   // voxels, the points are their own nodes: the diagonal of the 15 cm ground band)
   const float radius = static_cast<float>(std::max(node_voxel_, kDefaultGroundThreshold) * std::sqrt(3.0));
-  const int n = reference.nearest((reference.pose() * sensor_point.cast<double>()).template cast<float>(), radius);
+  const int n =
+      reference.nearest((reference.pose() * sensor_point.cast<double>()).template cast<float>(), radius);
   if (n < 0) return false;
   const int q = query_of_node[static_cast<std::size_t>(n)];
   return q >= 0 && result_.labels[static_cast<std::size_t>(q)] == Label::Dynamic;
@@ -106,7 +110,8 @@ IndexedScan::Beams LandscapeFilter<PointT>::planarBeams(const std::vector<Eigen:
   for (const auto& p : points) {
     const long b = std::lround((std::atan2(p.y(), p.x()) - beam_angle_min_) / beam_angle_increment_);
     if (b >= 0 && b < static_cast<long>(beam_count_))
-      beams.ranges[static_cast<std::size_t>(b)] = std::min(beams.ranges[static_cast<std::size_t>(b)], std::hypot(p.x(), p.y()));
+      beams.ranges[static_cast<std::size_t>(b)] =
+          std::min(beams.ranges[static_cast<std::size_t>(b)], std::hypot(p.x(), p.y()));
   }
   return beams;
 }
@@ -124,7 +129,8 @@ IndexedScan::Beams LandscapeFilter<PointT>::rangeImage(const std::vector<Eigen::
   for (const auto& p : points) {
     long col = std::lround(std::atan2(p.y(), p.x()) / image.angle_increment);
     col = ((col % columns) + columns) % columns;
-    const long row = std::lround((std::atan2(p.z(), std::hypot(p.x(), p.y())) - image.elevation_min) / image.elevation_increment);
+    const long row = std::lround((std::atan2(p.z(), std::hypot(p.x(), p.y())) - image.elevation_min) /
+                                 image.elevation_increment);
     if (row < 0 || row >= static_cast<long>(image_rows_)) continue;
     float& range = image.ranges[static_cast<std::size_t>(row * columns + col)];
     range = std::min(range, p.norm());
@@ -139,8 +145,10 @@ void LandscapeFilter<PointT>::applyFilter(pcl::Indices& indices) {
   result_ = WindowResult();
   evidence_.assign(input_->size(), Evidence::None);
   if (!(params_.gate_radius > 0.0) || !(params_.consistency_floor >= 0.0) || !(params_.margin > 0.0)) {
-    PCL_ERROR("[%s::applyFilter] The gate radius and margin must be positive and the consistency floor non-negative.\n",
-              getClassName().c_str());
+    PCL_ERROR(
+        "[%s::applyFilter] The gate radius and margin must be positive and the consistency floor "
+        "non-negative.\n",
+        getClassName().c_str());
     return;
   }
   if (!(node_voxel_ >= 0.0)) {
@@ -148,18 +156,20 @@ void LandscapeFilter<PointT>::applyFilter(pcl::Indices& indices) {
     return;
   }
   if (!offsets_.empty() && offsets_.size() != window_.size()) {
-    PCL_ERROR("[%s::applyFilter] %zu window offsets for %zu window clouds.\n", getClassName().c_str(), offsets_.size(),
-              window_.size());
+    PCL_ERROR("[%s::applyFilter] %zu window offsets for %zu window clouds.\n", getClassName().c_str(),
+              offsets_.size(), window_.size());
     return;
   }
   std::vector<int> reference_index, reference_node;
   std::vector<float> reference_height;
-  const std::shared_ptr<IndexedScan> reference = index(*input_, reference_index, reference_node, &reference_height);
+  const std::shared_ptr<IndexedScan> reference =
+      index(*input_, reference_index, reference_node, &reference_height);
   // cloud index -> its node (kNotFinite, kGround) and its height above the ground plane
   constexpr int kGround = -1, kNotFinite = -2;
   std::vector<int> node_of(input_->size(), kNotFinite);
   // (heights only with ground segmentation, the only source of ground points)
-  std::vector<float> height_of(reference_height.empty() ? 0 : input_->size(), std::numeric_limits<float>::quiet_NaN());
+  std::vector<float> height_of(reference_height.empty() ? 0 : input_->size(),
+                               std::numeric_limits<float>::quiet_NaN());
   for (std::size_t k = 0; k < reference_index.size(); ++k) {
     node_of[static_cast<std::size_t>(reference_index[k])] = reference_node[k];
     if (!height_of.empty()) height_of[static_cast<std::size_t>(reference_index[k])] = reference_height[k];
@@ -182,7 +192,8 @@ void LandscapeFilter<PointT>::applyFilter(pcl::Indices& indices) {
     if (!cloud) continue;
     const CacheKey key = cacheKey(*cloud);
     auto found = cache_.find(key);
-    std::shared_ptr<IndexedScan> scan = found != cache_.end() ? found->second : index(*cloud, unused, unused_nodes);
+    std::shared_ptr<IndexedScan> scan =
+        found != cache_.end() ? found->second : index(*cloud, unused, unused_nodes);
     kept[key] = scan;
     window.push_back(scan.get());
   }
@@ -197,15 +208,18 @@ void LandscapeFilter<PointT>::applyFilter(pcl::Indices& indices) {
     bool dynamic = true;
     if (n == kGround) {
       const PointT& p = (*input_)[static_cast<std::size_t>(i)];
-      dynamic = !query.empty() && onDynamicNode(*reference, Eigen::Vector3f(p.x, p.y, p.z), height_of[static_cast<std::size_t>(i)], query_of_node);
+      dynamic = !query.empty() && onDynamicNode(*reference, Eigen::Vector3f(p.x, p.y, p.z),
+                                                height_of[static_cast<std::size_t>(i)], query_of_node);
       evidence_[static_cast<std::size_t>(i)] = dynamic ? Evidence::GroundContact : Evidence::Ground;
     } else if (n >= 0) {
       const auto q = static_cast<std::size_t>(query_of_node[static_cast<std::size_t>(n)]);
       dynamic = result_.labels[q] == Label::Dynamic;
       evidence_[static_cast<std::size_t>(i)] = result_.evidence[q];
     }
-    if (n != kNotFinite && dynamic == negative_) indices.push_back(i);
-    else if (extract_removed_indices_) removed_indices_->push_back(i);
+    if (n != kNotFinite && dynamic == negative_)
+      indices.push_back(i);
+    else if (extract_removed_indices_)
+      removed_indices_->push_back(i);
   }
 }
 
