@@ -196,20 +196,32 @@ TEST(MapMetrics, AlignmentSearchRecoversAKnownRotationAndShift) {
   EXPECT_LT(evaluateMap(pred, ref, kMapTolerance, false).precision, 0.5);
 }
 
-TEST(MapIo, MapServerRoundTrip) {
-  TempDir dir;
+namespace {
+/// The room with one unknown cell, written as `dir/room.pgm` + `dir/room.yaml`.
+OccupancyGrid writtenRoom(const TempDir& dir) {
   OccupancyGrid g = room();
   g.at(5, 5) = OccupancyGrid::kUnknown;
   writeMapServer(g, dir.file("room"));
+  return g;
+}
+
+/// Every cell of `a` has the class (occupied, free, unknown) of the same cell of `b`.
+void expectSameCells(const OccupancyGrid& a, const OccupancyGrid& b) {
+  ASSERT_EQ(a.width, b.width);
+  ASSERT_EQ(a.height, b.height);
+  for (int r = 0; r < b.height; ++r)
+    for (int c = 0; c < b.width; ++c) ASSERT_EQ(classify(a.at(c, r)), classify(b.at(c, r))) << c << "," << r;
+}
+}  // namespace
+
+TEST(MapIo, MapServerRoundTrip) {
+  TempDir dir;
+  const OccupancyGrid g = writtenRoom(dir);
   const OccupancyGrid back = readMapServer(dir.file("room.yaml"));
-  ASSERT_EQ(back.width, g.width);
-  ASSERT_EQ(back.height, g.height);
+  expectSameCells(back, g);
   EXPECT_DOUBLE_EQ(back.resolution, g.resolution);
   EXPECT_NEAR(back.origin.x(), g.origin.x(), 1e-12);
   EXPECT_NEAR(back.origin.y(), g.origin.y(), 1e-12);
-  for (int r = 0; r < g.height; ++r)
-    for (int c = 0; c < g.width; ++c)
-      ASSERT_EQ(classify(back.at(c, r)), classify(g.at(c, r))) << c << "," << r;
   // map_server semantics: a negated scale map reads v / 255 as occupancy.
   dir.write("n.pgm", std::string("P2\n2 1\n255\n0 255\n"));
   dir.write("n.yaml", "image: n.pgm\nresolution: 0.1\norigin: [1.0, 2.0, 0.0]\nnegate: 1\nmode: scale\n");
@@ -228,9 +240,7 @@ TEST(MapIo, MapServerRoundTrip) {
 // Issue #20 item 4: eval map rejected two valid map_server inputs, a block-list origin and a PNG.
 TEST(MapIo, ReadsBlockListOriginsAndPngImagesAsMapServerDoes) {
   TempDir dir;
-  OccupancyGrid g = room();
-  g.at(5, 5) = OccupancyGrid::kUnknown;
-  writeMapServer(g, dir.file("room"));
+  const OccupancyGrid g = writtenRoom(dir);
   // the same image as a colour PNG: map_server averages the channels
   const OccupancyGrid pgm = readMapServer(dir.file("room.yaml"));
   Image png(g.width, g.height);
@@ -248,12 +258,8 @@ TEST(MapIo, ReadsBlockListOriginsAndPngImagesAsMapServerDoes) {
                 "\norigin:\n  - " + std::to_string(g.origin.x()) + "\n  - " + std::to_string(g.origin.y()) +
                 "\n  - 0.0\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n");
   const OccupancyGrid back = readMapServer(dir.file("block.yaml"));
-  ASSERT_EQ(back.width, g.width);
-  ASSERT_EQ(back.height, g.height);
+  expectSameCells(back, pgm);
   EXPECT_NEAR(back.origin.x(), g.origin.x(), 1e-6);
-  for (int r = 0; r < g.height; ++r)
-    for (int c = 0; c < g.width; ++c)
-      ASSERT_EQ(classify(back.at(c, r)), classify(pgm.at(c, r))) << c << "," << r;
   // bad YAML: one error naming the line
   dir.write("broken.yaml", "image: room.png\nresolution: [0.05\n");
   EXPECT_THROW(readMapServer(dir.file("broken.yaml")), InputError);
