@@ -190,7 +190,7 @@ void runMap(MapCommandOptions& opt) {
   std::unique_ptr<LabelsReader> labels;
   if (!opt.labels.empty() && !opt.no_filter) labels = std::make_unique<LabelsReader>(opt.labels);
   StagedFolder out(opt.out);  // created once every input has opened
-  if (opt.map.max_range == "auto") {
+  if (opt.map.max_range == kAuto) {
     // the max range from the log's own returns: a pass that only reads
     RangeSurvey survey;
     auto first = openLog(opt.input, opt.format, opt.topics);

@@ -16,8 +16,6 @@
 namespace landscape::cli {
 namespace {
 
-constexpr const char* kAuto = "auto";
-
 struct RegisterOptions {
   std::string source, target, init, json, out;
   std::string voxel = kAuto, huber = kAuto;
@@ -35,18 +33,6 @@ std::vector<Eigen::Vector3f> points(const Cloud& cloud, double min_range) {
     if (v.norm() >= min_range) out.push_back(v);
   }
   return out;
-}
-
-/// A length option: "auto", or a number of metres at least 0.
-std::string checkLength(const std::string& value) {
-  if (value == kAuto) return {};
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(value, &used);
-    if (used == value.size() && std::isfinite(v) && v >= 0.0) return {};
-  } catch (const std::exception&) {
-  }
-  return "'" + value + "' is neither auto nor a length of at least 0 m";
 }
 
 /// The settings the options ask for: "auto" lengths chosen from the clouds (autoSettings).
@@ -123,13 +109,13 @@ void addRegisterCommand(CLI::App& app) {
   std::snprintf(voxel_rule, sizeof voxel_rule, "auto: 1/%g of the median range, %g-%g m",
                 1.0 / kVoxelPerMedianRange, kMinAutoVoxel, kMaxAutoVoxel);
   cmd->add_option("--voxel", opt->voxel, "voxel downsampling, m (0: none; " + std::string(voxel_rule) + ")")
-      ->check(checkLength)
+      ->check(autoOrNumber(0.0, "m"))
       ->capture_default_str();
   cmd->add_option("--max-distance", s.max_distance, "correspondence rejection distance, m")
       ->capture_default_str();
   cmd->add_option("--max-iterations", s.max_iterations, "iteration limit")->capture_default_str();
   cmd->add_option("--huber", opt->huber, "Huber kernel width, m (0: least squares; auto: the voxel)")
-      ->check(checkLength)
+      ->check(autoOrNumber(0.0, "m"))
       ->capture_default_str();
   cmd->add_option("--neighbours", s.neighbours, "points per normal / covariance")->capture_default_str();
   cmd->add_option("--ndt-resolution", s.ndt_resolution, "NDT cell size, m")->capture_default_str();

@@ -23,6 +23,11 @@ void addMapCommand(CLI::App& app);
 
 /// Adds `--format` (auto, cmu, carmen, ...) bound to `format`.
 void addFormatOption(CLI::App& command, Format& format);
+/// The word of options whose value the program chooses from the data (--voxel, --huber, --max-range).
+constexpr const char* kAuto = "auto";
+/// A CLI11 check: `auto`, or a finite number of at least `min` (the unit named in the error).
+CLI::Validator autoOrNumber(double min, const std::string& unit);
+
 /// --format, and the topic options of ROS 1 bags (--scan-topic, --odom-topic).
 void addLogOptions(CLI::App& command, Format& format, BagTopics& topics);
 

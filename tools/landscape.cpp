@@ -4,8 +4,10 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <string>
@@ -23,6 +25,20 @@ void addFormatOption(CLI::App& command, Format& format) {
           "--format", [&format](const std::string& name) { format = parseFormat(name); },
           "input format, detected from the content by default: " + names)
       ->check(CLI::IsMember(formatNames()));
+}
+
+CLI::Validator autoOrNumber(double min, const std::string& unit) {
+  return CLI::Validator(
+      [min, unit](std::string& value) -> std::string {
+        if (value == kAuto) return {};
+        char* end = nullptr;
+        const double v = std::strtod(value.c_str(), &end);
+        if (end != value.c_str() && *end == '\0' && std::isfinite(v) && v >= min) return {};
+        const std::string bound =
+            std::isfinite(min) ? " of at least " + std::to_string(min) + " " + unit : " (" + unit + ")";
+        return "'" + value + "' is neither " + kAuto + " nor a number" + bound;
+      },
+      "AUTO|NUMBER");
 }
 
 void addLogOptions(CLI::App& command, Format& format, BagTopics& topics) {

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 
 #include "commands.h"
 #include "landscape/error.h"
@@ -44,14 +45,7 @@ void addMapOptions(CLI::App& cmd, MapOutputOptions& o) {
          "--max-range", o.max_range,
          "map: returns farther than this only clear space, m (< 0: no limit; " + std::string(rule) + ")")
       ->capture_default_str()
-      ->check([](const std::string& v) {
-        if (v == "auto") return std::string();
-        char* end = nullptr;
-        const double x = std::strtod(v.c_str(), &end);
-        return end != v.c_str() && *end == '\0' && std::isfinite(x)
-                   ? std::string()
-                   : "'" + v + "' is neither auto nor a number";
-      });
+      ->check(autoOrNumber(-std::numeric_limits<double>::infinity(), "m"));
   cmd.add_option("--clearing-range", o.map.clearing_range,
                  "map: no-return beams clear space up to this, m (0: off)")
       ->capture_default_str();
@@ -69,7 +63,7 @@ void addMapOptions(CLI::App& cmd, MapOutputOptions& o) {
 }
 
 void resolveMaxRange(MapOutputOptions& o, const RangeSurvey* survey) {
-  if (o.max_range != "auto")
+  if (o.max_range != kAuto)
     o.map.max_range = std::strtod(o.max_range.c_str(), nullptr);
   else
     o.map.max_range = survey ? survey->maxRange() : -1.0;
