@@ -1,6 +1,7 @@
 #include "landscape/frame_reader.h"
 
 #include <filesystem>
+#include <stdexcept>
 
 #include "landscape/error.h"
 #include "landscape/line_source.h"
@@ -11,6 +12,32 @@ namespace landscape {
 namespace fs = std::filesystem;
 
 namespace {
+
+const std::vector<std::pair<PointsFrame, std::string>>& pointsFrameTable() {
+  static const std::vector<std::pair<PointsFrame, std::string>> table = {
+      {PointsFrame::Auto, "auto"}, {PointsFrame::World, "world"}, {PointsFrame::Sensor, "sensor"}};
+  return table;
+}
+
+/// The frame a sequence's points are read in: the layout's convention unless the user chose.
+/// \throws InputError for world-frame KITTI clouds (velodyne/*.bin are LiDAR-frame by definition).
+PointsFrame resolvePointsFrame(const std::string& path, Format format, PointsFrame asked) {
+  if (format == Format::DynamicMap) return asked == PointsFrame::Auto ? PointsFrame::World : asked;
+  if (format == Format::CloudFolder) return asked == PointsFrame::Auto ? PointsFrame::Sensor : asked;
+  if (asked == PointsFrame::World)
+    throw InputError(path, 0,
+                     "--points-frame world is for DynamicMap and cloud folders; " + formatName(format) +
+                         " points are in the sensor frame");
+  return PointsFrame::Sensor;
+}
+
+/// World-frame points into the sensor frame of `cloud`'s pose: p_s = R^T (p_w - t).
+void worldToSensor(Cloud& cloud) {
+  const Eigen::Isometry3f sensor =
+      Eigen::Translation3f(cloud.sensor_origin_.head<3>()) * cloud.sensor_orientation_.normalized();
+  const Eigen::Isometry3f inverse = sensor.inverse();
+  for (auto& p : cloud.points) p.getVector3fMap() = inverse * p.getVector3fMap();
+}
 
 /// Rows of 12 numbers (a 3x4 row-major [R | t]), KITTI's poses.txt and calib.txt's "Tr:".
 Eigen::Isometry3d parseKittiPose(const std::vector<std::string_view>& fields, std::size_t first,
@@ -83,8 +110,27 @@ std::vector<Eigen::Isometry3d> readKittiPoses(const std::string& folder) {
 
 }  // namespace
 
-FrameReader::FrameReader(const std::string& path, Format format, const BagTopics& topics)
+std::string pointsFrameName(PointsFrame frame) {
+  for (const auto& [f, name] : pointsFrameTable())
+    if (f == frame) return name;
+  return "?";
+}
+
+std::vector<std::string> pointsFrameNames() {
+  std::vector<std::string> names;
+  for (const auto& entry : pointsFrameTable()) names.push_back(entry.second);
+  return names;
+}
+
+PointsFrame parsePointsFrame(const std::string& name) {
+  for (const auto& [f, n] : pointsFrameTable())
+    if (n == name) return f;
+  throw std::invalid_argument("unknown points frame '" + name + "'");
+}
+
+FrameReader::FrameReader(const std::string& path, Format format, const BagTopics& topics, PointsFrame points)
     : path_(path), format_(format == Format::Auto ? detectFormat(path) : format) {
+  points_ = resolvePointsFrame(path, format_, points);
   if (isLaserLog(format_)) {
     log_ = openLog(path, format_, topics);
   } else if (format_ == Format::DynamicMap) {
@@ -129,12 +175,13 @@ bool FrameReader::next(Frame& frame) {
                              : format_ == Format::CloudFolder   ? Format::Auto
                                                                 : format_;
   frame.cloud = loadCloud(files_[next_file_], file_format);
-  if (!poses_.empty()) {
+  if (!poses_.empty()) {  // the trajectory's pose replaces the file's VIEWPOINT
     const Eigen::Isometry3f pose = poses_[next_file_].cast<float>();
     frame.cloud.sensor_origin_ =
         Eigen::Vector4f(pose.translation().x(), pose.translation().y(), pose.translation().z(), 0.0f);
     frame.cloud.sensor_orientation_ = Eigen::Quaternionf(pose.linear()).normalized();
   }
+  if (points_ == PointsFrame::World) worldToSensor(frame.cloud);
   frame.index = next_file_;
   frame.timestamp = stamps_.empty() ? static_cast<double>(next_file_) : stamps_[next_file_];
   frame.beams = frame.cloud.size();

@@ -38,12 +38,6 @@ std::string join(const std::vector<std::string>& names) {
   return out.empty() ? "none" : out;
 }
 
-/// Linear interpolation of two poses (the angle along the shorter way round).
-Pose2D interpolate(const Pose2D& a, const Pose2D& b, double u) {
-  return {a.x + u * (b.x - a.x), a.y + u * (b.y - a.y),
-          normalizeAngle(a.theta + u * normalizeAngle(b.theta - a.theta))};
-}
-
 class RosBagReader final : public LogReader {
  public:
   RosBagReader(const std::string& path, const BagTopics& topics) : path_(path) {

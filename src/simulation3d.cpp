@@ -1,6 +1,5 @@
 // A spinning 3D LiDAR among moving people and cars (see simulation3d.h).
 #include "landscape/simulation3d.h"
-#include "landscape/trajectory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -14,6 +13,7 @@
 #include "landscape/atomic_output.h"
 #include "landscape/error.h"
 #include "landscape/occupancy_map.h"
+#include "landscape/trajectory.h"
 
 namespace landscape::sim3d {
 namespace {
@@ -89,8 +89,8 @@ struct Mover {
 }  // namespace
 
 struct LidarSimulator::World {
-  std::vector<Box> boxes;            // static
-  std::vector<Cylinder> cylinders;   // static
+  std::vector<Box> boxes;           // static
+  std::vector<Cylinder> cylinders;  // static
   std::vector<Mover> movers;
   Eigen::Vector2d start, direction;  // the platform's straight path (street)
   double loop_radius = 0.0;          // > 0: the platform drives a circle (hall)
@@ -115,7 +115,8 @@ SceneSettings namedScene(const std::string& name) {
   throw std::invalid_argument("unknown 3D scene '" + name + "' (street, hall)");
 }
 
-LidarSimulator::LidarSimulator(const SceneSettings& settings) : settings_(settings), world_(std::make_unique<World>()) {
+LidarSimulator::LidarSimulator(const SceneSettings& settings)
+    : settings_(settings), world_(std::make_unique<World>()) {
   World& w = *world_;
   w.rng.seed(settings.seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -134,7 +135,8 @@ LidarSimulator::LidarSimulator(const SceneSettings& settings) : settings_(settin
     for (double x = -30.0; x < length; x += 18.0) {
       const double gap = 2.0 + 4.0 * u(w.rng);
       w.boxes.push_back({{x, 8.0, 0.0}, {x + 18.0 - gap, 20.0, 8.0 + 10.0 * u(w.rng)}, Semantic::Building});
-      w.boxes.push_back({{x + 3.0, -20.0, 0.0}, {x + 21.0 - gap, -8.0, 8.0 + 10.0 * u(w.rng)}, Semantic::Building});
+      w.boxes.push_back(
+          {{x + 3.0, -20.0, 0.0}, {x + 21.0 - gap, -8.0, 8.0 + 10.0 * u(w.rng)}, Semantic::Building});
     }
     for (double x = -20.0; x < length; x += 15.0) {
       w.cylinders.push_back({{x, 6.5}, 0.12, 0.0, 5.0, Semantic::Pole});
@@ -180,8 +182,11 @@ LidarSimulator::LidarSimulator(const SceneSettings& settings) : settings_(settin
     w.boxes.push_back({{-20.0, 12.0, 0.0}, {20.0, 12.3, 6.0}, Semantic::Building});
     w.boxes.push_back({{-20.0, -12.0, 6.0}, {20.0, 12.0, 6.3}, Semantic::Building});  // the roof
     for (double x = -15.0; x <= 15.0; x += 10.0)
-      for (double y = -10.0; y <= 10.0; y += 20.0) w.cylinders.push_back({{x, y}, 0.35, 0.0, 6.0, Semantic::Pole});
-    for (int i = 0; i < 4; ++i) w.boxes.push_back({{-18.0 + 9.0 * i, 10.0, 0.0}, {-16.0 + 9.0 * i, 11.5, 1.2}, Semantic::Car});  // crates
+      for (double y = -10.0; y <= 10.0; y += 20.0)
+        w.cylinders.push_back({{x, y}, 0.35, 0.0, 6.0, Semantic::Pole});
+    for (int i = 0; i < 4; ++i)
+      w.boxes.push_back(
+          {{-18.0 + 9.0 * i, 10.0, 0.0}, {-16.0 + 9.0 * i, 11.5, 1.2}, Semantic::Car});  // crates
     for (int i = 0; i < settings.people + settings.cars; ++i) {
       Mover m;
       m.car = i >= settings.people;
@@ -212,7 +217,8 @@ bool LidarSimulator::next(SimFrame& frame) {
     position = w.start + w.direction * (settings_.vehicle_speed * t);
     yaw = std::atan2(w.direction.y(), w.direction.x());
   }
-  frame.pose = Eigen::Translation3d(position.x(), position.y(), lidar.mount_height) * Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
+  frame.pose = Eigen::Translation3d(position.x(), position.y(), lidar.mount_height) *
+               Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
   // the movers now: people as cylinders, cars as boxes (aligned with the axes they drive along)
   std::vector<Box> moving_boxes;
   std::vector<Cylinder> moving_cylinders;
@@ -221,7 +227,9 @@ bool LidarSimulator::next(SimFrame& frame) {
     if (m.car) {
       const bool along_x = std::abs(m.b.x() - m.a.x()) >= std::abs(m.b.y() - m.a.y());
       const Eigen::Vector2d half = along_x ? Eigen::Vector2d(2.25, 0.9) : Eigen::Vector2d(0.9, 2.25);
-      moving_boxes.push_back({{c.x() - half.x(), c.y() - half.y(), 0.0}, {c.x() + half.x(), c.y() + half.y(), 1.5}, Semantic::MovingCar});
+      moving_boxes.push_back({{c.x() - half.x(), c.y() - half.y(), 0.0},
+                              {c.x() + half.x(), c.y() + half.y(), 1.5},
+                              Semantic::MovingCar});
     } else {
       moving_cylinders.push_back({c, 0.25, 0.0, 1.75, Semantic::MovingPerson});
     }
@@ -234,11 +242,14 @@ bool LidarSimulator::next(SimFrame& frame) {
   const Eigen::Vector3d origin = frame.pose.translation();
   const Eigen::Matrix3d R = frame.pose.linear();
   for (int ring = 0; ring < lidar.rings; ++ring) {
-    const double elevation = lidar.rings == 1 ? lidar.elevation_min
-                                              : lidar.elevation_min + (lidar.elevation_max - lidar.elevation_min) * ring / (lidar.rings - 1);
+    const double elevation =
+        lidar.rings == 1
+            ? lidar.elevation_min
+            : lidar.elevation_min + (lidar.elevation_max - lidar.elevation_min) * ring / (lidar.rings - 1);
     for (int column = 0; column < lidar.columns; ++column) {
       const double azimuth = 2.0 * M_PI * column / lidar.columns;
-      const Eigen::Vector3d local(std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
+      const Eigen::Vector3d local(std::cos(elevation) * std::cos(azimuth),
+                                  std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
       const Eigen::Vector3d d = R * local;
       double best = d.z() < 0.0 ? -origin.z() / d.z() : kNoHit;  // the ground
       Semantic semantic = Semantic::Road;
@@ -277,13 +288,17 @@ bool LidarSimulator::next(SimFrame& frame) {
     Eigen::Isometry3d step = previous_pose_.inverse() * frame.pose;
     const double length = step.translation().norm();
     step.translation() *= 1.0 + settings_.drift_scale;
-    step.linear() = Eigen::AngleAxisd(settings_.drift_yaw * length, Eigen::Vector3d::UnitZ()).toRotationMatrix() * step.linear();
+    step.linear() =
+        Eigen::AngleAxisd(settings_.drift_yaw * length, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+        step.linear();
     odometry_ = odometry_ * step;
   }
   previous_pose_ = frame.pose;
   frame.odometry = odometry_;
   const Eigen::Vector3d seen_at = odometry_.translation();
-  frame.cloud.sensor_origin_ = Eigen::Vector4f(static_cast<float>(seen_at.x()), static_cast<float>(seen_at.y()), static_cast<float>(seen_at.z()), 0.0f);
+  frame.cloud.sensor_origin_ =
+      Eigen::Vector4f(static_cast<float>(seen_at.x()), static_cast<float>(seen_at.y()),
+                      static_cast<float>(seen_at.z()), 0.0f);
   frame.cloud.sensor_orientation_ = Eigen::Quaternionf(odometry_.linear().cast<float>());
   ++frame_;
   return true;
@@ -301,6 +316,16 @@ void writeBinary(const std::string& path, const void* data, std::size_t bytes) {
   file.commit();
 }
 
+/// The DynamicMap benchmark's frame: the points moved by the cloud's own pose (VIEWPOINT, here the
+/// odometry) into the world, the pose kept as the rays' origin.
+Cloud inWorldFrame(const Cloud& sensor_frame) {
+  Cloud world = sensor_frame;
+  const Eigen::Isometry3f pose =
+      Eigen::Translation3f(world.sensor_origin_.head<3>()) * world.sensor_orientation_.normalized();
+  for (auto& p : world.points) p.getVector3fMap() = pose * p.getVector3fMap();
+  return world;
+}
+
 std::string numbered(const std::string& folder, const char* sub, int index, const char* extension) {
   char name[32];
   std::snprintf(name, sizeof name, "%06d", index);
@@ -309,7 +334,8 @@ std::string numbered(const std::string& folder, const char* sub, int index, cons
 
 }  // namespace
 
-SequenceCounts writeSequence(const SceneSettings& settings, const std::string& folder, bool kitti, double gt_voxel) {
+SequenceCounts writeSequence(const SceneSettings& settings, const std::string& folder, bool kitti,
+                             double gt_voxel) {
   namespace fs = std::filesystem;
   for (const char* sub : {"pcd", "velodyne", "labels"}) {
     if (!kitti && std::string(sub) != "pcd") continue;
@@ -327,7 +353,7 @@ SequenceCounts writeSequence(const SceneSettings& settings, const std::string& f
   while (simulator.next(frame)) {
     const int index = static_cast<int>(counts.frames++);
     truth.push_back({static_cast<double>(index), frame.pose});
-    savePcdAtomic(numbered(folder, "pcd", index, ".pcd"), frame.cloud);
+    savePcdAtomic(numbered(folder, "pcd", index, ".pcd"), inWorldFrame(frame.cloud));
     const Eigen::Isometry3f T = frame.pose.cast<float>();
     for (std::size_t i = 0; i < frame.cloud.size(); ++i) {
       const auto& p = frame.cloud[i];
@@ -337,8 +363,9 @@ SequenceCounts writeSequence(const SceneSettings& settings, const std::string& f
     counts.points += frame.cloud.size();
     char line[512];
     const Eigen::Matrix<double, 3, 4> P = frame.pose.matrix().topRows<3>();
-    std::snprintf(line, sizeof line, "%.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", P(0, 0), P(0, 1), P(0, 2), P(0, 3),
-                  P(1, 0), P(1, 1), P(1, 2), P(1, 3), P(2, 0), P(2, 1), P(2, 2), P(2, 3));
+    std::snprintf(line, sizeof line, "%.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", P(0, 0),
+                  P(0, 1), P(0, 2), P(0, 3), P(1, 0), P(1, 1), P(1, 2), P(1, 3), P(2, 0), P(2, 1), P(2, 2),
+                  P(2, 3));
     poses += line;
     if (kitti) {
       std::vector<float> bin;
@@ -350,7 +377,8 @@ SequenceCounts writeSequence(const SceneSettings& settings, const std::string& f
         labels.push_back(static_cast<std::uint32_t>(frame.semantic[i]));
       }
       writeBinary(numbered(folder, "velodyne", index, ".bin"), bin.data(), bin.size() * sizeof(float));
-      writeBinary(numbered(folder, "labels", index, ".label"), labels.data(), labels.size() * sizeof(std::uint32_t));
+      writeBinary(numbered(folder, "labels", index, ".label"), labels.data(),
+                  labels.size() * sizeof(std::uint32_t));
     }
   }
   Cloud cloud;

@@ -28,6 +28,7 @@ landscape_test(test_classifier)
 landscape_test(test_slam)
 target_link_libraries(test_slam PRIVATE ZLIB::ZLIB)  # writes a gzip log
 landscape_test(test_occupancy_map)
+landscape_test(test_real_3d)  # the real KITTI 00 frames of ../shared/data/semantickitti-00
 landscape_test(test_filter_custom_point)
 landscape_test(test_rosbag)  # writes small bags with rosbag_storage
 target_include_directories(test_rosbag SYSTEM PRIVATE ${LANDSCAPE_ROSBAG_INCLUDE_DIRS})

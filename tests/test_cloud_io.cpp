@@ -28,7 +28,8 @@ TEST(CloudIo, ReadsTheKoidePcdPair) {
 }
 
 TEST(CloudIo, ReadsEveryPclTestCloud) {
-  for (const char* name : {"bun0.pcd", "bun4.pcd", "bunny.pcd", "car6.pcd", "lamppost.pcd", "milk.pcd", "five_people.pcd"}) {
+  for (const char* name :
+       {"bun0.pcd", "bun4.pcd", "bunny.pcd", "car6.pcd", "lamppost.pcd", "milk.pcd", "five_people.pcd"}) {
     const auto path = sharedData(std::string("pcl-test/") + name);
     pcl::PointCloud<pcl::PointXYZ> reference;
     ASSERT_EQ(pcl::io::loadPCDFile(path, reference), 0) << name;
@@ -63,7 +64,8 @@ TEST(CloudIo, ReadsKittiBinAndLabels) {
   const Cloud cloud = loadCloud(bin);
   EXPECT_EQ(detectFormat(bin), Format::Kitti);
   EXPECT_EQ(cloud.size(), 50u);
-  const auto labels = loadKittiLabels(sharedData("kitti-format/semantickitti_seq00_000000.label"), cloud.size());
+  const auto labels =
+      loadKittiLabels(sharedData("kitti-format/semantickitti_seq00_000000.label"), cloud.size());
   EXPECT_EQ(labels.size(), 50u);
   EXPECT_EQ(loadCloud(sharedData("kitti-format/kitti_training_velodyne_000000.bin")).size(), 800u);
   EXPECT_THROW(loadKittiLabels(sharedData("kitti-format/semantickitti_seq00_000000.label"), 51), InputError);
@@ -83,13 +85,17 @@ TEST(CloudIo, ReadsPlyWrittenByPcl) {
   EXPECT_FLOAT_EQ(cloud[10].y, bunny[10].y);
 }
 
-TEST(CloudIo, ReadsADynamicMapFolderWithPosesFromViewpoint) {
+// The KTH DynamicMap benchmark's frames hold world-frame points, VIEWPOINT the LiDAR pose (the
+// rays' origin): the reader gives them in the sensor frame, so that the pose moves them back onto
+// the file's points. `--points-frame sensor` reads PCL's convention (the points as written).
+TEST(CloudIo, ReadsADynamicMapFolderWithWorldPointsAndPosesFromViewpoint) {
   TempDir dir;
   std::filesystem::create_directory(dir.file("pcd"));
   for (int i = 0; i < 3; ++i) {
     Cloud c;
     c.push_back(BeamPoint{});
     c.back().x = static_cast<float>(i);
+    c.back().y = 4.0f;
     c.sensor_origin_ = Eigen::Vector4f(1.0f + i, 2.0f, 0.5f, 0.0f);
     c.sensor_orientation_ = sensorOrientation({0, 0, 0.1 * i});
     char name[32];
@@ -97,17 +103,39 @@ TEST(CloudIo, ReadsADynamicMapFolderWithPosesFromViewpoint) {
     savePcdAtomic(dir.file(name), c);
   }
   EXPECT_EQ(detectFormat(dir.path()), Format::DynamicMap);
-  FrameReader reader(dir.path());
-  EXPECT_EQ(reader.knownFrameCount(), 3u);
-  Frame frame;
-  int n = 0;
-  while (reader.next(frame)) {
-    EXPECT_FLOAT_EQ(frame.cloud.sensor_origin_.x(), 1.0f + n);
-    EXPECT_NEAR(yawOf(frame.cloud.sensor_orientation_), 0.1 * n, 1e-6);
-    EXPECT_FLOAT_EQ(frame.cloud[0].x, static_cast<float>(n));
-    ++n;
+  for (const PointsFrame asked : {PointsFrame::Auto, PointsFrame::Sensor}) {
+    FrameReader reader(dir.path(), Format::Auto, {}, asked);
+    EXPECT_EQ(reader.pointsFrame(), asked == PointsFrame::Auto ? PointsFrame::World : PointsFrame::Sensor);
+    EXPECT_EQ(reader.knownFrameCount(), 3u);
+    Frame frame;
+    int n = 0;
+    while (reader.next(frame)) {
+      EXPECT_FLOAT_EQ(frame.cloud.sensor_origin_.x(), 1.0f + n);
+      EXPECT_NEAR(yawOf(frame.cloud.sensor_orientation_), 0.1 * n, 1e-6);
+      const Eigen::Vector3f read = frame.cloud[0].getVector3fMap();
+      const Eigen::Vector3f world =
+          Eigen::Translation3f(frame.cloud.sensor_origin_.head<3>()) * frame.cloud.sensor_orientation_ * read;
+      const Eigen::Vector3f written(static_cast<float>(n), 4.0f, 0.0f);
+      if (asked == PointsFrame::Auto) {
+        EXPECT_LT((world - written).norm(), 1e-5f) << "frame " << n << ": " << world.transpose();
+      } else {
+        EXPECT_LT((read - written).norm(), 1e-6f) << "frame " << n << ": " << read.transpose();
+      }
+      ++n;
+    }
+    EXPECT_EQ(n, 3);
   }
-  EXPECT_EQ(n, 3);
+  // KITTI velodyne clouds are LiDAR-frame by definition: "world" is refused with a reason
+  std::filesystem::create_directory(dir.file("kitti"));
+  std::filesystem::create_directory(dir.file("kitti/velodyne"));
+  dir.write("kitti/velodyne/000000.bin", std::string(16, '\0'));
+  dir.write("kitti/poses.txt", "1 0 0 0 0 1 0 0 0 0 1 0\n");
+  try {
+    FrameReader kitti(dir.file("kitti"), Format::Auto, {}, PointsFrame::World);
+    ADD_FAILURE() << "read KITTI points as world-frame";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sensor frame"), std::string::npos) << e.what();
+  }
 }
 
 TEST(CloudIo, DetectsFormatFromContentNotExtension) {
@@ -147,22 +175,26 @@ TEST(CloudIoFuzzFindings, AnEmptyPcdIsAnInputErrorNotACrashInPcl) {
 
 TEST(CloudIoFuzzFindings, APlyWithZeroVerticesIsAnEmptyCloud) {
   landscape::test::TempDir dir;
-  const std::string path = dir.write("zero.ply",
-                                     "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
-                                     "property float z\nend_header\n0 0 0\n1 0 0\n0 0 0\n");
+  const std::string path =
+      dir.write("zero.ply",
+                "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
+                "property float z\nend_header\n0 0 0\n1 0 0\n0 0 0\n");
   EXPECT_TRUE(loadCloud(path, Format::Ply).empty());
 }
 
 TEST(CloudIoFuzzFindings, APcdHeaderWithoutFieldsOrDataIsAnInputErrorNamingTheLine) {
   landscape::test::TempDir dir;
-  const std::string no_data = dir.write("nodata.pcd", "# .PCD v.5\nVERSION .cii\n0.05 0.11 0.07\n0.05 0.12 0.06\n");
+  const std::string no_data =
+      dir.write("nodata.pcd", "# .PCD v.5\nVERSION .cii\n0.05 0.11 0.07\n0.05 0.12 0.06\n");
   const PcdError no_data_error = pcdError(no_data);
   ASSERT_TRUE(no_data_error.thrown) << "accepted a PCD without a header";
   EXPECT_EQ(no_data_error.line, 3u) << no_data_error.message;
-  const std::string truncated = dir.write("short.pcd",
-                                          "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 10\nHEIGHT 1\nPOINTS 10\nDATA binary\n123");
+  const std::string truncated = dir.write(
+      "short.pcd",
+      "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 10\nHEIGHT 1\nPOINTS 10\nDATA binary\n123");
   EXPECT_THROW(loadCloud(truncated, Format::Pcd), InputError);
-  const std::string mismatch = dir.write("mismatch.pcd", "FIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  const std::string mismatch = dir.write(
+      "mismatch.pcd", "FIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
   EXPECT_THROW(loadCloud(mismatch, Format::Pcd), InputError);
 }
 
@@ -170,32 +202,39 @@ TEST(CloudIoFuzzFindings, APcdHeaderWithoutFieldsOrDataIsAnInputErrorNamingTheLi
 // pcl::PCDReader::readHeader throw std::out_of_range, which escaped as a crash.
 TEST(CloudIoFuzzFindings, AZeroCountOrARepeatedPcdEntryIsAnInputErrorNotAnEscapedException) {
   landscape::test::TempDir dir;
-  const std::string zero_count = dir.write("zero_count.pcd",
-                                           "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 0 1 1\nWIDTH 1\nHEIGHT 1\n"
-                                           "POINTS 1\nDATA ascii\n1 2\n");
+  const std::string zero_count =
+      dir.write("zero_count.pcd",
+                "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 0 1 1\nWIDTH 1\nHEIGHT 1\n"
+                "POINTS 1\nDATA ascii\n1 2\n");
   const PcdError zero_count_error = pcdError(zero_count);
   ASSERT_TRUE(zero_count_error.thrown) << "accepted COUNT 0";
   EXPECT_EQ(zero_count_error.line, 8u) << zero_count_error.message;
   EXPECT_NE(zero_count_error.message.find("COUNT"), std::string::npos) << zero_count_error.message;
-  const std::string repeated = dir.write("repeated.pcd",
-                                         "FIELDS x y z\nHEIGHT 1\nPOINTS 3\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\n"
-                                         "HEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  const std::string repeated =
+      dir.write("repeated.pcd",
+                "FIELDS x y z\nHEIGHT 1\nPOINTS 3\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\n"
+                "HEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
   const PcdError repeated_error = pcdError(repeated);
   ASSERT_TRUE(repeated_error.thrown) << "accepted SIZE after POINTS";
   EXPECT_EQ(repeated_error.line, 4u) << repeated_error.message;  // out of the specification's order
-  const std::string twice = dir.write("twice.pcd", "FIELDS x y z\nSIZE 4 4 4\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  const std::string twice = dir.write(
+      "twice.pcd",
+      "FIELDS x y z\nSIZE 4 4 4\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
   const PcdError twice_error = pcdError(twice);
   ASSERT_TRUE(twice_error.thrown) << "accepted a repeated SIZE";
   EXPECT_EQ(twice_error.line, 3u) << twice_error.message;
   // the fuzzer's own input, byte for byte
-  const unsigned char found[] = {
-      0x23, 0x20, 0x2e, 0x50, 0x43, 0x44, 0x20, 0x76, 0x2e, 0x35, 0x20, 0x08, 0x20, 0xae, 0x00, 0x2e, 0x35, 0x0a, 0x46,
-      0x49, 0x45, 0x4c, 0x44, 0x53, 0x20, 0x78, 0x20, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24,
-      0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x20, 0x2f, 0x2f, 0x2f, 0x2f, 0x2f, 0x2f,
-      0x2f, 0x2f, 0x2f, 0x2f, 0x44, 0x41, 0x54, 0x41, 0x2f, 0xff, 0xff, 0xdf, 0xff, 0x37, 0x0a};
+  const unsigned char found[] = {0x23, 0x20, 0x2e, 0x50, 0x43, 0x44, 0x20, 0x76, 0x2e, 0x35, 0x20, 0x08,
+                                 0x20, 0xae, 0x00, 0x2e, 0x35, 0x0a, 0x46, 0x49, 0x45, 0x4c, 0x44, 0x53,
+                                 0x20, 0x78, 0x20, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24,
+                                 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24, 0x24,
+                                 0x24, 0x24, 0x20, 0x2f, 0x2f, 0x2f, 0x2f, 0x2f, 0x2f, 0x2f, 0x2f, 0x2f,
+                                 0x2f, 0x44, 0x41, 0x54, 0x41, 0x2f, 0xff, 0xff, 0xdf, 0xff, 0x37, 0x0a};
   std::string text(reinterpret_cast<const char*>(found), sizeof(found));
-  text += "HEIGHT 1\nPOINTS  f$$$$y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 0 1 1\nWIDTH 361\nHEIGHT 1\nPOINTS 361\nDATA\x0b"
-          "ascii\n0530.025 0.11SIZE]349 0.0\xff\xff\xff\xff.0\xff\xff\n";
+  text +=
+      "HEIGHT 1\nPOINTS  f$$$$y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 0 1 1\nWIDTH 361\nHEIGHT 1\nPOINTS "
+      "361\nDATA\x0b"
+      "ascii\n0530.025 0.11SIZE]349 0.0\xff\xff\xff\xff.0\xff\xff\n";
   EXPECT_THROW(loadCloud(dir.write("found.pcd", text), Format::Pcd), InputError);
 }
 
@@ -203,16 +242,18 @@ TEST(CloudIoFuzzFindings, AZeroCountOrARepeatedPcdEntryIsAnInputErrorNotAnEscape
 // drop its field list and read out of bounds (segfault).
 TEST(CloudIoFuzzFindings, AHeaderWordInAnAsciiBodyIsAnInputErrorNamingTheLine) {
   landscape::test::TempDir dir;
-  const std::string path = dir.write("columns.pcd",
-                                     "VERSION .5\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n"
-                                     "POINTS 3\nDATA ascii\n1 2 3\nCOLUMNS0.005#/\n\n4 5 6\n");
+  const std::string path =
+      dir.write("columns.pcd",
+                "VERSION .5\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n"
+                "POINTS 3\nDATA ascii\n1 2 3\nCOLUMNS0.005#/\n\n4 5 6\n");
   const PcdError path_error = pcdError(path);
   ASSERT_TRUE(path_error.thrown) << "accepted a header word in the data";
   EXPECT_EQ(path_error.line, 11u) << path_error.message;
   // nan and inf are numbers here, as PCL writes them
-  const std::string nan = dir.write("nan.pcd",
-                                    "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
-                                    "POINTS 2\nDATA ascii\nnan nan nan\n1 2 3\n");
+  const std::string nan =
+      dir.write("nan.pcd",
+                "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+                "POINTS 2\nDATA ascii\nnan nan nan\n1 2 3\n");
   EXPECT_EQ(loadCloud(nan, Format::Pcd).size(), 1u);
 }
 
@@ -220,8 +261,10 @@ TEST(CloudIoFuzzFindings, AHeaderWordInAnAsciiBodyIsAnInputErrorNamingTheLine) {
 // null field list (segfault).
 TEST(CloudIoFuzzFindings, ABlankNonEmptyHeaderLineIsAnInputErrorNamingTheLine) {
   landscape::test::TempDir dir;
-  const std::string path = dir.write("cr.pcd", "\n\n\r\n# .PCD v.5\nVERSION .5\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
-                                               "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  const std::string path =
+      dir.write("cr.pcd",
+                "\n\n\r\n# .PCD v.5\nVERSION .5\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+                "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
   const PcdError path_error = pcdError(path);
   ASSERT_TRUE(path_error.thrown) << "accepted a blank header line";
   EXPECT_EQ(path_error.line, 3u) << path_error.message;

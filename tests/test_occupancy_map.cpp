@@ -334,8 +334,8 @@ double rayBox(const Eigen::Vector3d& d, const Eigen::Vector3d& lo, const Eigen::
 
 /// A DynamicMap-layout sequence: a sensor at (0, 0, 1) looking along +x with 40 x 30 beams into
 /// a wall at x = 6 (2 m x 3 m box around it) while a 0.5 m box ("a person") crosses at x = 3;
-/// writes pcd/NNNNNN.pcd (sensor frame, pose in VIEWPOINT) and gt_cloud.pcd (world frame,
-/// intensity 1 on the person's points).
+/// writes pcd/NNNNNN.pcd (world frame, the pose in VIEWPOINT, as the benchmark does) and
+/// gt_cloud.pcd (world frame, intensity 1 on the person's points).
 void writeCrossingSequence(const std::string& folder, int frames) {
   std::filesystem::create_directories(folder + "/pcd");
   Cloud truth;
@@ -359,11 +359,10 @@ void writeCrossingSequence(const std::string& folder, int frames) {
         b.x = static_cast<float>(p.x()), b.y = static_cast<float>(p.y()), b.z = static_cast<float>(p.z());
         b.intensity = 0.0f;
         b.beam = static_cast<std::uint32_t>(i * 30 + j);
+        b.z += 1.0f;  // the benchmark's frames hold world-frame points
         cloud.push_back(b);
-        BeamPoint w = b;
-        w.z += 1.0f;
-        w.intensity = person == r ? 1.0f : 0.0f;
-        truth.push_back(w);
+        b.intensity = person == r ? 1.0f : 0.0f;
+        truth.push_back(b);
       }
     cloud.sensor_origin_ = Eigen::Vector4f(0.0f, 0.0f, 1.0f, 0.0f);
     cloud.sensor_orientation_ = Eigen::Quaternionf::Identity();

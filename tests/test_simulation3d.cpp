@@ -1,11 +1,11 @@
 // The 3D LiDAR simulator: files in the DynamicMap and KITTI layouts, geometry, labels,
 // determinism; and the OctoMap removal baseline scored on it with the benchmark's metrics.
+#include <gtest/gtest.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "landscape/cloud_io.h"
@@ -53,7 +53,8 @@ TEST(Lidar3D, GroundPointsLieOnTheGroundAndMoversAreLabelledDynamic) {
         ++ground;
         EXPECT_NEAR(w.z(), 0.0, 0.06) << "a ground point off the ground";
       }
-      const bool moving = frame.semantic[i] == sim3d::Semantic::MovingCar || frame.semantic[i] == sim3d::Semantic::MovingPerson;
+      const bool moving = frame.semantic[i] == sim3d::Semantic::MovingCar ||
+                          frame.semantic[i] == sim3d::Semantic::MovingPerson;
       EXPECT_EQ(frame.dynamic[i] != 0, moving);
       if (moving) {
         EXPECT_LE(w.z(), 1.8f);  // people 1.75 m, cars 1.5 m tall
@@ -70,7 +71,8 @@ TEST(Lidar3D, GroundPointsLieOnTheGroundAndMoversAreLabelledDynamic) {
 
 TEST(Lidar3D, WritesTheDynamicMapAndKittiLayoutsTheSameWayTwice) {
   TempDir dir;
-  const auto r = runCli("simulate lidar --scene street --frames 12 --rings 16 --columns 512 --kitti --out " + dir.file("a"));
+  const auto r = runCli("simulate lidar --scene street --frames 12 --rings 16 --columns 512 --kitti --out " +
+                        dir.file("a"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::ifstream js(dir.file("a/scene.json"));
   const auto j = nlohmann::json::parse(js);
@@ -99,7 +101,10 @@ TEST(Lidar3D, WritesTheDynamicMapAndKittiLayoutsTheSameWayTwice) {
   for (const auto& p : gt) gt_dynamic += p.intensity > 0.5f ? 1 : 0;
   EXPECT_EQ(gt_dynamic, j["gt_dynamic_points"].get<std::size_t>());
   // the same seed: the same bytes
-  ASSERT_EQ(runCli("simulate lidar --scene street --frames 12 --rings 16 --columns 512 --out " + dir.file("b")).exit_code, 0);
+  ASSERT_EQ(
+      runCli("simulate lidar --scene street --frames 12 --rings 16 --columns 512 --out " + dir.file("b"))
+          .exit_code,
+      0);
   EXPECT_EQ(slurp(dir.file("a/pcd/000007.pcd")), slurp(dir.file("b/pcd/000007.pcd")));
   EXPECT_EQ(slurp(dir.file("a/gt_cloud.pcd")), slurp(dir.file("b/gt_cloud.pcd")));
 }
@@ -115,11 +120,15 @@ void writeText(const std::string& path, const std::string& text) { std::ofstream
 }  // namespace
 
 // The same simulated frames read as a KITTI sequence (velodyne/*.bin, poses.txt) and as a folder
-// of PCD clouds with trajectory.tum give the DynamicMap reading's points and poses; KITTI's
+// of PCD clouds with trajectory.tum give the DynamicMap reading's points (its world-frame points
+// moved into the sensor frame) and poses; KITTI's
 // calib.txt moves the camera poses into the LiDAR frame (Tr^-1 P Tr).
 TEST(Lidar3D, KittiSequencesAndCloudFoldersReadAsTheDynamicMapLayout) {
   TempDir dir;
-  ASSERT_EQ(runCli("simulate lidar --scene street --frames 4 --rings 8 --columns 256 --kitti --out " + dir.file("a")).exit_code, 0);
+  ASSERT_EQ(runCli("simulate lidar --scene street --frames 4 --rings 8 --columns 256 --kitti --out " +
+                   dir.file("a"))
+                .exit_code,
+            0);
   fs::create_directories(dir.file("kitti"));
   fs::create_directory_symlink(fs::absolute(dir.file("a/velodyne")), dir.file("kitti/velodyne"));
   fs::copy_file(dir.file("a/poses.txt"), dir.file("kitti/poses.txt"));
@@ -131,18 +140,17 @@ TEST(Lidar3D, KittiSequencesAndCloudFoldersReadAsTheDynamicMapLayout) {
     const Eigen::Isometry3d T = framePose(f);
     const Eigen::Quaterniond q(T.linear());
     char line[256];
-    std::snprintf(line, sizeof line, "%zu.5 %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n", f.index, T.translation().x(), T.translation().y(),
-                  T.translation().z(), q.x(), q.y(), q.z(), q.w());
+    std::snprintf(line, sizeof line, "%zu.5 %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n", f.index,
+                  T.translation().x(), T.translation().y(), T.translation().z(), q.x(), q.y(), q.z(), q.w());
     tum += line;
     reference.push_back(f);
   }
   ASSERT_EQ(reference.size(), 4u);
   writeText(dir.file("clouds/trajectory.tum"), tum);
-  for (std::size_t i = 0; i < reference.size(); ++i) {
-    char from[32], to[32];
-    std::snprintf(from, sizeof from, "%06zu.pcd", i);
+  for (std::size_t i = 0; i < reference.size(); ++i) {  // a cloud folder holds sensor-frame clouds
+    char to[32];
     std::snprintf(to, sizeof to, "scan_%02zu.pcd", i);
-    fs::create_symlink(fs::absolute(dir.file(std::string("a/pcd/") + from)), dir.file(std::string("clouds/") + to));
+    savePcdAtomic(dir.file(std::string("clouds/") + to), reference[i].cloud);
   }
   for (const std::string folder : {"kitti", "clouds"}) {
     FrameReader reader(dir.file(folder));
@@ -152,7 +160,9 @@ TEST(Lidar3D, KittiSequencesAndCloudFoldersReadAsTheDynamicMapLayout) {
     for (Frame f; reader.next(f); ++n) {
       ASSERT_LT(n, reference.size());
       ASSERT_EQ(f.cloud.size(), reference[n].cloud.size()) << folder;
-      EXPECT_FLOAT_EQ(f.cloud[7].x, reference[n].cloud[7].x);
+      // the DynamicMap frames hold world-frame points: read back into the sensor frame to float rounding
+      EXPECT_NEAR(f.cloud[7].x, reference[n].cloud[7].x, 1e-4);
+      EXPECT_NEAR(f.cloud[7].z, reference[n].cloud[7].z, 1e-4);
       EXPECT_TRUE(framePose(f).isApprox(framePose(reference[n]), 1e-5)) << folder << " frame " << n;
       if (folder == "clouds") {
         EXPECT_DOUBLE_EQ(f.timestamp, static_cast<double>(n) + 0.5) << "the TUM stamps";
@@ -169,14 +179,19 @@ TEST(Lidar3D, KittiSequencesAndCloudFoldersReadAsTheDynamicMapLayout) {
   Frame f;
   for (int i = 0; i < 4; ++i) ASSERT_TRUE(calibrated.next(f));
   // the camera moved 3 m along its x: the LiDAR (camera x = -LiDAR y) 3 m along -y
-  EXPECT_TRUE(framePose(f).translation().isApprox(Eigen::Vector3d(0, -3, 0), 1e-6)) << framePose(f).translation().transpose();
+  EXPECT_TRUE(framePose(f).translation().isApprox(Eigen::Vector3d(0, -3, 0), 1e-6))
+      << framePose(f).translation().transpose();
 }
 
 // Bad sequence folders: one error naming the file (and line) and the problem.
 TEST(Lidar3D, ABadKittiPosesFileOrAShortTrajectoryIsAnInputError) {
   TempDir dir;
-  ASSERT_EQ(runCli("simulate lidar --scene street --frames 3 --rings 8 --columns 256 --kitti --out " + dir.file("a")).exit_code, 0);
-  writeText(dir.file("a/poses.txt"), "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 0 0 1 0 0 0 0 1\n1 0 0 0 0 1 0 0 0 0 1 0\n");
+  ASSERT_EQ(runCli("simulate lidar --scene street --frames 3 --rings 8 --columns 256 --kitti --out " +
+                   dir.file("a"))
+                .exit_code,
+            0);
+  writeText(dir.file("a/poses.txt"),
+            "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 0 0 1 0 0 0 0 1\n1 0 0 0 0 1 0 0 0 0 1 0\n");
   try {
     FrameReader reader(dir.file("a"), Format::KittiSequence);
     ADD_FAILURE() << "accepted a pose line of 11 numbers";
@@ -201,11 +216,14 @@ TEST(Lidar3D, ABadKittiPosesFileOrAShortTrajectoryIsAnInputError) {
 // (With 32 rings and 60 frames: docs/results-3d.md.)
 TEST(Lidar3D, TheFilterKeepsTheStaticPointsAndTheCombinationRemovesMoreThanTheOctoMapBaseline) {
   TempDir dir;
-  ASSERT_EQ(runCli("simulate lidar --scene street --frames 20 --rings 16 --columns 512 --out " + dir.file("seq")).exit_code, 0);
+  ASSERT_EQ(
+      runCli("simulate lidar --scene street --frames 20 --rings 16 --columns 512 --out " + dir.file("seq"))
+          .exit_code,
+      0);
   auto score = [&](const std::string& removal, const std::string& options = "") {
     const std::string out = dir.file("map-" + removal + (options.empty() ? "" : "-options"));
-    const auto m = runCli("map " + dir.file("seq") + " --removal " + removal + " --rings 16 --columns 512 --resolution 0.1 --out " +
-                          out + " " + options);
+    const auto m = runCli("map " + dir.file("seq") + " --removal " + removal +
+                          " --rings 16 --columns 512 --resolution 0.1 --out " + out + " " + options);
     EXPECT_EQ(m.exit_code, 0) << m.err;
     const auto summary = nlohmann::json::parse(slurp(out + "/map.json"));
     EXPECT_EQ(summary["removal"], removal);
@@ -213,7 +231,8 @@ TEST(Lidar3D, TheFilterKeepsTheStaticPointsAndTheCombinationRemovesMoreThanTheOc
     double prob_miss = removal == "combined" ? kCombinedProbMiss : MapSettings{}.prob_miss;
     if (!options.empty()) prob_miss = 0.4;  // the only option passed below
     EXPECT_DOUBLE_EQ(summary["prob_miss"].get<double>(), prob_miss);
-    const auto e = runCli("eval dynamic-map " + out + "/static_points.pcd " + dir.file("seq/gt_cloud.pcd") + " --json -");
+    const auto e = runCli("eval dynamic-map " + out + "/static_points.pcd " + dir.file("seq/gt_cloud.pcd") +
+                          " --json -");
     EXPECT_EQ(e.exit_code, 0) << e.err;
     return nlohmann::json::parse(e.out);
   };
@@ -229,9 +248,10 @@ TEST(Lidar3D, TheFilterKeepsTheStaticPointsAndTheCombinationRemovesMoreThanTheOc
   EXPECT_GT(combined["aa"].get<double>(), octomap["aa"].get<double>() + 5.0) << combined;
   // OctoMap's own pass-through probability clears fewer of the movers the filter could not track
   const auto combined_04 = score("combined", "--prob-miss 0.4");
-  std::printf("combined SA %.2f DA %.2f AA %.2f; --prob-miss 0.4: SA %.2f DA %.2f AA %.2f\n", combined["sa"].get<double>(),
-              combined["da"].get<double>(), combined["aa"].get<double>(), combined_04["sa"].get<double>(),
-              combined_04["da"].get<double>(), combined_04["aa"].get<double>());
+  std::printf("combined SA %.2f DA %.2f AA %.2f; --prob-miss 0.4: SA %.2f DA %.2f AA %.2f\n",
+              combined["sa"].get<double>(), combined["da"].get<double>(), combined["aa"].get<double>(),
+              combined_04["sa"].get<double>(), combined_04["da"].get<double>(),
+              combined_04["aa"].get<double>());
   EXPECT_GT(combined["da"].get<double>(), combined_04["da"].get<double>()) << combined << combined_04;
 }
 
@@ -239,16 +259,20 @@ TEST(Lidar3D, TheFilterKeepsTheStaticPointsAndTheCombinationRemovesMoreThanTheOc
 // frame-to-submap registration of the static points must undo most of the drift.
 TEST(Lidar3D, SlamOnASequenceCorrectsTheOdometryDrift) {
   TempDir dir;
-  ASSERT_EQ(runCli("simulate lidar --scene street --frames 30 --rings 16 --columns 1024 --drift-yaw 0.01 --drift-scale 0.02 --out " +
+  ASSERT_EQ(runCli("simulate lidar --scene street --frames 30 --rings 16 --columns 1024 --drift-yaw 0.01 "
+                   "--drift-scale 0.02 --out " +
                    dir.file("seq"))
                 .exit_code,
             0);
-  const auto slam = runCli("slam " + dir.file("seq") + " --rings 16 --resolution 0.2 --out " + dir.file("slam"));
+  const auto slam =
+      runCli("slam " + dir.file("seq") + " --rings 16 --resolution 0.2 --out " + dir.file("slam"));
   ASSERT_EQ(slam.exit_code, 0) << slam.err;
-  const auto odometry = runCli("slam " + dir.file("seq") + " --odometry-only --no-filter --resolution 0.2 --out " + dir.file("odometry"));
+  const auto odometry = runCli("slam " + dir.file("seq") +
+                               " --odometry-only --no-filter --resolution 0.2 --out " + dir.file("odometry"));
   ASSERT_EQ(odometry.exit_code, 0) << odometry.err;
   auto ate = [&](const std::string& run) {
-    const auto e = runCli("eval traj " + dir.file(run + "/trajectory.tum") + " " + dir.file("seq/trajectory.tum") + " --json -");
+    const auto e = runCli("eval traj " + dir.file(run + "/trajectory.tum") + " " +
+                          dir.file("seq/trajectory.tum") + " --json -");
     EXPECT_EQ(e.exit_code, 0) << e.err;
     const auto j = nlohmann::json::parse(e.out);
     EXPECT_EQ(j["matched"], 30);

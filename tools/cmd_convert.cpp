@@ -18,6 +18,7 @@ struct ConvertOptions {
   std::string out;
   Format format = Format::Auto;
   BagTopics topics;
+  PointsFrame points_frame = PointsFrame::Auto;
   bool merged = false;
 };
 
@@ -35,7 +36,7 @@ void appendInOdometryFrame(const Cloud& frame, Cloud& merged) {
 }
 
 void runConvert(const ConvertOptions& opt) {
-  FrameReader reader(opt.input, opt.format, opt.topics);
+  FrameReader reader(opt.input, opt.format, opt.topics, opt.points_frame);
   StagedFolder out(opt.out);  // every file appears together, or none does
   Cloud merged;
   Frame frame;
@@ -71,6 +72,7 @@ void addConvertCommand(CLI::App& app) {
       ->required();
   cmd->add_option("--out", opt->out, "output folder (created if missing)")->required();
   addLogOptions(*cmd, opt->format, opt->topics);
+  addPointsFrameOption(*cmd, opt->points_frame);
   cmd->add_flag("--merged", opt->merged, "also write merged.pcd: every scan in the odometry frame");
   cmd->callback([opt] { runConvert(*opt); });
 }

@@ -18,6 +18,7 @@ struct InfoOptions {
   std::string input;
   Format format = Format::Auto;
   BagTopics topics;
+  PointsFrame points_frame = PointsFrame::Auto;
   std::string json;  // "-" for stdout
 };
 
@@ -82,6 +83,7 @@ nlohmann::json toJson(const InfoOptions& opt, const FrameReader& reader, const I
   j["no_returns"] = s.no_returns;
   j["range_m"] = s.range.toJson();
   j["path_length_m"] = s.path_length;
+  if (isSequence(reader.format())) j["points_frame"] = pointsFrameName(reader.pointsFrame());
   if (const LogReader* log = reader.log()) {
     const LogStats& st = log->stats();
     j["has_timestamps"] = st.has_timestamps;
@@ -110,6 +112,7 @@ void printTable(const nlohmann::json& j) {
   };
   row("file", j["file"]);
   row("format", j["format"]);
+  if (j.contains("points_frame")) row("points frame", j["points_frame"]);
   row("scans", std::to_string(j["scans"].get<std::size_t>()));
   row("beams min/mean/max", stats(j["beams_per_scan"], 0));
   row("returns", std::to_string(j["returns"].get<std::size_t>()) + " (" +
@@ -129,7 +132,7 @@ void printTable(const nlohmann::json& j) {
 
 void runInfo(const InfoOptions& opt) {
   if (!opt.json.empty() && opt.json != "-") checkOutputPath(opt.json);  // before the work
-  FrameReader reader(opt.input, opt.format, opt.topics);
+  FrameReader reader(opt.input, opt.format, opt.topics, opt.points_frame);
   const InfoSummary s = summarise(reader);
   const nlohmann::json j = toJson(opt, reader, s);
   if (opt.json == "-") {
@@ -150,6 +153,7 @@ void addInfoCommand(CLI::App& app) {
                   "(DynamicMap, KITTI, clouds + trajectory.tum)")
       ->required();
   addLogOptions(*cmd, opt->format, opt->topics);
+  addPointsFrameOption(*cmd, opt->points_frame);
   CLI::Option* json =
       cmd->add_option("--json", opt->json,
                       "print the summary as JSON instead of the table; with a file name, write it there too")

@@ -3,13 +3,16 @@
 // filters on identical poses).
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <memory>
 
 #include "commands.h"
+#include "landscape/atomic_output.h"
 #include "landscape/cloud_io.h"
 #include "landscape/error.h"
 #include "landscape/frame_reader.h"
+#include "landscape/image.h"
 #include "landscape/labels.h"
 #include "landscape/log_reader.h"
 #include "landscape/sequence_classifier.h"
@@ -32,12 +35,18 @@ struct MapCommandOptions {
   std::string input, trajectory, labels, out;
   Format format = Format::Auto;
   BagTopics topics;
+  PointsFrame points_frame = PointsFrame::Auto;
   bool no_filter = false;
   Removal removal = Removal::OctoMap;
   SequenceOptions sequence;
   MapOutputOptions map;
-  bool prob_miss_given = false;  // else --removal combined uses kCombinedProbMiss
+  bool prob_miss_given = false;   // else --removal combined uses kCombinedProbMiss
+  bool benchmark_output = false;  // also <sequence>/landscape_output.pcd
 };
+
+/// The file the KTH DynamicMap benchmark's scripts read a method's cleaned map from
+/// (`<sequence>/<method>_output.pcd`, as DUFOMap writes dufomap_output.pcd).
+constexpr const char* kBenchmarkOutput = "landscape_output.pcd";
 
 /// The points of a frame in the map frame.
 std::vector<Eigen::Vector3f> worldPoints(const Cloud& cloud) {
@@ -62,11 +71,14 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
   if (!opt.trajectory.empty() || !opt.labels.empty())
     throw CLI::ValidationError(
         "--trajectory and --labels are for laser logs; a point sequence carries its poses (VIEWPOINT)");
+  if (opt.benchmark_output && format != Format::DynamicMap)
+    throw CLI::ValidationError("--benchmark-output is for a DynamicMap sequence (pcd/NNNNNN.pcd)");
+  if (opt.benchmark_output) checkOutputPath((std::filesystem::path(opt.input) / kBenchmarkOutput).string());
   const bool classify = opt.removal != Removal::OctoMap;
   const SequenceClassifierParams sequence = opt.sequence.params();
   const bool ray_cast_removal = opt.removal != Removal::Landscape;
   if (opt.removal == Removal::Combined && !opt.prob_miss_given) opt.map.map.prob_miss = kCombinedProbMiss;
-  FrameReader first_pass(opt.input, format);
+  FrameReader first_pass(opt.input, format, {}, opt.points_frame);
   StagedFolder out(opt.out);
   resolveMaxRange(opt.map, nullptr);
   OccupancyMapBuilder builder(opt.map.map);
@@ -80,6 +92,7 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
   const double thin = std::min(0.01, opt.map.map.resolution / 5.0);
   VoxelPoints kept(thin), removed(thin);
   std::size_t kept_points = 0;
+  std::vector<Eigen::Vector3f> path;  // the sensor's, for map.png
   auto insert = [&](const Frame& frame, const std::vector<Label>* frame_labels) {
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<Eigen::Vector3f> world = worldPoints(frame.cloud);
@@ -99,6 +112,7 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
       }
     }
     builder.insert(world, {}, frame.cloud.sensor_origin_.head<3>());
+    path.push_back(frame.cloud.sensor_origin_.head<3>());
     insert_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     points += frame.cloud.size();
     progress.update(++frames);
@@ -128,7 +142,7 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
     // second pass: keep the points whose cell ended occupied (the baseline) or, combined, as
     // keptByCombinedRemoval says (rays at grazing incidence erode a surface's cells, the
     // baseline's SA loss, but not the block around them)
-    FrameReader second_pass(opt.input, format);
+    FrameReader second_pass(opt.input, format, {}, opt.points_frame);
     Progress keep_progress("map: keep, frame", frames);
     std::size_t done = 0;
     while (second_pass.next(frame)) {
@@ -150,6 +164,15 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
   }
   writeMapPoints(out.stagedPath("static_points.pcd"), out.finalPath("static_points.pcd"), kept);
   writeMapPoints(out.stagedPath("removed_points.pcd"), out.finalPath("removed_points.pcd"), removed);
+  if (opt.map.png)
+    topDownImage(kept.points(), opt.map.png_dynamic ? removed.points() : std::vector<Eigen::Vector3f>{}, path,
+                 opt.map.map.resolution)
+        .writePng(out.stagedPath("map.png"));
+  std::unique_ptr<AtomicFile> benchmark;
+  if (opt.benchmark_output) {
+    benchmark = std::make_unique<AtomicFile>((std::filesystem::path(opt.input) / kBenchmarkOutput).string());
+    writeMapPoints(benchmark->temporaryPath(), benchmark->path(), kept);
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   const nlohmann::json summary = {{"input", opt.input},
                                   {"removal", removalName(opt.removal)},
@@ -170,17 +193,24 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
                                   {"total_ms", seconds * 1000.0}};
   writeTextAtomic(out.stagedPath("map.json"), summary.dump(2) + "\n");
   out.commit();
+  if (benchmark) benchmark->commit();
   std::printf("map (%s): %zu frames, %zu points: %zu kept, %zu removed; %zu leaves at %.2f m in %.2f s\n",
               removalName(opt.removal).c_str(), frames, points, kept_points, points - kept_points,
               static_cast<std::size_t>(tree.getNumLeafNodes()), tree.getResolution(), seconds);
   std::printf("  per frame: classify %.1f ms, insert %.1f ms\n", frames ? classify_ms / frames : 0.0,
               frames ? insert_ms / frames : 0.0);
-  std::printf("wrote %s/{map.bt,%sstatic_points.pcd,removed_points.pcd,map.json}\n", opt.out.c_str(),
-              opt.map.ot ? "map.ot," : "");
+  std::printf("wrote %s/{map.bt,%s%sstatic_points.pcd,removed_points.pcd,map.json}%s\n", opt.out.c_str(),
+              opt.map.ot ? "map.ot," : "", opt.map.png ? "map.png," : "",
+              opt.benchmark_output
+                  ? (" and " + (std::filesystem::path(opt.input) / kBenchmarkOutput).string()).c_str()
+                  : "");
 }
 
 void runMap(MapCommandOptions& opt) {
   const Format format = opt.format == Format::Auto ? detectFormat(opt.input) : opt.format;
+  resolveResolution(opt.map, isSequence(format));
+  if (!isSequence(format) && opt.points_frame != PointsFrame::Auto)
+    throw CLI::ValidationError("--points-frame is for 3D sequences");
   if (isSequence(format)) return runSequenceMap(opt, format);
   if (opt.trajectory.empty())
     throw CLI::ValidationError("--trajectory is required for a laser log (one pose per scan)");
@@ -233,14 +263,16 @@ void addMapCommand(CLI::App& app) {
       "OctoMap occupancy map of a log from a given trajectory (and labels), or of a 3D point sequence");
   cmd->add_option(
          "input", opt->input,
-         "laser log (CMU, CARMEN, DP-SLAM), or a 3D sequence folder: DynamicMap (pcd/NNNNNN.pcd, pose in "
-         "VIEWPOINT), KITTI (velodyne/*.bin + poses.txt) or clouds (*.pcd, *.ply) + trajectory.tum")
+         "laser log (CMU, CARMEN, DP-SLAM, ROS 1 bag), or a 3D sequence folder: DynamicMap (pcd/NNNNNN.pcd, "
+         "world-frame points, the LiDAR pose in VIEWPOINT), KITTI (velodyne/*.bin + poses.txt) or clouds "
+         "(*.pcd, *.ply) + trajectory.tum")
       ->required();
   cmd->add_option("--trajectory", opt->trajectory,
                   "TUM trajectory, one pose per scan (robot base); laser logs only");
   cmd->add_option("--labels", opt->labels, "labels CSV (scan,beam,label): dynamic beams are left out");
   cmd->add_option("--out", opt->out, "output folder")->required();
   addLogOptions(*cmd, opt->format, opt->topics);
+  addPointsFrameOption(*cmd, opt->points_frame);
   cmd->add_flag("--no-filter", opt->no_filter, "insert every return (ignore --labels)");
   cmd->add_option_function<std::string>(
          "--removal", [opt](const std::string& name) { opt->removal = kRemovals.at(name); },
@@ -248,6 +280,10 @@ void addMapCommand(CLI::App& app) {
          "(both)")
       ->check(CLI::IsMember({"octomap", "landscape", "combined"}))
       ->default_str(removalName(opt->removal));
+  cmd->add_flag("--benchmark-output", opt->benchmark_output,
+                std::string("DynamicMap sequences: also write the kept points as <sequence>/") +
+                    kBenchmarkOutput +
+                    ", where the KTH DynamicMap benchmark's scripts look for a method's map");
   addSequenceOptions(*cmd, opt->sequence);
   addMapOptions(*cmd, opt->map);
   CLI::Option* prob_miss = cmd->get_option("--prob-miss");

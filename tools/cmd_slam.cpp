@@ -9,6 +9,7 @@
 #include "landscape/atomic_output.h"
 #include "landscape/error.h"
 #include "landscape/frame_reader.h"
+#include "landscape/image.h"
 #include "landscape/log_reader.h"
 #include "landscape/sequence_classifier.h"
 #include "landscape/slam2d.h"
@@ -23,6 +24,7 @@ struct SlamOptions {
   std::string input, out;
   Format format = Format::Auto;
   BagTopics topics;
+  PointsFrame points_frame = PointsFrame::Auto;
   std::size_t window = kDefaultWindow;
   SequenceOptions sequence;
   bool no_filter = false, odometry_only = false;
@@ -58,7 +60,7 @@ void warnAboutStamps(const std::string& input, const TumStamping& s, double rate
 
 void runSequenceSlam(SlamOptions& opt, Format format) {
   const auto started = std::chrono::steady_clock::now();
-  FrameReader reader(opt.input, format);
+  FrameReader reader(opt.input, format, {}, opt.points_frame);
   StagedFolder out(opt.out);
   SequenceClassifierParams sequence = opt.sequence.params();
   sequence.classifier.align_window = true;  // VIEWPOINT is odometry here
@@ -124,6 +126,13 @@ void runSequenceSlam(SlamOptions& opt, Format format) {
   if (opt.map.ot) writeOctree(tree, out.stagedPath("map.ot"));
   writeMapPoints(out.stagedPath("static_points.pcd"), out.finalPath("static_points.pcd"), kept);
   writeMapPoints(out.stagedPath("removed_points.pcd"), out.finalPath("removed_points.pcd"), removed);
+  if (opt.map.png) {
+    std::vector<Eigen::Vector3f> path;
+    for (const auto& s : trajectory) path.push_back(s.pose.translation().cast<float>());
+    topDownImage(kept.points(), opt.map.png_dynamic ? removed.points() : std::vector<Eigen::Vector3f>{}, path,
+                 opt.map.map.resolution)
+        .writePng(out.stagedPath("map.png"));
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   const nlohmann::json summary = {{"input", opt.input},
                                   {"frames", frames},
@@ -151,8 +160,8 @@ void runSequenceSlam(SlamOptions& opt, Format format) {
       points ? 100.0 * static_cast<double>(dynamic) / static_cast<double>(points) : 0.0);
   std::printf("  per frame: classify %.1f ms, register %.1f ms, insert %.1f ms; %.2f s in all\n",
               classify_ms * per, slam.registrationMilliseconds() * per, insert_ms * per, seconds);
-  std::printf("wrote %s/{trajectory.tum,summary.json,map.bt,%sstatic_points.pcd,removed_points.pcd}\n",
-              opt.out.c_str(), opt.map.ot ? "map.ot," : "");
+  std::printf("wrote %s/{trajectory.tum,summary.json,map.bt,%s%sstatic_points.pcd,removed_points.pcd}\n",
+              opt.out.c_str(), opt.map.ot ? "map.ot," : "", opt.map.png ? "map.png," : "");
 }
 
 /// Each closure that passed registration: its two scans, how far it moved the later keyframe (m,
@@ -170,6 +179,9 @@ nlohmann::json closuresJson(const std::vector<LoopClosureRecord>& closures) {
 
 void runSlam(SlamOptions& opt) {
   const Format format = opt.format == Format::Auto ? detectFormat(opt.input) : opt.format;
+  resolveResolution(opt.map, isSequence(format));
+  if (!isSequence(format) && opt.points_frame != PointsFrame::Auto)
+    throw CLI::ValidationError("--points-frame is for 3D sequences");
   if (isSequence(format)) return runSequenceSlam(opt, format);
   const auto started = std::chrono::steady_clock::now();
   opt.slam.filter = !opt.no_filter;
@@ -307,11 +319,13 @@ void addSlamCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("slam", "SLAM on the static points: trajectory, labels, summary");
   cmd->add_option("input", opt->input,
                   "laser log (CMU, CARMEN, DP-SLAM, ROS 1 bag), or a 3D sequence folder: DynamicMap "
-                  "(pcd/NNNNNN.pcd, odometry in VIEWPOINT), KITTI (velodyne/*.bin + poses.txt) or clouds "
+                  "(pcd/NNNNNN.pcd, world-frame points, the odometry in VIEWPOINT), KITTI (velodyne/*.bin + "
+                  "poses.txt) or clouds "
                   "(*.pcd, *.ply) + trajectory.tum")
       ->required();
   cmd->add_option("--out", opt->out, "output folder")->required();
   addLogOptions(*cmd, opt->format, opt->topics);
+  addPointsFrameOption(*cmd, opt->points_frame);
   cmd->add_option("--trajectory-format", opt->trajectory_format,
                   "tum: trajectory.tum; kitti: also trajectory.txt, the KITTI poses layout (3x4 [R | t] a "
                   "line, no stamps)")

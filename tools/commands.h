@@ -7,6 +7,7 @@
 #include <string>
 
 #include "landscape/format.h"
+#include "landscape/frame_reader.h"
 #include "landscape/landscape_classifier.h"
 #include "landscape/log_reader.h"
 
@@ -30,6 +31,9 @@ CLI::Validator autoOrNumber(double min, const std::string& unit);
 
 /// --format, and the topic options of ROS 1 bags (--scan-topic, --odom-topic).
 void addLogOptions(CLI::App& command, Format& format, BagTopics& topics);
+
+/// Adds `--points-frame` (auto, world, sensor) bound to `points`: a 3D sequence's point frame.
+void addPointsFrameOption(CLI::App& command, PointsFrame& points);
 
 /// Adds `--window-reach` and `--min-window` (when the 2D classifier abstains) bound to `params`.
 void addWindowEvidenceOptions(CLI::App& command, ClassifierParams& params);

@@ -49,6 +49,17 @@ void addLogOptions(CLI::App& command, Format& format, BagTopics& topics) {
                      "ROS bag: the nav_msgs/Odometry topic (default: the bag's only one, else /tf)");
 }
 
+void addPointsFrameOption(CLI::App& command, PointsFrame& points) {
+  command
+      .add_option_function<std::string>(
+          "--points-frame", [&points](const std::string& name) { points = parsePointsFrame(name); },
+          "3D sequence: the frame of its clouds' points. auto: world for DynamicMap (the benchmark's "
+          "convention; VIEWPOINT is the rays' origin), sensor for KITTI and cloud folders; sensor: "
+          "VIEWPOINT / trajectory.tum move the points into the world (PCL's convention)")
+      ->check(CLI::IsMember(pointsFrameNames()))
+      ->default_str(pointsFrameName(PointsFrame::Auto));
+}
+
 void addWindowEvidenceOptions(CLI::App& command, ClassifierParams& params) {
   command
       .add_option("--window-reach", params.window_reach,

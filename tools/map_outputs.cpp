@@ -18,13 +18,19 @@
 namespace landscape::cli {
 
 void addMapOptions(CLI::App& cmd, MapOutputOptions& o) {
-  cmd.add_option("--resolution", o.map.resolution, "map: OctoMap leaf size, m")
+  char leaf[96];
+  std::snprintf(leaf, sizeof leaf, "auto: %g for 2D logs, %g for 3D sequences", MapSettings{}.resolution,
+                kSequenceMapResolution);
+  cmd.add_option("--resolution", o.resolution, "map: OctoMap leaf size, m (" + std::string(leaf) + ")")
       ->capture_default_str()
-      ->check(
-          CLI::Range(kMinMapResolution, kMaxMapResolution) &
-          CLI::Validator(
-              [](std::string& v) { return std::isfinite(std::atof(v.c_str())) ? "" : "not a finite number"; },
-              "FINITE"));
+      ->check(autoOrNumber(kMinMapResolution, "m") &
+              CLI::Validator(
+                  [](std::string& v) {
+                    return v == kAuto || std::atof(v.c_str()) <= kMaxMapResolution
+                               ? std::string()
+                               : "more than " + std::to_string(kMaxMapResolution) + " m";
+                  },
+                  "AT MOST " + std::to_string(kMaxMapResolution)));
   cmd.add_option("--prob-hit", o.map.prob_hit, "map: P(occupied) of a return")
       ->capture_default_str()
       ->check(CLI::Range(0.5, 1.0));
@@ -67,6 +73,13 @@ void resolveMaxRange(MapOutputOptions& o, const RangeSurvey* survey) {
     o.map.max_range = std::strtod(o.max_range.c_str(), nullptr);
   else
     o.map.max_range = survey ? survey->maxRange() : -1.0;
+}
+
+void resolveResolution(MapOutputOptions& o, bool sequence) {
+  if (o.resolution != kAuto)
+    o.map.resolution = std::strtod(o.resolution.c_str(), nullptr);
+  else
+    o.map.resolution = sequence ? kSequenceMapResolution : MapSettings{}.resolution;
 }
 
 void addSequenceOptions(CLI::App& cmd, SequenceOptions& o) {

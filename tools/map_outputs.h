@@ -19,6 +19,9 @@ namespace landscape::cli {
 
 struct MapOutputOptions {
   MapSettings map;
+  /// --resolution as given: "auto" (2D logs: MapSettings' leaf; 3D sequences: kSequenceMapResolution) or
+  /// metres.
+  std::string resolution = "auto";
   /// --max-range as given: "auto" (2D logs: RangeSurvey; 3D sequences: no limit) or metres.
   std::string max_range = "auto";
   bool ot = false;  ///< also write map.ot (full probabilities)
@@ -31,6 +34,9 @@ struct MapOutputOptions {
 void addMapOptions(CLI::App& command, MapOutputOptions& options);
 /// Sets options.map.max_range from --max-range: the survey's choice for "auto" (none: no limit).
 void resolveMaxRange(MapOutputOptions& options, const RangeSurvey* survey);
+/// Sets options.map.resolution from --resolution: for "auto" kSequenceMapResolution on a 3D
+/// sequence, else MapSettings' default.
+void resolveResolution(MapOutputOptions& options, bool sequence);
 
 /// \brief The 3D sequence options of `map` and `slam`: the filter's settings and the LiDAR's beams.
 struct SequenceOptions {

@@ -38,6 +38,10 @@ MapInsertion parseMapInsertion(const std::string& name);
 /// 1e-9 gave an empty map with exit 0, 1e-4 ran for minutes).
 constexpr double kMinMapResolution = 0.01;
 constexpr double kMaxMapResolution = 10.0;
+/// The leaf size of a 3D sequence's map by default (m): the KTH DynamicMap benchmark's, where
+/// the 2D logs keep MapSettings' 0.05 (at 0.05 a street took 304 s and 4.4 GB and scored a lower
+/// AA than at 0.1: 96.62 against 97.24, issue #18).
+constexpr double kSequenceMapResolution = 0.1;
 
 /// OctoMap's defaults (OccupancyOcTreeBase's constructor) and the project's ranges.
 struct MapSettings {

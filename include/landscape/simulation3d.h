@@ -1,13 +1,12 @@
 #pragma once
 /// \file simulation3d.h  A spinning 3D LiDAR in a street or a hall with moving people and cars:
-/// ground-truth labels per point, written in the DynamicMap layout (pcd/NNNNNN.pcd with the
-/// sensor pose in VIEWPOINT, gt_cloud.pcd) and as KITTI velodyne .bin + SemanticKITTI .label.
+/// ground-truth labels per point, written in the DynamicMap layout (pcd/NNNNNN.pcd: world-frame
+/// points, the sensor pose in VIEWPOINT; gt_cloud.pcd) and as KITTI velodyne .bin + SemanticKITTI .label.
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "landscape/cloud_io.h"
 
@@ -30,11 +29,11 @@ struct LidarSettings {
 struct SceneSettings {
   std::string scene = "street";  ///< street or hall
   int frames = 100;
-  double rate = 10.0;            ///< frames per second
-  double vehicle_speed = 2.0;    ///< m/s of the sensor platform
+  double rate = 10.0;          ///< frames per second
+  double vehicle_speed = 2.0;  ///< m/s of the sensor platform
   int people = 12;
-  int cars = 4;                  ///< moving cars (the street also has parked ones)
-  double stop_and_go = 0.25;     ///< share of movers that stand still for a while, then move
+  int cars = 4;               ///< moving cars (the street also has parked ones)
+  double stop_and_go = 0.25;  ///< share of movers that stand still for a while, then move
   std::uint64_t seed = 7;
   /// Odometry drift: the frames carry (VIEWPOINT) odometry that turns this many rad per metre
   /// travelled more than the platform did and overstates every step by `drift_scale`;
@@ -51,7 +50,13 @@ SceneSettings namedScene(const std::string& name);
 
 /// SemanticKITTI classes the simulator writes (moving ones are 252-259).
 enum class Semantic : std::uint32_t {
-  Road = 40, Building = 50, Pole = 80, Car = 10, Person = 30, MovingCar = 252, MovingPerson = 254
+  Road = 40,
+  Building = 50,
+  Pole = 80,
+  Car = 10,
+  Person = 30,
+  MovingCar = 252,
+  MovingPerson = 254
 };
 
 /// \brief One frame: the points in the sensor frame (the pose in sensor_origin_ /
@@ -59,20 +64,20 @@ enum class Semantic : std::uint32_t {
 struct SimFrame {
   Cloud cloud;
   std::vector<Semantic> semantic;
-  std::vector<std::uint8_t> dynamic;  ///< 1 on a mover that is moving at this frame
+  std::vector<std::uint8_t> dynamic;                           ///< 1 on a mover that is moving at this frame
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();      ///< the true sensor pose (map frame)
   Eigen::Isometry3d odometry = Eigen::Isometry3d::Identity();  ///< what the cloud carries (drifting)
 };
 
 /// \brief Simulates a scene frame by frame (the movers advance between frames).
 class LidarSimulator {
-public:
+ public:
   explicit LidarSimulator(const SceneSettings& settings);
   ~LidarSimulator();
   /// The next frame; false after settings.frames.
   bool next(SimFrame& frame);
 
-private:
+ private:
   struct World;
   SceneSettings settings_;
   std::unique_ptr<World> world_;
@@ -86,12 +91,15 @@ struct SequenceCounts {
   std::size_t gt_points = 0, gt_dynamic_points = 0;  ///< gt_cloud.pcd (thinned to gt_voxel)
 };
 
-/// \brief Writes a whole scene into `folder`: pcd/NNNNNN.pcd (VIEWPOINT: the odometry), gt_cloud.pcd
+/// \brief Writes a whole scene into `folder`: pcd/NNNNNN.pcd in the KTH DynamicMap benchmark's
+/// convention (the points in the world frame, moved there by the odometry; VIEWPOINT: the odometry,
+/// the rays' origin), gt_cloud.pcd
 /// (every frame's points in the map frame at the true poses, one per gt_voxel cell, intensity 1 =
 /// dynamic), poses.txt (the true poses, KITTI: 3x4 row-major per frame), trajectory.tum (the same
 /// relative to the first, stamped with the frame index) and, with `kitti`, velodyne/NNNNNN.bin +
 /// labels/NNNNNN.label.
 /// \throws OutputError when a file cannot be written.
-SequenceCounts writeSequence(const SceneSettings& settings, const std::string& folder, bool kitti, double gt_voxel = 0.1);
+SequenceCounts writeSequence(const SceneSettings& settings, const std::string& folder, bool kitti,
+                             double gt_voxel = 0.1);
 
 }  // namespace landscape::sim3d
