@@ -78,6 +78,7 @@ add_library(landscape_slam
   src/voxel_nodes.cpp
   src/ground.cpp
   src/sequence_classifier.cpp
+  src/lidar.cpp
   src/pose_graph.cpp
   src/slam2d.cpp
   src/slam3d.cpp

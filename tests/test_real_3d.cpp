@@ -13,6 +13,7 @@
 
 #include "landscape/cloud_io.h"
 #include "landscape/frame_reader.h"
+#include "landscape/lidar.h"
 #include "landscape/point_index.h"
 #include "test_support.h"
 
@@ -233,4 +234,42 @@ TEST(RealKitti, TheCombinedRemovalCleansTheRealFramesAndAbstainsOnTooFew) {
       landscape::test::runCli("map " + dir.file("six") + " --benchmark-output --out " + dir.file("o4"));
   EXPECT_EQ(kitti.exit_code, 2);
   EXPECT_FALSE(std::filesystem::exists(dir.file("six/landscape_output.pcd")));
+}
+
+// The LiDAR is read from a frame: an HDL-64E (64 lasers from -24.9 to +2 deg, about 2080 columns
+// at 10 Hz) from the real KITTI frame, the simulator's 32 x 1024 over -25..+15 deg exactly. The
+// KITTI rings come from the files' order (their elevations are smeared: a tilted mount, lasers
+// off the centre), their elevations are the returns' seen from the origin: within 1.5 deg of the
+// datasheet's laser angles (measured: 65 rings, 2010 columns, -23.54 to 2.50 deg).
+TEST(RealKitti, TheLidarBeamsAreDetectedFromAFrame) {
+  const LidarBeams hdl64 =
+      detectLidarBeams(loadKittiCloud(sharedData("semantickitti-00/kitti/velodyne/000000.bin")));
+  std::printf("HDL-64 frame: %zu rings, %zu columns, elevation %.2f to %.2f deg\n", hdl64.rings,
+              hdl64.columns, hdl64.elevation_min * 180.0 / M_PI, hdl64.elevation_max * 180.0 / M_PI);
+  EXPECT_NEAR(static_cast<double>(hdl64.rings), 64.0, 2.0);
+  EXPECT_NEAR(static_cast<double>(hdl64.columns), 2080.0, 150.0);
+  EXPECT_NEAR(hdl64.elevation_min * 180.0 / M_PI, -24.9, 1.5);
+  EXPECT_NEAR(hdl64.elevation_max * 180.0 / M_PI, 2.0, 1.5);
+  landscape::test::TempDir dir;
+  ASSERT_EQ(
+      landscape::test::runCli("simulate lidar --scene street --frames 1 --out " + dir.file("s")).exit_code,
+      0);
+  FrameReader reader(dir.file("s"));
+  Frame f;
+  ASSERT_TRUE(reader.next(f));
+  const LidarBeams simulated = detectLidarBeams(f.cloud);
+  EXPECT_EQ(simulated.rings, 32u);
+  EXPECT_NEAR(static_cast<double>(simulated.columns), 1024.0, 2.0);
+  EXPECT_NEAR(simulated.elevation_min * 180.0 / M_PI, -25.0, 0.05);
+  EXPECT_NEAR(simulated.elevation_max * 180.0 / M_PI, 15.0, 0.05);
+  // a cloud that no spinning LiDAR drew: no range image
+  Cloud blob;
+  for (std::uint64_t i = 0; i < 5000; ++i) {
+    BeamPoint p;
+    p.x = 5.0f + 0.001f * static_cast<float>((i * 7919) % 1000);
+    p.y = 0.002f * static_cast<float>((i * 104729) % 1000);
+    p.z = 0.003f * static_cast<float>((i * 1299709) % 1000);
+    blob.push_back(p);
+  }
+  EXPECT_EQ(detectLidarBeams(blob).rings, 0u);
 }

@@ -75,7 +75,8 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
     throw CLI::ValidationError("--benchmark-output is for a DynamicMap sequence (pcd/NNNNNN.pcd)");
   if (opt.benchmark_output) checkOutputPath((std::filesystem::path(opt.input) / kBenchmarkOutput).string());
   const bool classify = opt.removal != Removal::OctoMap;
-  const SequenceClassifierParams sequence = opt.sequence.params();
+  const SequenceClassifierParams sequence =
+      opt.sequence.params(firstFrame(opt.input, format, opt.points_frame));
   const bool ray_cast_removal = opt.removal != Removal::Landscape;
   if (opt.removal == Removal::Combined && !opt.prob_miss_given) opt.map.map.prob_miss = kCombinedProbMiss;
   FrameReader first_pass(opt.input, format, {}, opt.points_frame);
@@ -174,23 +175,24 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
     writeMapPoints(benchmark->temporaryPath(), benchmark->path(), kept);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  const nlohmann::json summary = {{"input", opt.input},
-                                  {"removal", removalName(opt.removal)},
-                                  {"frames", frames},
-                                  {"points", points},
-                                  {"kept_points", kept_points},
-                                  {"removed_points", points - kept_points},
-                                  {"filter_dynamic_points", filter_dynamic},
-                                  {"static_points", kept.size()},
-                                  {"removed_points_thinned", removed.size()},
-                                  {"resolution_m", tree.getResolution()},
-                                  {"ray_voxel_m", opt.map.map.ray_voxel},
-                                  {"prob_hit", opt.map.map.prob_hit},
-                                  {"prob_miss", opt.map.map.prob_miss},
-                                  {"leaves", tree.getNumLeafNodes()},
-                                  {"classify_ms", classify_ms},
-                                  {"insert_ms", insert_ms},
-                                  {"total_ms", seconds * 1000.0}};
+  nlohmann::json summary = {{"input", opt.input},
+                            {"removal", removalName(opt.removal)},
+                            {"frames", frames},
+                            {"points", points},
+                            {"kept_points", kept_points},
+                            {"removed_points", points - kept_points},
+                            {"filter_dynamic_points", filter_dynamic},
+                            {"static_points", kept.size()},
+                            {"removed_points_thinned", removed.size()},
+                            {"resolution_m", tree.getResolution()},
+                            {"ray_voxel_m", opt.map.map.ray_voxel},
+                            {"prob_hit", opt.map.map.prob_hit},
+                            {"prob_miss", opt.map.map.prob_miss},
+                            {"leaves", tree.getNumLeafNodes()},
+                            {"classify_ms", classify_ms},
+                            {"insert_ms", insert_ms},
+                            {"total_ms", seconds * 1000.0}};
+  if (classify) summary["lidar"] = opt.sequence.beamsJson(sequence);
   writeTextAtomic(out.stagedPath("map.json"), summary.dump(2) + "\n");
   out.commit();
   if (benchmark) benchmark->commit();

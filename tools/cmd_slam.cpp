@@ -62,7 +62,7 @@ void runSequenceSlam(SlamOptions& opt, Format format) {
   const auto started = std::chrono::steady_clock::now();
   FrameReader reader(opt.input, format, {}, opt.points_frame);
   StagedFolder out(opt.out);
-  SequenceClassifierParams sequence = opt.sequence.params();
+  SequenceClassifierParams sequence = opt.sequence.params(firstFrame(opt.input, format, opt.points_frame));
   sequence.classifier.align_window = true;  // VIEWPOINT is odometry here
   FrameStreamClassifier classifier(sequence);
   Slam3D slam(opt.slam3d);
@@ -134,23 +134,24 @@ void runSequenceSlam(SlamOptions& opt, Format format) {
         .writePng(out.stagedPath("map.png"));
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  const nlohmann::json summary = {{"input", opt.input},
-                                  {"frames", frames},
-                                  {"points", points},
-                                  {"dynamic_points", dynamic},
-                                  {"filter", !opt.no_filter},
-                                  {"odometry_only", opt.odometry_only},
-                                  {"keyframes", slam.keyframes()},
-                                  {"registrations_rejected", slam.rejected()},
-                                  {"time_ms",
-                                   {{"classify", classify_ms},
-                                    {"register", slam.registrationMilliseconds()},
-                                    {"insert", insert_ms},
-                                    {"total", seconds * 1000.0}}},
-                                  {"map",
-                                   {{"resolution_m", tree.getResolution()},
-                                    {"leaves", tree.getNumLeafNodes()},
-                                    {"static_points", kept.size()}}}};
+  nlohmann::json summary = {{"input", opt.input},
+                            {"frames", frames},
+                            {"points", points},
+                            {"dynamic_points", dynamic},
+                            {"filter", !opt.no_filter},
+                            {"odometry_only", opt.odometry_only},
+                            {"keyframes", slam.keyframes()},
+                            {"registrations_rejected", slam.rejected()},
+                            {"time_ms",
+                             {{"classify", classify_ms},
+                              {"register", slam.registrationMilliseconds()},
+                              {"insert", insert_ms},
+                              {"total", seconds * 1000.0}}},
+                            {"map",
+                             {{"resolution_m", tree.getResolution()},
+                              {"leaves", tree.getNumLeafNodes()},
+                              {"static_points", kept.size()}}}};
+  if (!opt.no_filter) summary["lidar"] = opt.sequence.beamsJson(sequence);
   writeTextAtomic(out.stagedPath("summary.json"), summary.dump(2) + "\n");
   out.commit();
   const double per = frames ? 1.0 / static_cast<double>(frames) : 0.0;

@@ -13,6 +13,7 @@
 #include "landscape/error.h"
 #include "landscape/image.h"
 #include "landscape/labels.h"
+#include "landscape/lidar.h"
 #include "landscape/log_reader.h"
 
 namespace landscape::cli {
@@ -90,15 +91,27 @@ void addSequenceOptions(CLI::App& cmd, SequenceOptions& o) {
       ->capture_default_str();
   cmd.add_option("--ground", p.ground_threshold, "3D sequences: ground plane distance, m (0: no ground)")
       ->capture_default_str();
+  std::string presets;
+  for (const auto& n : lidarNames()) presets += (presets.empty() ? "" : ", ") + n;
+  cmd.add_option("--lidar", o.lidar,
+                 "3D sequences: the LiDAR, for the filter's range images: auto (read from the first frame: "
+                 "rings, columns, elevations), none, or a preset: " +
+                     presets)
+      ->capture_default_str()
+      ->check(CLI::IsMember(lidarNames()));
+  const auto given = [&o](const std::string&) { o.beams_given = true; };
   cmd.add_option("--rings", p.rings,
-                 "3D sequences: the LiDAR's rings, for the filter's range image (0: none)")
-      ->capture_default_str();
-  cmd.add_option("--columns", p.columns, "3D sequences: the LiDAR's columns per revolution")
-      ->capture_default_str();
-  cmd.add_option("--elevation-min", o.elevation_min_deg, "3D sequences: the lowest ring's elevation, deg")
-      ->capture_default_str();
-  cmd.add_option("--elevation-max", o.elevation_max_deg, "3D sequences: the highest ring's elevation, deg")
-      ->capture_default_str();
+                 "3D sequences: the LiDAR's rings (0: no range image; instead of --lidar)")
+      ->each(given);
+  cmd.add_option("--columns", p.columns,
+                 "3D sequences: the LiDAR's columns per revolution (instead of --lidar)")
+      ->each(given);
+  cmd.add_option("--elevation-min", o.elevation_min_deg,
+                 "3D sequences: the lowest ring's elevation, deg (instead of --lidar)")
+      ->each(given);
+  cmd.add_option("--elevation-max", o.elevation_max_deg,
+                 "3D sequences: the highest ring's elevation, deg (instead of --lidar)")
+      ->each(given);
   cmd.add_flag("--align-window", p.classifier.align_window,
                "3D sequences: correct each window frame's pose by trimmed ICP (poses from odometry)");
   cmd.add_option("--gate", p.classifier.gate_radius, "3D sequences: correspondence gate radius, m")
@@ -108,16 +121,44 @@ void addSequenceOptions(CLI::App& cmd, SequenceOptions& o) {
       ->capture_default_str();
 }
 
-SequenceClassifierParams SequenceOptions::params() const {
+SequenceClassifierParams SequenceOptions::params(const Cloud& first_frame) const {
   SequenceClassifierParams p = sequence;
-  p.elevation_min = elevation_min_deg * M_PI / 180.0;
-  p.elevation_max = elevation_max_deg * M_PI / 180.0;
+  if (beams_given && lidar != kAuto)
+    throw CLI::ValidationError(
+        "--lidar and --rings / --columns / --elevation-min / --elevation-max: give one");
+  if (beams_given) {
+    p.elevation_min = elevation_min_deg * M_PI / 180.0;
+    p.elevation_max = elevation_max_deg * M_PI / 180.0;
+    beams_source = "options";
+  } else {
+    const LidarBeams beams = lidar == kAuto ? detectLidarBeams(first_frame) : *lidarPreset(lidar);
+    p.rings = beams.rings;
+    p.columns = beams.columns;
+    p.elevation_min = beams.elevation_min;
+    p.elevation_max = beams.elevation_max;
+    beams_source = beams.rings == 0 ? "none" : lidar == kAuto ? "detected" : "preset " + lidar;
+  }
   if (p.window == 0 || !(p.node_voxel > 0.0) || !(p.ground_threshold >= 0.0) ||
-      (p.rings > 0 && (p.columns == 0 || !(elevation_max_deg > elevation_min_deg))))
+      (p.rings > 0 && (p.columns == 0 || !(p.elevation_max > p.elevation_min))))
     throw CLI::ValidationError(
         "--frame-window and --node-voxel must be positive, --ground non-negative, and a range image "
         "needs --columns > 0 and --elevation-max above --elevation-min");
   return p;
+}
+
+nlohmann::json SequenceOptions::beamsJson(const SequenceClassifierParams& p) const {
+  return {{"source", beams_source},
+          {"rings", p.rings},
+          {"columns", p.columns},
+          {"elevation_min_deg", p.elevation_min * 180.0 / M_PI},
+          {"elevation_max_deg", p.elevation_max * 180.0 / M_PI}};
+}
+
+Cloud firstFrame(const std::string& input, Format format, PointsFrame points) {
+  FrameReader reader(input, format, {}, points);
+  Frame frame;
+  if (!reader.next(frame)) throw InputError(input, 0, "the sequence holds no frame");
+  return std::move(frame.cloud);
 }
 
 namespace {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "landscape/atomic_output.h"
+#include "landscape/frame_reader.h"
 #include "landscape/labels.h"
 #include "landscape/log_reader.h"
 #include "landscape/occupancy_map.h"
@@ -43,11 +44,24 @@ struct SequenceOptions {
   SequenceClassifierParams sequence;
   double elevation_min_deg = sequence.elevation_min * 180.0 / M_PI;
   double elevation_max_deg = sequence.elevation_max * 180.0 / M_PI;
-  /// The settings, in radians. \throws CLI::ValidationError for inconsistent values.
-  SequenceClassifierParams params() const;
+  /// --lidar: "auto" (detectLidarBeams on the first frame), "none" or a preset (lidarNames()).
+  std::string lidar = "auto";
+  /// Whether --rings, --columns, --elevation-min or --elevation-max was given (then they decide).
+  bool beams_given = false;
+  /// Where the beams came from ("detected", "preset NAME", "options", "none"): the JSON's lidar.source.
+  mutable std::string beams_source;
+  /// The settings, in radians, the LiDAR's beams from --lidar (detected on `first_frame`, a frame
+  /// of the sequence in its sensor frame) unless the beam options were given.
+  /// \throws CLI::ValidationError for inconsistent values.
+  SequenceClassifierParams params(const Cloud& first_frame) const;
+  /// The beams the last params() chose, for map.json / summary.json.
+  nlohmann::json beamsJson(const SequenceClassifierParams& params) const;
 };
 
-/// Adds --frame-window, --node-voxel, --ground, --rings, --columns, --elevation-min/max,
+/// The first frame of a sequence (for the LiDAR's detection). \throws InputError.
+Cloud firstFrame(const std::string& input, Format format, PointsFrame points);
+
+/// Adds --frame-window, --node-voxel, --ground, --lidar, --rings, --columns, --elevation-min/max,
 /// --align-window, --gate, --consistency-floor (prefixed "3D sequences:" in the help).
 void addSequenceOptions(CLI::App& command, SequenceOptions& options);
 
