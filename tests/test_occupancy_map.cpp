@@ -380,8 +380,8 @@ void writeCrossingSequence(const std::string& folder, int frames) {
 TEST(SequenceMap, TheOctoMapBaselineRemovesTheCrossingPersonAndKeepsTheWalls) {
   landscape::test::TempDir dir;
   writeCrossingSequence(dir.file("seq"), 12);
-  const auto r =
-      landscape::test::runCli("map " + dir.file("seq") + " --resolution 0.1 --out " + dir.file("out"));
+  const auto r = landscape::test::runCli("map " + dir.file("seq") +
+                                         " --removal octomap --resolution 0.1 --out " + dir.file("out"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"map.bt", "static_points.pcd", "removed_points.pcd", "map.json"})
     EXPECT_TRUE(std::filesystem::exists(dir.file(std::string("out/") + f))) << f;

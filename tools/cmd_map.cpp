@@ -37,7 +37,8 @@ struct MapCommandOptions {
   BagTopics topics;
   PointsFrame points_frame = PointsFrame::Auto;
   bool no_filter = false;
-  Removal removal = Removal::OctoMap;
+  /// the best on the simulated scenes and on the real KITTI frames (docs/results-3d.md)
+  Removal removal = Removal::Combined;
   SequenceOptions sequence;
   MapOutputOptions map;
   bool prob_miss_given = false;   // else --removal combined uses kCombinedProbMiss
