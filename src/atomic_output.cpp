@@ -171,7 +171,13 @@ StagedFolder::~StagedFolder() { release(); }
 
 std::string StagedFolder::stagedPath(const std::string& name) {
   if (std::find(names_.begin(), names_.end(), name) == names_.end()) names_.push_back(name);
-  return (fs::path(staging_) / name).string();
+  const fs::path staged = fs::path(staging_) / name;
+  if (staged.parent_path() != fs::path(staging_)) {  // a name in a subfolder (pcd/NNNNNN.pcd)
+    std::error_code ec;
+    fs::create_directories(staged.parent_path(), ec);
+    if (ec) throw OutputError(finalPath(name), "cannot create its folder: " + ec.message());
+  }
+  return staged.string();
 }
 
 std::string StagedFolder::finalPath(const std::string& name) const {
@@ -181,6 +187,7 @@ std::string StagedFolder::finalPath(const std::string& name) const {
 void StagedFolder::commit() {
   for (const auto& name : names_) {
     std::error_code ec;
+    fs::create_directories(fs::path(finalPath(name)).parent_path(), ec);
     fs::rename(fs::path(staging_) / name, finalPath(name), ec);
     if (ec) throw OutputError(finalPath(name), "cannot move into place: " + ec.message());
   }

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "landscape/cloud_io.h"
+#include "landscape/format.h"
 #include "landscape/frame_reader.h"
 #include "landscape/lidar.h"
 #include "landscape/point_index.h"
@@ -272,4 +273,26 @@ TEST(RealKitti, TheLidarBeamsAreDetectedFromAFrame) {
     blob.push_back(p);
   }
   EXPECT_EQ(detectLidarBeams(blob).rings, 0u);
+}
+
+// `convert --dynamicmap` writes the benchmark's layout from the KITTI one: every point of the
+// benchmark's own frames lies within 1 mm of a converted point, with the same LiDAR pose.
+TEST(RealKitti, ConvertWritesTheBenchmarkLayoutFromTheKittiOne) {
+  landscape::test::TempDir dir;
+  const auto r = landscape::test::runCli("convert " + sharedData("semantickitti-00/kitti") +
+                                         " --dynamicmap --out " + dir.file("dm"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(detectFormat(dir.file("dm")), Format::DynamicMap);
+  const std::vector<WorldFrame> converted = readWorldFrames(dir.file("dm"));
+  const std::vector<WorldFrame> benchmark = readWorldFrames(sharedData("semantickitti-00/dynamicmap"));
+  ASSERT_EQ(converted.size(), kFrames);
+  for (std::size_t f = 0; f < kFrames; ++f) {
+    const IndexedScan& c = *converted[f].scan;
+    const IndexedScan& b = *benchmark[f].scan;
+    EXPECT_LT((c.pose().translation() - b.pose().translation()).norm(), 1e-3) << "frame " << f;
+    std::size_t far = 0;
+    for (const Eigen::Vector3f& p : b.odometryPoints()) far += c.nearest(p, 1e-3f) < 0 ? 1 : 0;
+    EXPECT_EQ(far, 0u) << "frame " << f;
+    EXPECT_GE(c.size(), b.size()) << "frame " << f << ": the benchmark drops the returns beyond 50 m";
+  }
 }

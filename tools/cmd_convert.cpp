@@ -1,5 +1,6 @@
-// `landscape convert FILE --out DIR`: one PCD per scan (VIEWPOINT = sensor pose) and, with
-// --merged, all scans in the odometry frame in one PCD.
+// `landscape convert FILE --out DIR`: one PCD per scan (VIEWPOINT = sensor pose; --dynamicmap:
+// the benchmark's pcd/NNNNNN.pcd with world-frame points) and, with --merged, all scans in the
+// odometry frame in one PCD.
 #include <pcl/common/transforms.h>
 
 #include <cstdio>
@@ -20,6 +21,7 @@ struct ConvertOptions {
   BagTopics topics;
   PointsFrame points_frame = PointsFrame::Auto;
   bool merged = false;
+  bool dynamicmap = false;  ///< the KTH DynamicMap benchmark's layout: pcd/NNNNNN.pcd, world-frame points
 };
 
 std::string frameName(std::size_t index) {
@@ -43,7 +45,15 @@ void runConvert(const ConvertOptions& opt) {
   std::size_t frames = 0, points = 0;
   Progress progress("convert: frame", reader.knownFrameCount());
   while (reader.next(frame)) {
-    savePcdAtomic(out.stagedPath(frameName(frame.index)), frame.cloud);
+    if (opt.dynamicmap) {
+      Cloud world;
+      pcl::transformPointCloud(frame.cloud, world, sensorPose(frame.cloud).cast<float>().matrix());
+      world.sensor_origin_ = frame.cloud.sensor_origin_;  // the rays' origin
+      world.sensor_orientation_ = frame.cloud.sensor_orientation_;
+      savePcdAtomic(out.stagedPath("pcd/" + frameName(frame.index)), world);
+    } else {
+      savePcdAtomic(out.stagedPath(frameName(frame.index)), frame.cloud);
+    }
     if (opt.merged) appendInOdometryFrame(frame.cloud, merged);
     ++frames;
     points += frame.cloud.size();
@@ -59,7 +69,8 @@ void runConvert(const ConvertOptions& opt) {
   }
   out.commit();
   std::cout << "converted " << frames << " frames (" << points << " points, " << formatName(reader.format())
-            << ") into " << opt.out << "/NNNNNN.pcd" << (opt.merged ? " and merged.pcd" : "") << "\n";
+            << ") into " << opt.out << (opt.dynamicmap ? "/pcd/NNNNNN.pcd" : "/NNNNNN.pcd")
+            << (opt.merged ? " and merged.pcd" : "") << "\n";
 }
 
 }  // namespace
@@ -74,6 +85,9 @@ void addConvertCommand(CLI::App& app) {
   addLogOptions(*cmd, opt->format, opt->topics);
   addPointsFrameOption(*cmd, opt->points_frame);
   cmd->add_flag("--merged", opt->merged, "also write merged.pcd: every scan in the odometry frame");
+  cmd->add_flag("--dynamicmap", opt->dynamicmap,
+                "write the KTH DynamicMap benchmark's layout: pcd/NNNNNN.pcd with world-frame points, the "
+                "sensor pose in VIEWPOINT (what DUFOMap and the benchmark's other methods read)");
   cmd->callback([opt] { runConvert(*opt); });
 }
 
