@@ -281,7 +281,7 @@ void addMapCommand(CLI::App& app) {
          "--removal", [opt](const std::string& name) { opt->removal = kRemovals.at(name); },
          "3D sequences: dynamic-point removal by octomap (ray casting), landscape (the filter) or combined "
          "(both)")
-      ->check(CLI::IsMember({"octomap", "landscape", "combined"}))
+      ->check(CLI::IsMember(kRemovals))
       ->default_str(removalName(opt->removal));
   cmd->add_flag("--benchmark-output", opt->benchmark_output,
                 std::string("DynamicMap sequences: also write the kept points as <sequence>/") +
