@@ -10,8 +10,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <fstream>
 #include <iostream>
 #include <sstream>
+#include <string_view>
 
 #include "landscape/error.h"
 
@@ -38,10 +41,113 @@ std::string join(const std::vector<std::string>& names) {
   return out.empty() ? "none" : out;
 }
 
+/// Bytes of a record header that rosbag_storage would be asked to buffer (real ones hold a few
+/// fields of at most some hundred bytes).
+constexpr std::uint64_t kMaxRecordHeader = 1 << 20;
+/// The magic line that opens a rosbag 2.0 file.
+constexpr std::string_view kBagMagic = "#ROSBAG V2.0\n";
+
+/// Little-endian uint32 at `p`.
+std::uint32_t readU32(const char* p) {
+  const auto* b = reinterpret_cast<const unsigned char*>(p);
+  return static_cast<std::uint32_t>(b[0]) | static_cast<std::uint32_t>(b[1]) << 8 |
+         static_cast<std::uint32_t>(b[2]) << 16 | static_cast<std::uint32_t>(b[3]) << 24;
+}
+
+/// \brief Checks one record header (a run of fields, each a uint32 length then "name=value") and
+/// returns its fields. rosbag_storage's ros::Header::parse trusts each field's length up to 1e6
+/// bytes, past the end of its buffer (a fuzzed bag read out of bounds, tests/fuzz).
+/// \throws InputError naming the byte offset.
+std::vector<std::pair<std::string, std::string>> checkRecordHeader(const std::string& path,
+                                                                   std::uint64_t offset,
+                                                                   const std::string& header) {
+  std::vector<std::pair<std::string, std::string>> fields;
+  std::size_t at = 0;
+  while (at < header.size()) {
+    if (header.size() - at < 4)
+      throw InputError(path, 0,
+                       "bag record at byte " + std::to_string(offset) + ": a header field is cut off");
+    const std::uint32_t length = readU32(header.data() + at);
+    at += 4;
+    if (length > header.size() - at)
+      throw InputError(path, 0,
+                       "bag record at byte " + std::to_string(offset) + ": a header field of " +
+                           std::to_string(length) + " bytes runs past its header");
+    const std::string field = header.substr(at, length);
+    at += length;
+    const std::size_t eq = field.find('=');
+    if (eq == std::string::npos)
+      throw InputError(path, 0,
+                       "bag record at byte " + std::to_string(offset) + ": a header field has no '='");
+    fields.emplace_back(field.substr(0, eq), field.substr(eq + 1));
+  }
+  return fields;
+}
+
+/// \brief Walks the records of `in` from `begin` to `end` (rosbag 2.0: header length, header,
+/// data length, data), checking every length against what is left and every header's fields,
+/// before rosbag_storage parses them; the records of an uncompressed chunk are walked too.
+/// \throws InputError naming the byte offset of the bad record.
+void checkBagRecords(const std::string& path, std::istream& in, std::uint64_t begin, std::uint64_t end) {
+  std::uint64_t at = begin;
+  char word[4];
+  std::string header;
+  while (at < end) {
+    const auto need = [&](std::uint64_t bytes, const char* what) {
+      if (end - at < bytes)
+        throw InputError(path, 0, "bag record at byte " + std::to_string(at) + ": " + what + " is cut off");
+    };
+    const std::uint64_t record = at;
+    need(4, "the header length");
+    in.seekg(static_cast<std::streamoff>(at));
+    in.read(word, 4);
+    at += 4;
+    const std::uint64_t header_length = readU32(word);
+    if (header_length > kMaxRecordHeader)
+      throw InputError(path, 0,
+                       "bag record at byte " + std::to_string(record) + ": a header of " +
+                           std::to_string(header_length) + " bytes");
+    need(header_length, "the header");
+    header.resize(header_length);
+    in.read(header.data(), static_cast<std::streamsize>(header_length));
+    at += header_length;
+    const auto fields = checkRecordHeader(path, record, header);
+    need(4, "the data length");
+    in.read(word, 4);
+    at += 4;
+    const std::uint64_t data_length = readU32(word);
+    need(data_length, "the data");
+    if (!in) throw InputError(path, 0, "bag record at byte " + std::to_string(record) + ": cannot be read");
+    const auto field = [&](const char* name) {
+      for (const auto& [key, value] : fields)
+        if (key == name) return value;
+      return std::string();
+    };
+    // a chunk (op 0x05) stored uncompressed holds records rosbag parses the same way
+    if (field("op") == std::string(1, '\x05') && field("compression") == "none")
+      checkBagRecords(path, in, at, at + data_length);
+    at += data_length;
+  }
+}
+
+/// Checks the whole bag's record structure before rosbag_storage opens it. \throws InputError.
+void checkBag(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "cannot open");
+  in.seekg(0, std::ios::end);
+  const auto size = static_cast<std::uint64_t>(in.tellg());
+  std::string magic(kBagMagic.size(), '\0');
+  in.seekg(0);
+  in.read(magic.data(), static_cast<std::streamsize>(magic.size()));
+  if (!in || magic != kBagMagic) throw InputError(path, 1, "not a ROS 1 bag (no '#ROSBAG V2.0' line)");
+  checkBagRecords(path, in, kBagMagic.size(), size);
+}
+
 class RosBagReader final : public LogReader {
  public:
   RosBagReader(const std::string& path, const BagTopics& topics) : path_(path) {
     warn_ = [](const std::string& message) { std::cerr << "landscape: warning: " << message << "\n"; };
+    checkBag(path);
     try {
       bag_.open(path, rosbag::bagmode::Read);
       chooseTopics(topics);

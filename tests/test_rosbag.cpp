@@ -181,4 +181,58 @@ TEST(RosBag, BadBagsAreOneInputErrorNamingTheFile) {
   }
 }
 
+/// A little-endian uint32, then the field or record bytes of a rosbag 2.0 file.
+std::string u32(std::uint32_t v) {
+  return std::string{static_cast<char>(v & 0xff), static_cast<char>(v >> 8 & 0xff),
+                     static_cast<char>(v >> 16 & 0xff), static_cast<char>(v >> 24 & 0xff)};
+}
+std::string bagField(const std::string& text, std::uint32_t declared) { return u32(declared) + text; }
+std::string bagField(const std::string& text) {
+  return bagField(text, static_cast<std::uint32_t>(text.size()));
+}
+std::string bagRecord(const std::string& header, const std::string& data) {
+  return u32(static_cast<std::uint32_t>(header.size())) + header +
+         u32(static_cast<std::uint32_t>(data.size())) + data;
+}
+
+// tests/fuzz found it (fuzz_bag, 894 runs): a record header whose last field says it is longer than
+// what is left of the header. rosbag_storage's ros::Header::parse read past its buffer (ASan:
+// heap-buffer-overflow); every record is now checked before rosbag sees the file, the records of
+// an uncompressed chunk too.
+TEST(RosBag, ARecordHeaderFieldLongerThanItsHeaderIsAnInputError) {
+  TempDir dir;
+  const std::string magic = "#ROSBAG V2.0\n";
+  const std::string op = std::string("op=") + '\x03';
+  const std::string index = "index_pos=" + std::string(8, '\0');
+  // the fuzzer's input: the last field declares 5 bytes, 4 are left
+  const std::string header = bagField(index) + bagField(op, 5);
+  const std::string bad = dir.write("field.bag", magic + bagRecord(header, std::string(64, ' ')));
+  try {
+    readScans(bad);
+    ADD_FAILURE() << "read " << bad;
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), bad);
+    EXPECT_NE(e.problem().find("runs past its header"), std::string::npos) << e.what();
+    EXPECT_NE(e.problem().find("byte 13"), std::string::npos) << e.what();
+  }
+  // the same field inside an uncompressed chunk
+  const std::string good_header = bagField(index) + bagField(op);
+  const std::string inner = bagRecord(bagField(std::string("op=") + '\x02', 9), "");
+  const std::string chunk_header =
+      bagField(std::string("op=") + '\x05') + bagField("compression=none") + bagField("size=" + u32(0));
+  const std::string first = magic + bagRecord(good_header, std::string(64, ' '));
+  const std::string in_chunk = dir.write("chunk.bag", first + bagRecord(chunk_header, inner));
+  const std::size_t inner_at = first.size() + 4 + chunk_header.size() + 4;  // the inner record's first byte
+  try {
+    readScans(in_chunk);
+    ADD_FAILURE() << "read " << in_chunk;
+  } catch (const InputError& e) {
+    EXPECT_NE(e.problem().find("runs past its header"), std::string::npos) << e.what();
+    EXPECT_NE(e.problem().find("byte " + std::to_string(inner_at) + ":"), std::string::npos) << e.what();
+  }
+  // a header length beyond the file
+  const std::string huge = dir.write("huge.bag", magic + u32(0x7fffffff) + "x");
+  EXPECT_THROW(readScans(huge), InputError);
+}
+
 }  // namespace

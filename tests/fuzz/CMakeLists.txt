@@ -17,7 +17,7 @@ target_include_directories(landscape_readers_fuzz SYSTEM PRIVATE ${LANDSCAPE_ROS
 target_compile_definitions(landscape_readers_fuzz PUBLIC ${PCL_DEFINITIONS})
 target_compile_options(landscape_readers_fuzz PRIVATE ${LANDSCAPE_FUZZ_FLAGS})
 target_link_libraries(landscape_readers_fuzz PUBLIC ${PCL_LIBRARIES} Eigen3::Eigen ZLIB::ZLIB PNG::PNG yaml-cpp ${LANDSCAPE_ROSBAG_LIBRARIES})
-foreach(target cmu carmen dpslam pcd ply csv kitti map)
+foreach(target cmu carmen carmen-gz dpslam bag pcd ply csv kitti map)
   add_executable(fuzz_${target} fuzz_reader.cpp)
   target_compile_definitions(fuzz_${target} PRIVATE LANDSCAPE_FUZZ_TARGET="${target}")
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)

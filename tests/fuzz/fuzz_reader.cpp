@@ -1,5 +1,6 @@
 // libFuzzer target for one reader, chosen at compile time by LANDSCAPE_FUZZ_TARGET:
-//   cmu carmen dpslam pcd ply csv kitti map
+//   cmu carmen carmen-gz dpslam bag pcd ply csv kitti map
+// (carmen-gz: the input is a gzip stream the CARMEN reader decompresses; bag: a ROS 1 bag)
 // The input goes to a temporary file (the readers read files) and through the reader; an
 // InputError is the expected answer to bad input, anything else (a crash, a sanitizer report, an
 // uncaught exception) is a finding. Built by `make fuzz` with clang (-fsanitize=fuzzer,address,undefined).
@@ -54,11 +55,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       landscape::readMapServer(scratch() + "/f.yaml");
       return 0;
     }
-    const std::string ext = target == "kitti" ? ".bin" : "." + target;
+    const std::string ext = target == "kitti"       ? ".bin"
+                            : target == "carmen-gz" ? ".log.gz"
+                                                    : "." + target;
     const std::string path = scratch() + "/input" + ext;
     writeFile(path, data, size);
     if (target == "cmu") readLog(path, Format::Cmu);
-    else if (target == "carmen") readLog(path, Format::Carmen);
+    else if (target == "carmen" || target == "carmen-gz") readLog(path, Format::Carmen);
+    else if (target == "bag") readLog(path, Format::RosBag);
     else if (target == "dpslam") readLog(path, Format::Dpslam);
     else if (target == "pcd") landscape::loadCloud(path, Format::Pcd);
     else if (target == "ply") landscape::loadCloud(path, Format::Ply);
