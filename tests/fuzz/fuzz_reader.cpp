@@ -55,19 +55,25 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       landscape::readMapServer(scratch() + "/f.yaml");
       return 0;
     }
-    const std::string ext = target == "kitti"       ? ".bin"
-                            : target == "carmen-gz" ? ".log.gz"
-                                                    : "." + target;
+    const std::string ext = target == "kitti" ? ".bin" : target == "carmen-gz" ? ".log.gz" : "." + target;
     const std::string path = scratch() + "/input" + ext;
     writeFile(path, data, size);
-    if (target == "cmu") readLog(path, Format::Cmu);
-    else if (target == "carmen" || target == "carmen-gz") readLog(path, Format::Carmen);
-    else if (target == "bag") readLog(path, Format::RosBag);
-    else if (target == "dpslam") readLog(path, Format::Dpslam);
-    else if (target == "pcd") landscape::loadCloud(path, Format::Pcd);
-    else if (target == "ply") landscape::loadCloud(path, Format::Ply);
-    else if (target == "csv") landscape::loadCloud(path, Format::Csv);
-    else if (target == "kitti") landscape::loadCloud(path, Format::Kitti);
+    if (target == "cmu")
+      readLog(path, Format::Cmu);
+    else if (target == "carmen" || target == "carmen-gz")
+      readLog(path, Format::Carmen);
+    else if (target == "bag")
+      readLog(path, Format::RosBag);
+    else if (target == "dpslam")
+      readLog(path, Format::Dpslam);
+    else if (target == "pcd")
+      landscape::loadCloud(path, Format::Pcd);
+    else if (target == "ply")
+      landscape::loadCloud(path, Format::Ply);
+    else if (target == "csv")
+      landscape::loadCloud(path, Format::Csv);
+    else if (target == "kitti")
+      landscape::loadCloud(path, Format::Kitti);
   } catch (const landscape::InputError&) {
     // the one expected answer to bad input
   }
