@@ -34,8 +34,10 @@ CLI::Validator autoOrNumber(double min, const std::string& unit) {
         char* end = nullptr;
         const double v = std::strtod(value.c_str(), &end);
         if (end != value.c_str() && *end == '\0' && std::isfinite(v) && v >= min) return {};
+        char least[32];
+        std::snprintf(least, sizeof least, "%g", min);
         const std::string bound =
-            std::isfinite(min) ? " of at least " + std::to_string(min) + " " + unit : " (" + unit + ")";
+            std::isfinite(min) ? " of at least " + std::string(least) + " " + unit : " (" + unit + ")";
         return "'" + value + "' is neither " + kAuto + " nor a number" + bound;
       },
       "AUTO|NUMBER");

@@ -22,16 +22,19 @@ void addMapOptions(CLI::App& cmd, MapOutputOptions& o) {
   char leaf[96];
   std::snprintf(leaf, sizeof leaf, "auto: %g for 2D logs, %g for 3D sequences", MapSettings{}.resolution,
                 kSequenceMapResolution);
+  char bound[32];
+  std::snprintf(bound, sizeof bound, "%g", kMaxMapResolution);
+  const std::string maximum = bound;
   cmd.add_option("--resolution", o.resolution, "map: OctoMap leaf size, m (" + std::string(leaf) + ")")
       ->capture_default_str()
-      ->check(autoOrNumber(kMinMapResolution, "m") &
-              CLI::Validator(
-                  [](std::string& v) {
-                    return v == kAuto || std::atof(v.c_str()) <= kMaxMapResolution
-                               ? std::string()
-                               : "more than " + std::to_string(kMaxMapResolution) + " m";
-                  },
-                  "AT MOST " + std::to_string(kMaxMapResolution)));
+      ->check(autoOrNumber(kMinMapResolution, "m") & CLI::Validator(
+                                                         [maximum](std::string& v) {
+                                                           return v == kAuto || std::atof(v.c_str()) <=
+                                                                                    kMaxMapResolution
+                                                                      ? std::string()
+                                                                      : "more than " + maximum + " m";
+                                                         },
+                                                         "AT MOST " + maximum));
   cmd.add_option("--prob-hit", o.map.prob_hit, "map: P(occupied) of a return")
       ->capture_default_str()
       ->check(CLI::Range(0.5, 1.0));
@@ -92,7 +95,8 @@ void addSequenceOptions(CLI::App& cmd, SequenceOptions& o) {
   cmd.add_option("--ground", p.ground_threshold, "3D sequences: ground plane distance, m (0: no ground)")
       ->capture_default_str();
   std::string presets;
-  for (const auto& n : lidarNames()) presets += (presets.empty() ? "" : ", ") + n;
+  for (const auto& n : lidarNames())
+    if (n != kAuto && n != "none") presets += (presets.empty() ? "" : ", ") + n;
   cmd.add_option("--lidar", o.lidar,
                  "3D sequences: the LiDAR, for the filter's range images: auto (read from the first frame: "
                  "rings, columns, elevations), none, or a preset: " +
