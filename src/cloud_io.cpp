@@ -536,4 +536,22 @@ void savePcdAtomic(const std::string& path, const Cloud& cloud) {
   file.commit();
 }
 
+namespace {
+Eigen::Isometry3f viewpoint(const Cloud& cloud) {
+  return Eigen::Translation3f(cloud.sensor_origin_.head<3>()) * cloud.sensor_orientation_.normalized();
+}
+}  // namespace
+
+Cloud inWorldFrame(const Cloud& sensor_frame) {
+  Cloud world = sensor_frame;
+  const Eigen::Isometry3f pose = viewpoint(world);
+  for (auto& p : world.points) p.getVector3fMap() = pose * p.getVector3fMap();
+  return world;
+}
+
+void intoSensorFrame(Cloud& world_frame) {
+  const Eigen::Isometry3f inverse = viewpoint(world_frame).inverse();
+  for (auto& p : world_frame.points) p.getVector3fMap() = inverse * p.getVector3fMap();
+}
+
 }  // namespace landscape

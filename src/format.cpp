@@ -11,24 +11,25 @@
 #include <string_view>
 
 #include "landscape/error.h"
+#include "name_table.h"
 
 namespace landscape {
 namespace fs = std::filesystem;
 
 namespace {
-const std::vector<std::pair<Format, std::string>>& formatTable() {
-  static const std::vector<std::pair<Format, std::string>> table = {{Format::Auto, "auto"},
-                                                                    {Format::Cmu, "cmu"},
-                                                                    {Format::Carmen, "carmen"},
-                                                                    {Format::Dpslam, "dpslam"},
-                                                                    {Format::RosBag, "bag"},
-                                                                    {Format::Pcd, "pcd"},
-                                                                    {Format::Ply, "ply"},
-                                                                    {Format::Csv, "csv"},
-                                                                    {Format::Kitti, "kitti"},
-                                                                    {Format::DynamicMap, "dynamicmap"},
-                                                                    {Format::KittiSequence, "kitti-sequence"},
-                                                                    {Format::CloudFolder, "cloud-folder"}};
+const NameTable<Format>& formatTable() {
+  static const NameTable<Format> table = {{Format::Auto, "auto"},
+                                          {Format::Cmu, "cmu"},
+                                          {Format::Carmen, "carmen"},
+                                          {Format::Dpslam, "dpslam"},
+                                          {Format::RosBag, "bag"},
+                                          {Format::Pcd, "pcd"},
+                                          {Format::Ply, "ply"},
+                                          {Format::Csv, "csv"},
+                                          {Format::Kitti, "kitti"},
+                                          {Format::DynamicMap, "dynamicmap"},
+                                          {Format::KittiSequence, "kitti-sequence"},
+                                          {Format::CloudFolder, "cloud-folder"}};
   return table;
 }
 
@@ -99,23 +100,11 @@ Format detectText(const std::string& path, const std::string& head) {
 }
 }  // namespace
 
-std::string formatName(Format format) {
-  for (const auto& [f, name] : formatTable())
-    if (f == format) return name;
-  return "unknown";
-}
+std::string formatName(Format format) { return nameIn(formatTable(), format, "unknown"); }
 
-std::vector<std::string> formatNames() {
-  std::vector<std::string> names;
-  for (const auto& entry : formatTable()) names.push_back(entry.second);
-  return names;
-}
+std::vector<std::string> formatNames() { return namesIn(formatTable()); }
 
-Format parseFormat(const std::string& name) {
-  for (const auto& [f, n] : formatTable())
-    if (n == lower(name)) return f;
-  throw std::invalid_argument("unknown format '" + name + "'");
-}
+Format parseFormat(const std::string& name) { return valueIn(formatTable(), lower(name), "format", name); }
 
 bool isLaserLog(Format format) {
   return format == Format::Cmu || format == Format::Carmen || format == Format::Dpslam ||

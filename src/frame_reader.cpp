@@ -7,14 +7,15 @@
 #include "landscape/line_source.h"
 #include "landscape/scan_cloud.h"
 #include "landscape/trajectory.h"
+#include "name_table.h"
 
 namespace landscape {
 namespace fs = std::filesystem;
 
 namespace {
 
-const std::vector<std::pair<PointsFrame, std::string>>& pointsFrameTable() {
-  static const std::vector<std::pair<PointsFrame, std::string>> table = {
+const NameTable<PointsFrame>& pointsFrameTable() {
+  static const NameTable<PointsFrame> table = {
       {PointsFrame::Auto, "auto"}, {PointsFrame::World, "world"}, {PointsFrame::Sensor, "sensor"}};
   return table;
 }
@@ -29,14 +30,6 @@ PointsFrame resolvePointsFrame(const std::string& path, Format format, PointsFra
                      "--points-frame world is for DynamicMap and cloud folders; " + formatName(format) +
                          " points are in the sensor frame");
   return PointsFrame::Sensor;
-}
-
-/// World-frame points into the sensor frame of `cloud`'s pose: p_s = R^T (p_w - t).
-void worldToSensor(Cloud& cloud) {
-  const Eigen::Isometry3f sensor =
-      Eigen::Translation3f(cloud.sensor_origin_.head<3>()) * cloud.sensor_orientation_.normalized();
-  const Eigen::Isometry3f inverse = sensor.inverse();
-  for (auto& p : cloud.points) p.getVector3fMap() = inverse * p.getVector3fMap();
 }
 
 /// Rows of 12 numbers (a 3x4 row-major [R | t]), KITTI's poses.txt and calib.txt's "Tr:".
@@ -110,22 +103,12 @@ std::vector<Eigen::Isometry3d> readKittiPoses(const std::string& folder) {
 
 }  // namespace
 
-std::string pointsFrameName(PointsFrame frame) {
-  for (const auto& [f, name] : pointsFrameTable())
-    if (f == frame) return name;
-  return "?";
-}
+std::string pointsFrameName(PointsFrame frame) { return nameIn(pointsFrameTable(), frame, "?"); }
 
-std::vector<std::string> pointsFrameNames() {
-  std::vector<std::string> names;
-  for (const auto& entry : pointsFrameTable()) names.push_back(entry.second);
-  return names;
-}
+std::vector<std::string> pointsFrameNames() { return namesIn(pointsFrameTable()); }
 
 PointsFrame parsePointsFrame(const std::string& name) {
-  for (const auto& [f, n] : pointsFrameTable())
-    if (n == name) return f;
-  throw std::invalid_argument("unknown points frame '" + name + "'");
+  return valueIn(pointsFrameTable(), name, "points frame");
 }
 
 FrameReader::FrameReader(const std::string& path, Format format, const BagTopics& topics, PointsFrame points)
@@ -181,7 +164,7 @@ bool FrameReader::next(Frame& frame) {
         Eigen::Vector4f(pose.translation().x(), pose.translation().y(), pose.translation().z(), 0.0f);
     frame.cloud.sensor_orientation_ = Eigen::Quaternionf(pose.linear()).normalized();
   }
-  if (points_ == PointsFrame::World) worldToSensor(frame.cloud);
+  if (points_ == PointsFrame::World) intoSensorFrame(frame.cloud);
   frame.index = next_file_;
   frame.timestamp = stamps_.empty() ? static_cast<double>(next_file_) : stamps_[next_file_];
   frame.beams = frame.cloud.size();

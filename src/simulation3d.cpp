@@ -316,16 +316,6 @@ void writeBinary(const std::string& path, const void* data, std::size_t bytes) {
   file.commit();
 }
 
-/// The DynamicMap benchmark's frame: the points moved by the cloud's own pose (VIEWPOINT, here the
-/// odometry) into the world, the pose kept as the rays' origin.
-Cloud inWorldFrame(const Cloud& sensor_frame) {
-  Cloud world = sensor_frame;
-  const Eigen::Isometry3f pose =
-      Eigen::Translation3f(world.sensor_origin_.head<3>()) * world.sensor_orientation_.normalized();
-  for (auto& p : world.points) p.getVector3fMap() = pose * p.getVector3fMap();
-  return world;
-}
-
 std::string numbered(const std::string& folder, const char* sub, int index, const char* extension) {
   char name[32];
   std::snprintf(name, sizeof name, "%06d", index);

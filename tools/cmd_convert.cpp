@@ -1,15 +1,12 @@
 // `landscape convert FILE --out DIR`: one PCD per scan (VIEWPOINT = sensor pose; --dynamicmap:
 // the benchmark's pcd/NNNNNN.pcd with world-frame points) and, with --merged, all scans in the
 // odometry frame in one PCD.
-#include <pcl/common/transforms.h>
-
 #include <cstdio>
 #include <iostream>
 
 #include "commands.h"
 #include "landscape/atomic_output.h"
 #include "landscape/frame_reader.h"
-#include "landscape/scan_cloud.h"
 
 namespace landscape::cli {
 namespace {
@@ -31,11 +28,7 @@ std::string frameName(std::size_t index) {
 }
 
 /// Appends `frame` mapped into the odometry frame by its sensor pose.
-void appendInOdometryFrame(const Cloud& frame, Cloud& merged) {
-  Cloud moved;
-  pcl::transformPointCloud(frame, moved, sensorPose(frame).cast<float>().matrix());
-  merged += moved;
-}
+void appendInOdometryFrame(const Cloud& frame, Cloud& merged) { merged += inWorldFrame(frame); }
 
 void runConvert(const ConvertOptions& opt) {
   FrameReader reader(opt.input, opt.format, opt.topics, opt.points_frame);
@@ -46,11 +39,7 @@ void runConvert(const ConvertOptions& opt) {
   Progress progress("convert: frame", reader.knownFrameCount());
   while (reader.next(frame)) {
     if (opt.dynamicmap) {
-      Cloud world;
-      pcl::transformPointCloud(frame.cloud, world, sensorPose(frame.cloud).cast<float>().matrix());
-      world.sensor_origin_ = frame.cloud.sensor_origin_;  // the rays' origin
-      world.sensor_orientation_ = frame.cloud.sensor_orientation_;
-      savePcdAtomic(out.stagedPath("pcd/" + frameName(frame.index)), world);
+      savePcdAtomic(out.stagedPath("pcd/" + frameName(frame.index)), inWorldFrame(frame.cloud));
     } else {
       savePcdAtomic(out.stagedPath(frameName(frame.index)), frame.cloud);
     }

@@ -48,6 +48,9 @@ struct MapCommandOptions {
 /// The file the KTH DynamicMap benchmark's scripts read a method's cleaned map from
 /// (`<sequence>/<method>_output.pcd`, as DUFOMap writes dufomap_output.pcd).
 constexpr const char* kBenchmarkOutput = "landscape_output.pcd";
+std::string benchmarkOutputPath(const MapCommandOptions& opt) {
+  return (std::filesystem::path(opt.input) / kBenchmarkOutput).string();
+}
 
 /// The points of a frame in the map frame.
 std::vector<Eigen::Vector3f> worldPoints(const Cloud& cloud) {
@@ -74,7 +77,7 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
         "--trajectory and --labels are for laser logs; a point sequence carries its poses (VIEWPOINT)");
   if (opt.benchmark_output && format != Format::DynamicMap)
     throw CLI::ValidationError("--benchmark-output is for a DynamicMap sequence (pcd/NNNNNN.pcd)");
-  if (opt.benchmark_output) checkOutputPath((std::filesystem::path(opt.input) / kBenchmarkOutput).string());
+  if (opt.benchmark_output) checkOutputPath(benchmarkOutputPath(opt));
   const bool classify = opt.removal != Removal::OctoMap;
   const SequenceClassifierParams sequence =
       opt.sequence.params(firstFrame(opt.input, format, opt.points_frame));
@@ -172,7 +175,7 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
         .writePng(out.stagedPath("map.png"));
   std::unique_ptr<AtomicFile> benchmark;
   if (opt.benchmark_output) {
-    benchmark = std::make_unique<AtomicFile>((std::filesystem::path(opt.input) / kBenchmarkOutput).string());
+    benchmark = std::make_unique<AtomicFile>(benchmarkOutputPath(opt));
     writeMapPoints(benchmark->temporaryPath(), benchmark->path(), kept);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -204,9 +207,7 @@ void runSequenceMap(MapCommandOptions& opt, Format format) {
               frames ? insert_ms / frames : 0.0);
   std::printf("wrote %s/{map.bt,%s%sstatic_points.pcd,removed_points.pcd,map.json}%s\n", opt.out.c_str(),
               opt.map.ot ? "map.ot," : "", opt.map.png ? "map.png," : "",
-              opt.benchmark_output
-                  ? (" and " + (std::filesystem::path(opt.input) / kBenchmarkOutput).string()).c_str()
-                  : "");
+              opt.benchmark_output ? (" and " + benchmarkOutputPath(opt)).c_str() : "");
 }
 
 void runMap(MapCommandOptions& opt) {

@@ -1,11 +1,11 @@
 #pragma once
 /// \file cloud_io.h  Single-cloud readers (PCD, PLY, CSV, KITTI) and PCD/cloud writers.
 
+#include <pcl/point_cloud.h>
+
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <pcl/point_cloud.h>
 
 #include "landscape/format.h"
 #include "landscape/point_types.h"
@@ -47,5 +47,12 @@ std::vector<std::string> listSequenceFrames(const std::string& folder, const std
 /// \brief Writes a binary PCD atomically (temporary file, then rename); VIEWPOINT is the
 /// cloud's sensor pose. \throws OutputError when it cannot be written.
 void savePcdAtomic(const std::string& path, const Cloud& cloud);
+
+/// \brief The KTH DynamicMap benchmark's frame of a sensor-frame cloud: its points moved by its
+/// own pose (VIEWPOINT) into the world, the pose kept as the rays' origin.
+Cloud inWorldFrame(const Cloud& sensor_frame);
+/// \brief The inverse: world-frame points moved into the sensor frame of the cloud's pose,
+/// p_s = R^T (p_w - t), in place.
+void intoSensorFrame(Cloud& world_frame);
 
 }  // namespace landscape
