@@ -11,6 +11,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(LANDSCAPE_BUILD_TESTS "Build the tests" ON)
 option(LANDSCAPE_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(LANDSCAPE_FUZZ "Build only the libFuzzer targets of the readers (needs clang)" OFF)
+option(LANDSCAPE_BUILD_PYTHON "Build the Python package (pybind11)" ON)
 option(LANDSCAPE_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 if(LANDSCAPE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
@@ -43,78 +44,109 @@ if(LANDSCAPE_FUZZ)
   return()
 endif()
 
-# ---- core library -----------------------------------------------------------
+# ---- the library, one target per module -----------------------------------
+# src/<module>/ and include/landscape/<module>/; each module links the modules it uses, so a user
+# of the filter (classifier) does not link the simulators. landscape_slam::landscape_slam is all
+# of them. Private headers (plumbing) live in src/ and are not installed.
+set(LANDSCAPE_MODULES core io registration classifier map slam sim eval viz pipeline)
+function(landscape_module name)
+  cmake_parse_arguments(M "" "" "SOURCES;DEPENDS;LIBRARIES" ${ARGN})
+  add_library(landscape_slam_${name} STATIC ${M_SOURCES})
+  add_library(landscape_slam::${name} ALIAS landscape_slam_${name})
+  set_target_properties(landscape_slam_${name} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)
+  target_compile_features(landscape_slam_${name} PUBLIC cxx_std_17)
+  target_include_directories(landscape_slam_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  set(deps "")
+  foreach(d ${M_DEPENDS})
+    list(APPEND deps landscape_slam_${d})
+  endforeach()
+  target_link_libraries(landscape_slam_${name} PUBLIC ${deps} PRIVATE ${M_LIBRARIES} $<BUILD_INTERFACE:landscape_warnings>)
+endfunction()
+
 # The bag reader alone sees the ROS headers (cmake/rosbag.cmake).
-add_library(landscape_rosbag_reader OBJECT src/rosbag_reader.cpp)
+add_library(landscape_rosbag_reader OBJECT src/io/rosbag_reader.cpp)
 target_compile_features(landscape_rosbag_reader PRIVATE cxx_std_17)
-target_include_directories(landscape_rosbag_reader PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(landscape_rosbag_reader PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(landscape_rosbag_reader SYSTEM PRIVATE ${LANDSCAPE_ROSBAG_INCLUDE_DIRS})
 target_link_libraries(landscape_rosbag_reader PRIVATE Eigen3::Eigen landscape_warnings)
 set_target_properties(landscape_rosbag_reader PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_library(landscape_slam
-  src/error.cpp
-  src/line_source.cpp
-  src/format.cpp
-  src/log_readers.cpp
-  src/cloud_io.cpp
-  src/frame_reader.cpp
-  src/atomic_output.cpp
-  src/occupancy_grid.cpp
-  src/labels.cpp
-  src/trajectory.cpp
-  src/image.cpp
-  src/simulation.cpp
-  src/simulation3d.cpp
-  src/evaluation.cpp
-  src/point_index.cpp
-  src/landscape_classifier.cpp
-  src/scan_classifier.cpp
-  src/cmu_writer.cpp
-  src/registration.cpp
-  src/log_noise.cpp
-  src/correlative_matcher.cpp
-  src/occupancy_map.cpp
-  src/voxel_nodes.cpp
-  src/ground.cpp
-  src/sequence_classifier.cpp
-  src/lidar.cpp
-  src/pose_graph.cpp
-  src/slam2d.cpp
-  src/slam3d.cpp
-  filters/src/landscape_filter.cpp
-  $<TARGET_OBJECTS:landscape_rosbag_reader>
-)
-add_library(landscape_slam::landscape_slam ALIAS landscape_slam)
-target_compile_features(landscape_slam PUBLIC cxx_std_17)
-target_include_directories(landscape_slam PUBLIC
+landscape_module(core
+  SOURCES src/core/error.cpp src/core/line_source.cpp src/core/format.cpp src/core/atomic_output.cpp
+          src/core/labels.cpp src/core/trajectory.cpp src/core/point_index.cpp src/core/voxel_nodes.cpp
+          src/core/progress.cpp
+  LIBRARIES ZLIB::ZLIB)
+landscape_module(io
+  SOURCES src/io/log_readers.cpp src/io/cloud_io.cpp src/io/frame_reader.cpp src/io/cmu_writer.cpp
+          src/io/lidar.cpp $<TARGET_OBJECTS:landscape_rosbag_reader>
+  DEPENDS core
+  LIBRARIES ${LANDSCAPE_ROSBAG_LIBRARIES})
+landscape_module(registration
+  SOURCES src/registration/registration.cpp src/registration/correlative_matcher.cpp
+  DEPENDS core)
+landscape_module(classifier
+  SOURCES src/classifier/landscape_classifier.cpp src/classifier/scan_classifier.cpp
+          src/classifier/sequence_classifier.cpp src/classifier/ground.cpp filters/src/landscape_filter.cpp
+  DEPENDS core io registration)
+landscape_module(map
+  SOURCES src/map/occupancy_map.cpp src/map/occupancy_grid.cpp
+  DEPENDS core io
+  LIBRARIES PNG::PNG yaml-cpp)
+landscape_module(slam
+  SOURCES src/slam/pose_graph.cpp src/slam/slam2d.cpp src/slam/slam3d.cpp
+  DEPENDS core registration classifier
+  LIBRARIES Ceres::ceres)
+landscape_module(sim
+  SOURCES src/sim/simulation.cpp src/sim/simulation3d.cpp src/sim/log_noise.cpp
+  DEPENDS core io map)
+landscape_module(eval
+  SOURCES src/eval/evaluation.cpp
+  DEPENDS core io map)
+landscape_module(viz
+  SOURCES src/viz/image.cpp
+  DEPENDS core map
+  LIBRARIES PNG::PNG)
+landscape_module(pipeline
+  SOURCES src/pipeline/map_products.cpp src/pipeline/log_slam.cpp src/pipeline/sequence_slam.cpp
+          src/pipeline/sequence_map.cpp src/pipeline/log_map.cpp src/pipeline/log_classify.cpp
+          src/pipeline/register_files.cpp
+  DEPENDS core io registration classifier map slam viz
+  LIBRARIES nlohmann_json::nlohmann_json)
+
+# core carries the include folders and the third-party libraries every module's headers use.
+target_include_directories(landscape_slam_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/filters/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # PCL's and OctoMap's variables carry absolute paths (VTK, Qt, OpenNI through pcl_io): they are
-# used for the build only. Installed, the target names the PCL and OctoMap libraries it links and
+# used for the build only. Installed, the targets name the PCL and OctoMap libraries they link and
 # landscape_slamConfig.cmake finds the PCL components the public headers need (common, kdtree,
 # search, filters: no VTK, so a downstream project(app CXX) works) and adds their include dirs.
 set(LANDSCAPE_INSTALLED_LIBRARIES pcl_common pcl_kdtree pcl_octree pcl_search pcl_filters pcl_features
   pcl_registration pcl_sample_consensus pcl_segmentation pcl_io octomap octomath)
-target_include_directories(landscape_slam SYSTEM PUBLIC "$<BUILD_INTERFACE:${PCL_INCLUDE_DIRS};${OCTOMAP_INCLUDE_DIRS}>")
-target_link_libraries(landscape_slam
+target_include_directories(landscape_slam_core SYSTEM PUBLIC "$<BUILD_INTERFACE:${PCL_INCLUDE_DIRS};${OCTOMAP_INCLUDE_DIRS}>")
+target_link_libraries(landscape_slam_core
   PUBLIC "$<BUILD_INTERFACE:${PCL_LIBRARIES};${OCTOMAP_LIBRARIES}>"
-         "$<INSTALL_INTERFACE:${LANDSCAPE_INSTALLED_LIBRARIES}>" Eigen3::Eigen
-  PRIVATE ZLIB::ZLIB PNG::PNG Ceres::ceres yaml-cpp ${LANDSCAPE_ROSBAG_LIBRARIES} $<BUILD_INTERFACE:landscape_warnings>)
+         "$<INSTALL_INTERFACE:${LANDSCAPE_INSTALLED_LIBRARIES}>" Eigen3::Eigen)
 set(LANDSCAPE_PCL_DEFINITIONS "")
 foreach(definition ${PCL_DEFINITIONS})
   string(REGEX REPLACE "^-D" "" definition "${definition}")
   list(APPEND LANDSCAPE_PCL_DEFINITIONS "${definition}")
 endforeach()
 if(LANDSCAPE_PCL_DEFINITIONS)
-  target_compile_definitions(landscape_slam PUBLIC "$<BUILD_INTERFACE:${LANDSCAPE_PCL_DEFINITIONS}>")
+  target_compile_definitions(landscape_slam_core PUBLIC "$<BUILD_INTERFACE:${LANDSCAPE_PCL_DEFINITIONS}>")
 endif()
-set_target_properties(landscape_slam PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_library(landscape_slam INTERFACE)
+add_library(landscape_slam::landscape_slam ALIAS landscape_slam)
+foreach(m ${LANDSCAPE_MODULES})
+  target_link_libraries(landscape_slam INTERFACE landscape_slam_${m})
+endforeach()
 
 # ---- command-line tool ------------------------------------------------------
 add_executable(landscape
   tools/landscape.cpp
+  tools/cli_common.cpp
   tools/cmd_info.cpp
   tools/cmd_convert.cpp
   tools/cmd_simulate.cpp
@@ -123,13 +155,18 @@ add_executable(landscape
   tools/cmd_register.cpp
   tools/cmd_slam.cpp
   tools/cmd_map.cpp
-  tools/map_outputs.cpp
+  tools/map_options.cpp
 )
 target_link_libraries(landscape PRIVATE landscape_slam CLI11::CLI11
   nlohmann_json::nlohmann_json landscape_warnings)
+target_include_directories(landscape PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
 # ---- install + export -------------------------------------------------------
-install(TARGETS landscape_slam landscape EXPORT landscape_slamTargets
+set(LANDSCAPE_MODULE_TARGETS "")
+foreach(m ${LANDSCAPE_MODULES})
+  list(APPEND LANDSCAPE_MODULE_TARGETS landscape_slam_${m})
+endforeach()
+install(TARGETS landscape_slam ${LANDSCAPE_MODULE_TARGETS} landscape EXPORT landscape_slamTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
@@ -145,6 +182,16 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/landscape_slamConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/landscape_slamConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/landscape_slam)
 
+# ---- Python package ---------------------------------------------------------
+# Debian's interpreter (python3-numpy and python3-pytest are installed for it), not one found
+# first on PATH (pyenv, a virtualenv without numpy), unless PYTHON_EXECUTABLE is given.
+if(LANDSCAPE_BUILD_PYTHON)
+  if(NOT PYTHON_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python for the landscape package")
+  endif()
+  add_subdirectory(python)
+endif()
+
 if(LANDSCAPE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
@@ -158,3 +205,7 @@ target_link_libraries(results_classifier PRIVATE landscape_slam landscape_warnin
 add_executable(results_registration tools/results_registration.cpp)
 target_link_libraries(results_registration PRIVATE landscape_slam landscape_warnings)
 target_compile_definitions(results_registration PRIVATE LANDSCAPE_SHARED_DATA="${LANDSCAPE_SHARED_DATA}")
+foreach(t results_3d results_classifier results_registration)
+  target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(${t} PRIVATE CLI11::CLI11)
+endforeach()

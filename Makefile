@@ -23,11 +23,12 @@ build: configure
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
-# The whole gtest suite under ASan + UBSan (separate build folder, no benchmarks; the downstream
+# The whole gtest suite under ASan + UBSan (separate build folder, no benchmarks, no Python
+# package: an instrumented extension needs the ASan runtime preloaded into python; the downstream
 # packaging test runs in `make test`). Any report fails the run.
 SANITIZE_BUILD ?= build-sanitize
 test-sanitize: deps
-	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLANDSCAPE_SANITIZE=ON -DLANDSCAPE_BUILD_BENCHMARKS=OFF
+	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLANDSCAPE_SANITIZE=ON -DLANDSCAPE_BUILD_BENCHMARKS=OFF -DLANDSCAPE_BUILD_PYTHON=OFF
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
 	cd $(SANITIZE_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_odr_violation=0 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \

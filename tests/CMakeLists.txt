@@ -11,6 +11,7 @@ function(landscape_test name)
   add_executable(${name} ${name}.cpp test_support.cpp)
   target_link_libraries(${name} PRIVATE landscape_slam GTest::gtest GTest::gtest_main landscape_warnings)
   target_compile_definitions(${name} PRIVATE ${LANDSCAPE_TEST_DEFINITIONS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   add_dependencies(${name} landscape)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
@@ -30,9 +31,15 @@ target_link_libraries(test_slam PRIVATE ZLIB::ZLIB)  # writes a gzip log
 landscape_test(test_occupancy_map)
 landscape_test(test_real_3d)  # the real KITTI 00 frames of ../shared/data/semantickitti-00
 landscape_test(test_filter_custom_point)
+landscape_test(test_windowed_stream)
 landscape_test(test_rosbag)  # writes small bags with rosbag_storage
 target_include_directories(test_rosbag SYSTEM PRIVATE ${LANDSCAPE_ROSBAG_INCLUDE_DIRS})
 target_link_libraries(test_rosbag PRIVATE ${LANDSCAPE_ROSBAG_LIBRARIES})
+
+# Every C++ source formatted as .clang-format says (a diff fails).
+find_program(CLANG_FORMAT clang-format REQUIRED)
+add_test(NAME clang_format COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DCLANG_FORMAT=${CLANG_FORMAT}
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/format_check.cmake)
 
 # The installed package, used from a separate project through find_package().
 add_test(NAME downstream_find_package
@@ -43,6 +50,16 @@ add_test(NAME downstream_find_package
     -DLOG=${LANDSCAPE_SHARED_DATA}/cmu16833/robotdata1.log
     -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run.cmake)
 set_tests_properties(downstream_find_package PROPERTIES TIMEOUT 900)
+
+# The Python package's tests (pytest on build/python), on the real data too.
+if(LANDSCAPE_BUILD_PYTHON)
+  add_test(NAME python_package COMMAND ${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_package PROPERTIES TIMEOUT 900 ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;LANDSCAPE_CLI=$<TARGET_FILE:landscape>;LANDSCAPE_SHARED_DATA=${LANDSCAPE_SHARED_DATA};LANDSCAPE_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+  add_test(NAME python_pip_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python/pip_install.sh
+    ${PYTHON_EXECUTABLE} ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  set_tests_properties(python_pip_install PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+endif()
 
 if(LANDSCAPE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

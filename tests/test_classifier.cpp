@@ -5,11 +5,11 @@
 #include <cmath>
 #include <random>
 
-#include "landscape/evaluation.h"
-#include "landscape/landscape_classifier.h"
-#include "landscape/log_reader.h"
-#include "landscape/scan_classifier.h"
-#include "landscape/simulation.h"
+#include "landscape/classifier/landscape_classifier.h"
+#include "landscape/classifier/scan_classifier.h"
+#include "landscape/eval/evaluation.h"
+#include "landscape/io/log_reader.h"
+#include "landscape/sim/simulation.h"
 #include "test_support.h"
 
 using namespace landscape;
@@ -157,7 +157,8 @@ namespace {
 /// corridor closed 8 m ahead and behind: nothing moves, and far down the corridor its walls are
 /// seen edge-on (incidence beyond 83 deg, one beam's return metres from the next's).
 std::vector<Scan> turningInACorridor(std::size_t scans) {
-  const std::vector<std::array<double, 4>> walls{{-8, 0.7, 8, 0.7}, {-8, -0.7, 8, -0.7}, {8, -0.7, 8, 0.7}, {-8, -0.7, -8, 0.7}};
+  const std::vector<std::array<double, 4>> walls{
+      {-8, 0.7, 8, 0.7}, {-8, -0.7, 8, -0.7}, {8, -0.7, 8, 0.7}, {-8, -0.7, -8, 0.7}};
   std::vector<Scan> out(scans);
   for (std::size_t s = 0; s < scans; ++s) {
     Scan& scan = out[s];

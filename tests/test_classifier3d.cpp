@@ -1,23 +1,24 @@
 // The landscape classifier on 3D LiDAR frames: voxel nodes, the ground plane, the range-image
 // free-space evidence, and the whole FrameStreamClassifier scored per point on the simulated
 // street against the simulator's own labels.
-#include <algorithm>
-
 #include <gtest/gtest.h>
 #include <pcl/point_types.h>
 
+#include <algorithm>
+
+#include "landscape/classifier/ground.h"
+#include "landscape/classifier/sequence_classifier.h"
+#include "landscape/core/trajectory.h"
+#include "landscape/core/voxel_nodes.h"
 #include "landscape/filters/landscape_filter.h"
-#include "landscape/ground.h"
-#include "landscape/sequence_classifier.h"
-#include "landscape/simulation3d.h"
-#include "landscape/trajectory.h"
-#include "landscape/voxel_nodes.h"
+#include "landscape/sim/simulation3d.h"
 
 using namespace landscape;
 
 TEST(VoxelNodes, OneNodePerVoxelAtTheCentroidOfItsPoints) {
   // two voxels of 1 m (the pose shifts the grid by half a voxel in x)
-  const std::vector<Eigen::Vector3f> points = {{0.1f, 0.2f, 0.2f}, {0.3f, 0.4f, 0.4f}, {0.7f, 0.2f, 0.2f}, {0.2f, 1.5f, 0.5f}};
+  const std::vector<Eigen::Vector3f> points = {
+      {0.1f, 0.2f, 0.2f}, {0.3f, 0.4f, 0.4f}, {0.7f, 0.2f, 0.2f}, {0.2f, 1.5f, 0.5f}};
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.translation() = Eigen::Vector3d(0.5, 0.0, 0.0);  // x 0.1 -> 0.6, 0.3 -> 0.8, 0.7 -> 1.2
   const VoxelNodes nodes = voxelNodes(points, pose, 1.0);
@@ -34,8 +35,9 @@ TEST(Ground, TheLowestPlaneIsGroundNotACarRoofUnderTheSensor) {
     for (int y = -20; y <= 20; ++y) points.emplace_back(0.5f * x, 0.5f * y, -1.8f);  // the ground, 1.8 m down
   const std::size_t ground_points = points.size();
   for (int x = 0; x < 60; ++x)
-    for (int y = 0; y < 60; ++y) points.emplace_back(1.0f + 0.05f * x, 0.05f * y, -0.4f);  // a dense roof, 1.4 m up
-  points.emplace_back(3.0f, 3.0f, 1.0f);                                                  // a wall point
+    for (int y = 0; y < 60; ++y)
+      points.emplace_back(1.0f + 0.05f * x, 0.05f * y, -0.4f);  // a dense roof, 1.4 m up
+  points.emplace_back(3.0f, 3.0f, 1.0f);                        // a wall point
   const std::vector<std::uint8_t> ground = groundMask(points);
   std::size_t marked = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -59,7 +61,7 @@ struct Score {
 
 /// The FrameStreamClassifier on a simulated street of 16 x 512 beams, scored per point.
 Score classifyStreet(const SequenceClassifierParams& base, std::size_t* frames_out = nullptr) {
-  sim3d::SceneSettings settings = sim3d::namedScene("street");
+  sim3d::SceneParams settings = sim3d::namedScene("street");
   settings.frames = 24;
   settings.lidar.rings = 16;
   settings.lidar.columns = 512;
@@ -81,10 +83,14 @@ Score classifyStreet(const SequenceClassifierParams& base, std::size_t* frames_o
       EXPECT_EQ(c.evidence.size(), dynamic.size());
       for (std::size_t i = 0; i < c.labels.size(); ++i) {
         const bool said = c.labels[i] == Label::Dynamic;
-        if (said && dynamic[i]) ++score.tp;
-        else if (said) ++score.fp;
-        else if (dynamic[i]) ++score.fn;
-        else ++score.tn;
+        if (said && dynamic[i])
+          ++score.tp;
+        else if (said)
+          ++score.fp;
+        else if (dynamic[i])
+          ++score.fn;
+        else
+          ++score.tn;
         EXPECT_NE(c.labels[i], Label::Invalid);
         if (c.evidence[i] == Evidence::GroundContact) {
           EXPECT_EQ(c.labels[i], Label::Dynamic);
@@ -132,7 +138,8 @@ TEST(FrameStreamClassifier, TheFeetOfMoversInTheGroundBandAreDynamic) {
   ASSERT_GT(s.contact_dynamic + s.ground_dynamic, 100u) << "the movers reach into the ground band";
   // measured (16 x 512 beams, 24 frames): 54 of the movers' 186 points in the band found (the
   // rest lie within 5 cm of the plane), 4 static points taken for feet
-  EXPECT_GT(static_cast<double>(s.contact_dynamic), 0.2 * static_cast<double>(s.contact_dynamic + s.ground_dynamic));
+  EXPECT_GT(static_cast<double>(s.contact_dynamic),
+            0.2 * static_cast<double>(s.contact_dynamic + s.ground_dynamic));
   EXPECT_LT(5 * s.contact_static, s.contact_dynamic);
 }
 
@@ -147,7 +154,8 @@ TEST(FrameStreamClassifier, TheFreeSpaceEvidenceIsWhatFindsMostMovers) {
 
 TEST(Ate3d, IsZeroForARigidCopyAndTheRmsOfTheResidualOtherwise) {
   std::vector<Eigen::Vector3d> truth = {{0, 0, 0}, {1, 0, 0}, {2, 1, 0}, {3, 1, 1}, {4, 3, 1}};
-  const Eigen::Isometry3d T = Eigen::Translation3d(5, -2, 1) * Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, 0.3, 1).normalized());
+  const Eigen::Isometry3d T =
+      Eigen::Translation3d(5, -2, 1) * Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, 0.3, 1).normalized());
   std::vector<Eigen::Vector3d> moved;
   for (const auto& p : truth) moved.push_back(T * p);
   EXPECT_NEAR(ate3d(moved, truth), 0.0, 1e-9);
@@ -166,7 +174,7 @@ TEST(Ate3d, IsZeroForARigidCopyAndTheRmsOfTheResidualOtherwise) {
 // image set through its setters; indices in cloud order, every point either kept or removed,
 // the ground kept.
 TEST(LandscapeFilter3D, FiltersAPclPointXyzCloudOfASimulatedStreet) {
-  sim3d::SceneSettings settings = sim3d::namedScene("street");
+  sim3d::SceneParams settings = sim3d::namedScene("street");
   settings.frames = 25;  // the middle one filtered against 24 others, as a sequence's default window
   settings.lidar.rings = 16;
   settings.lidar.columns = 512;
@@ -186,7 +194,8 @@ TEST(LandscapeFilter3D, FiltersAPclPointXyzCloudOfASimulatedStreet) {
   filter.setParams(sequenceClassifierDefaults());  // a spinning LiDAR's bounds and object sizes
   filter.setNodeVoxelSize(0.3);
   filter.setGroundThreshold(0.15);
-  filter.setRangeImage(16, static_cast<float>(settings.lidar.elevation_min), static_cast<float>(settings.lidar.elevation_max), 512);
+  filter.setRangeImage(16, static_cast<float>(settings.lidar.elevation_min),
+                       static_cast<float>(settings.lidar.elevation_max), 512);
   const std::size_t middle = 12;
   filter.setInputCloud(clouds[middle]);
   std::vector<pcl::PointCloud<pcl::PointXYZ>::ConstPtr> window;
@@ -213,7 +222,8 @@ TEST(LandscapeFilter3D, FiltersAPclPointXyzCloudOfASimulatedStreet) {
   EXPECT_GT(ground, clouds[middle]->size() / 4) << "a street frame is largely ground";
   for (const int i : *removed) EXPECT_NE(filter.getEvidence()[static_cast<std::size_t>(i)], Evidence::Ground);
   ASSERT_GT(dynamic, 50u);
-  EXPECT_GT(removed_dynamic, dynamic / 3) << "removed " << removed->size() << " points, " << removed_dynamic << " of " << dynamic
-                                          << " movers";
-  EXPECT_GT(static_cast<double>(removed_dynamic), 0.8 * static_cast<double>(removed->size())) << "mostly movers removed";
+  EXPECT_GT(removed_dynamic, dynamic / 3)
+      << "removed " << removed->size() << " points, " << removed_dynamic << " of " << dynamic << " movers";
+  EXPECT_GT(static_cast<double>(removed_dynamic), 0.8 * static_cast<double>(removed->size()))
+      << "mostly movers removed";
 }

@@ -13,15 +13,15 @@
 #include <sstream>
 #include <string>
 
-#include "landscape/atomic_output.h"
-#include "landscape/error.h"
-#include "landscape/labels.h"
-#include "landscape/log_reader.h"
-#include "landscape/point_types.h"
-#include "landscape/registration.h"
-#include "landscape/scan_classifier.h"
-#include "landscape/scan_cloud.h"
-#include "landscape/trajectory.h"
+#include "core/atomic_output.h"
+#include "landscape/classifier/scan_classifier.h"
+#include "landscape/core/error.h"
+#include "landscape/core/labels.h"
+#include "landscape/core/point_types.h"
+#include "landscape/core/trajectory.h"
+#include "landscape/io/log_reader.h"
+#include "landscape/io/scan_cloud.h"
+#include "landscape/registration/registration.h"
 #include "test_support.h"
 
 using namespace landscape;
@@ -265,6 +265,21 @@ TEST(CliBadInputFiles, UnwritableOutputFolder) {
   EXPECT_NE(r.err.find("cannot create the output folder"), std::string::npos) << r.err;
   const auto proc = runCli("convert " + log + " --out /proc/landscape-out");
   EXPECT_EQ(proc.exit_code, 2) << proc.err;
+}
+
+TEST(CliOutputs, ABareFileNameIsWrittenInTheWorkingFolder) {
+  // `classify LOG --out labels.csv` failed with "cannot create the output folder" (the folder of
+  // a bare name is empty, and create_directories("") is an error)
+  TempDir dir;
+  const fs::path before = fs::current_path();
+  fs::current_path(dir.path());
+  const auto r =
+      runCli("classify " + sharedData("cmu16833/robotdata1.log") + " --out labels.csv --json run.json");
+  fs::current_path(before);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::is_regular_file(dir.file("labels.csv")));
+  EXPECT_TRUE(fs::is_regular_file(dir.file("run.json")));
+  EXPECT_EQ(countEntries(dir.path()), 2u);  // no staging file left behind
 }
 
 TEST(CliBadInputFiles, FullDiskForJson) {

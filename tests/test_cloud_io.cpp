@@ -8,10 +8,10 @@
 #include <fstream>
 #include <iterator>
 
-#include "landscape/cloud_io.h"
-#include "landscape/error.h"
-#include "landscape/frame_reader.h"
-#include "landscape/scan_cloud.h"
+#include "landscape/core/error.h"
+#include "landscape/io/cloud_io.h"
+#include "landscape/io/frame_reader.h"
+#include "landscape/io/scan_cloud.h"
 #include "test_support.h"
 
 using namespace landscape;

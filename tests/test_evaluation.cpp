@@ -6,12 +6,12 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "landscape/cloud_io.h"
-#include "landscape/error.h"
-#include "landscape/evaluation.h"
-#include "landscape/image.h"
-#include "landscape/labels.h"
-#include "landscape/trajectory.h"
+#include "landscape/core/error.h"
+#include "landscape/core/labels.h"
+#include "landscape/core/trajectory.h"
+#include "landscape/eval/evaluation.h"
+#include "landscape/io/cloud_io.h"
+#include "landscape/viz/image.h"
 #include "test_support.h"
 
 using namespace landscape;
@@ -489,7 +489,7 @@ TEST(RevisitFit, PointToLineScoreOfAKnownOffset) {
   std::vector<Pose2D> exact(61), wrong(61);
   exact[60] = {0.0, -0.05, 0.0};  // scan 60's sensor 5 cm lower: its wall lands on scan 0's
   wrong[60] = {0.0, -0.02, 0.0};  // 3 cm off
-  RevisitFitSettings s;
+  RevisitFitParams s;
   s.max_pairs = 1000;
   const RevisitFit fit = evaluateRevisitFit(scans, {exact, wrong}, s);
   ASSERT_EQ(fit.pairs, 1u);  // (0, 60) only: the other pairs are fewer than 60 scans apart

@@ -1,9 +1,8 @@
 // LandscapeFilter on a user's own point type, compiled from the template (PCL_NO_PRECOMPILE).
 #define PCL_NO_PRECOMPILE
+#include <gtest/gtest.h>
 #include <pcl/point_types.h>
 #include <pcl/register_point_struct.h>
-
-#include <gtest/gtest.h>
 
 #include "landscape/filters/landscape_filter.h"
 
@@ -12,7 +11,8 @@ struct EIGEN_ALIGN16 RadarPoint {
   float doppler;
   PCL_MAKE_ALIGNED_OPERATOR_NEW
 };
-POINT_CLOUD_REGISTER_POINT_STRUCT(RadarPoint, (float, x, x)(float, y, y)(float, z, z)(float, doppler, doppler))
+POINT_CLOUD_REGISTER_POINT_STRUCT(RadarPoint,
+                                  (float, x, x)(float, y, y)(float, z, z)(float, doppler, doppler))
 
 TEST(CustomPointType, FiltersWithPclNoPrecompile) {
   // A static wall seen twice, and one point that walks away.

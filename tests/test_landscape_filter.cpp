@@ -8,8 +8,8 @@
 #include <set>
 
 #include "landscape/filters/landscape_filter.h"
-#include "landscape/scan_cloud.h"
-#include "landscape/simulation.h"
+#include "landscape/io/scan_cloud.h"
+#include "landscape/sim/simulation.h"
 
 using namespace landscape;
 
@@ -25,7 +25,7 @@ struct SimulatedWindow {
 
 template <typename PointT>
 SimulatedWindow<PointT> simulatedWindow(std::uint64_t seed, std::size_t scan = 40, std::size_t window = 10) {
-  sim::SceneConfig c = sim::namedScene("crowd");
+  sim::SceneParams c = sim::namedScene("crowd");
   c.scans = scan + 1;
   c.seed = seed;
   sim::Simulator simulator(c);

@@ -1,14 +1,13 @@
 // The laser log readers on every matching file of ../shared/data, and on small made-up lines.
+#include <gtest/gtest.h>
+#include <zlib.h>
+
 #include <cmath>
 #include <fstream>
 #include <string>
 
-#include <zlib.h>
-
-#include <gtest/gtest.h>
-
-#include "landscape/error.h"
-#include "landscape/log_reader.h"
+#include "landscape/core/error.h"
+#include "landscape/io/log_reader.h"
 #include "test_support.h"
 
 using namespace landscape;
@@ -131,18 +130,17 @@ TEST_P(CarmenLogs, ReadsEveryFlaser) {
   EXPECT_GT(r.first.returnCount(), c.beams / 4);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Real, CarmenLogs,
-    ::testing::Values(CarmenCase{"acapulco-corrected.log.gz", 861, 181, 0},
-                      CarmenCase{"aces-corrected.log.gz", 440, 180, 0},
-                      CarmenCase{"belgioioso-corrected.log.gz", 395, 361, 0},
-                      CarmenCase{"csail-corrected.log.gz", 406, 361, 0},
-                      CarmenCase{"freiburg-079-corrected.log.gz", 4791, 360, 0},
-                      CarmenCase{"freiburg-campus-corrected.log.gz", 2008, 360, 0},
-                      CarmenCase{"infinite-corridor-corrected.log.gz", 1941, 180, 3},
-                      CarmenCase{"intel-corrected.log.gz", 910, 180, 4},
-                      CarmenCase{"orebro-corrected.log.gz", 237, 181, 0},
-                      CarmenCase{"seattle-corrected.log.gz", 241, 361, 0}));
+INSTANTIATE_TEST_SUITE_P(Real, CarmenLogs,
+                         ::testing::Values(CarmenCase{"acapulco-corrected.log.gz", 861, 181, 0},
+                                           CarmenCase{"aces-corrected.log.gz", 440, 180, 0},
+                                           CarmenCase{"belgioioso-corrected.log.gz", 395, 361, 0},
+                                           CarmenCase{"csail-corrected.log.gz", 406, 361, 0},
+                                           CarmenCase{"freiburg-079-corrected.log.gz", 4791, 360, 0},
+                                           CarmenCase{"freiburg-campus-corrected.log.gz", 2008, 360, 0},
+                                           CarmenCase{"infinite-corridor-corrected.log.gz", 1941, 180, 3},
+                                           CarmenCase{"intel-corrected.log.gz", 910, 180, 4},
+                                           CarmenCase{"orebro-corrected.log.gz", 237, 181, 0},
+                                           CarmenCase{"seattle-corrected.log.gz", 241, 361, 0}));
 
 TEST(CarmenReader, ReadsPlainTextLikeGzip) {
   TempDir dir;
@@ -239,8 +237,9 @@ TEST(DpslamReader, ReadsLoop5) {
 
 TEST(DpslamReader, AcceptsMixedCaseKeywordsAndMarksNoReturns) {
   TempDir dir;
-  const auto r = readAll(dir.write("m.log", "ODOMETRY 1 2 0\nlaser 3 1.0 8.191 8.19\nOdometry 1 2 0\nLaser 3 1 1 1\n"),
-                         Format::Dpslam);
+  const auto r =
+      readAll(dir.write("m.log", "ODOMETRY 1 2 0\nlaser 3 1.0 8.191 8.19\nOdometry 1 2 0\nLaser 3 1 1 1\n"),
+              Format::Dpslam);
   ASSERT_EQ(r.scans, 2u);
   EXPECT_EQ(r.first.returnCount(), 1u);
 }

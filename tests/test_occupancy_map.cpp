@@ -10,15 +10,15 @@
 #include <random>
 #include <unordered_map>
 
-#include "landscape/cloud_io.h"
-#include "landscape/error.h"
-#include "landscape/evaluation.h"
-#include "landscape/flat_key_map.h"
-#include "landscape/labels.h"
-#include "landscape/log_reader.h"
-#include "landscape/occupancy_map.h"
-#include "landscape/simulation3d.h"
-#include "landscape/trajectory.h"
+#include "landscape/core/error.h"
+#include "landscape/core/flat_key_map.h"
+#include "landscape/core/labels.h"
+#include "landscape/core/trajectory.h"
+#include "landscape/eval/evaluation.h"
+#include "landscape/io/cloud_io.h"
+#include "landscape/io/log_reader.h"
+#include "landscape/map/occupancy_map.h"
+#include "landscape/sim/simulation3d.h"
 #include "test_support.h"
 
 using namespace landscape;
@@ -53,7 +53,7 @@ const Sample& sample() {
 
 std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash> buildSample(MapInsertion mode,
                                                                                        std::size_t scans) {
-  MapSettings settings;
+  MapParams settings;
   settings.insertion = mode;
   settings.max_range = 8.0;  // some returns beyond it: the max-range rule is exercised too
   OccupancyMapBuilder builder(settings);
@@ -86,12 +86,12 @@ TEST(OccupancyMap, PlainLazyAndBatchedInsertionGiveTheSameLeaves) {
 // The batched insertion's bricks and its own ray traversal against OctoMap's insertPointCloud
 // on 3D frames: rays in every direction (up, down, both signs of every axis), a max range.
 TEST(OccupancyMap, BatchedInsertionOf3DFramesGivesOctoMapsLeaves) {
-  sim3d::SceneSettings scene = sim3d::namedScene("street");
+  sim3d::SceneParams scene = sim3d::namedScene("street");
   scene.frames = 3;
   scene.lidar.rings = 16;
   scene.lidar.columns = 256;
   auto build = [&](MapInsertion mode) {
-    MapSettings settings;
+    MapParams settings;
     settings.insertion = mode;
     settings.resolution = 0.2;
     settings.max_range = 30.0;
@@ -120,7 +120,7 @@ TEST(OccupancyMap, BatchedInsertionOf3DFramesGivesOctoMapsLeaves) {
 }
 
 TEST(OccupancyMap, AWallInFrontOfTheSensorIsOccupiedAndTheSpaceBeforeItFree) {
-  MapSettings settings;
+  MapParams settings;
   settings.resolution = 0.1;
   settings.clearing_range = 3.0;
   OccupancyMapBuilder builder(settings);
@@ -157,7 +157,7 @@ TEST(OccupancyMap, AWallInFrontOfTheSensorIsOccupiedAndTheSpaceBeforeItFree) {
 // occupiedNear: a point is near an occupied cell when that cell is its own or one of the 26
 // around it, not when it lies two cells away (0.1 m cells, one return cast along x).
 TEST(OccupancyMap, OccupiedNearReachesTheNeighbouringCellsOnly) {
-  MapSettings settings;
+  MapParams settings;
   settings.resolution = 0.1;
   OccupancyMapBuilder builder(settings);
   builder.insert({Eigen::Vector3f(2.05f, 0.05f, 0.05f)}, {}, Eigen::Vector3f(0.05f, 0.05f, 0.05f));
@@ -174,7 +174,7 @@ TEST(OccupancyMap, OccupiedNearReachesTheNeighbouringCellsOnly) {
 }
 
 TEST(OccupancyMap, BtAndOtRoundTrip) {
-  MapSettings settings;
+  MapParams settings;
   OccupancyMapBuilder builder(settings);
   const Sample& s = sample();
   for (std::size_t i = 0; i < 60; ++i) insertScan(builder, s.scans[i], s.truth[i].pose, &s.labels[i]);
@@ -255,7 +255,7 @@ TEST(MapCli, ATrajectoryOfTheWrongLengthIsRejectedWithNoOutput) {
 }
 
 TEST(OccupancyMap, DefaultsAreOctoMapsDefaults) {
-  const MapSettings settings;
+  const MapParams settings;
   const octomap::OcTree reference(settings.resolution);  // a tree as OctoMap constructs it
   EXPECT_NEAR(settings.prob_hit, reference.getProbHit(), 1e-6);
   EXPECT_NEAR(settings.prob_miss, reference.getProbMiss(), 1e-6);

@@ -11,11 +11,11 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "landscape/cloud_io.h"
-#include "landscape/format.h"
-#include "landscape/frame_reader.h"
-#include "landscape/lidar.h"
-#include "landscape/point_index.h"
+#include "landscape/core/format.h"
+#include "landscape/core/point_index.h"
+#include "landscape/io/cloud_io.h"
+#include "landscape/io/frame_reader.h"
+#include "landscape/io/lidar.h"
 #include "test_support.h"
 
 using namespace landscape;

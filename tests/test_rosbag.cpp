@@ -12,8 +12,8 @@
 #include <fstream>
 #include <map>
 
-#include "landscape/error.h"
-#include "landscape/log_reader.h"
+#include "landscape/core/error.h"
+#include "landscape/io/log_reader.h"
 #include "test_support.h"
 
 using namespace landscape;

@@ -1,11 +1,11 @@
 // Scans as PCL clouds: geometry of the beams, beam indices, sensor pose fields.
-#include <cmath>
-
 #include <gtest/gtest.h>
 #include <pcl/common/transforms.h>
 
-#include "landscape/log_reader.h"
-#include "landscape/scan_cloud.h"
+#include <cmath>
+
+#include "landscape/io/log_reader.h"
+#include "landscape/io/scan_cloud.h"
 #include "test_support.h"
 
 using namespace landscape;
@@ -48,7 +48,8 @@ TEST(ScanToCloud, AWallAheadLandsWhereItShould) {
     EXPECT_NEAR(world[k].x, 2.0 - 3.0 * std::tan(a), 1e-4);  // counterclockwise beams go to -x
   }
   // Beam 90 of a CMU scan points straight ahead.
-  const auto ahead = std::find_if(cloud.begin(), cloud.end(), [](const BeamPoint& p) { return p.beam == 90; });
+  const auto ahead =
+      std::find_if(cloud.begin(), cloud.end(), [](const BeamPoint& p) { return p.beam == 90; });
   ASSERT_NE(ahead, cloud.end());
   EXPECT_NEAR(ahead->y, 0.0, 1e-5);
 }

@@ -1,14 +1,14 @@
 // Invariants of the simulator: labels, ranges, occlusion, frames, determinism, the CMU reader.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
-#include <gtest/gtest.h>
-
-#include "landscape/labels.h"
-#include "landscape/log_reader.h"
-#include "landscape/simulation.h"
-#include "landscape/trajectory.h"
+#include "landscape/core/labels.h"
+#include "landscape/core/trajectory.h"
+#include "landscape/io/log_reader.h"
+#include "landscape/sim/simulation.h"
 #include "test_support.h"
 
 using namespace landscape;
@@ -16,8 +16,8 @@ using landscape::test::runCli;
 using landscape::test::TempDir;
 
 namespace {
-sim::SceneConfig smallScene(const std::string& name, std::size_t scans = 150) {
-  sim::SceneConfig c = sim::namedScene(name);
+sim::SceneParams smallScene(const std::string& name, std::size_t scans = 150) {
+  sim::SceneParams c = sim::namedScene(name);
   c.scans = scans;
   return c;
 }
@@ -30,7 +30,8 @@ std::string slurp(const std::string& path) {
 }
 
 /// Distance along the unit ray (o, d) to the nearest leg circle, infinity if none.
-double nearestLeg(const Eigen::Vector2d& o, const Eigen::Vector2d& d, const std::vector<Eigen::Vector2d>& legs) {
+double nearestLeg(const Eigen::Vector2d& o, const Eigen::Vector2d& d,
+                  const std::vector<Eigen::Vector2d>& legs) {
   double best = std::numeric_limits<double>::infinity();
   for (const auto& c : legs) {
     const Eigen::Vector2d oc = o - c;
@@ -80,15 +81,19 @@ TEST_P(SceneInvariants, DynamicBeamsEndOnLegsAndStaticBeamsOnWalls) {
                 });
   EXPECT_EQ(scans, 150u);
   EXPECT_GT(checked_static, 100u * 150u);
-  if (GetParam() == "static") EXPECT_EQ(dynamic, 0u);
-  else EXPECT_GT(dynamic, 0u);
+  if (GetParam() == "static")
+    EXPECT_EQ(dynamic, 0u);
+  else
+    EXPECT_GT(dynamic, 0u);
 }
 
 INSTANTIATE_TEST_SUITE_P(Named, SceneInvariants,
-                         ::testing::Values("sample", "crowd", "dominant-crowd", "slow", "static", "stop-and-go", "loop"),
+                         ::testing::Values("sample", "crowd", "dominant-crowd", "slow", "static",
+                                           "stop-and-go", "loop"),
                          [](const ::testing::TestParamInfo<std::string>& info) {
                            std::string n = info.param;
-                           for (auto& ch : n) if (ch == '-') ch = '_';
+                           for (auto& ch : n)
+                             if (ch == '-') ch = '_';
                            return n;
                          });
 
@@ -109,7 +114,8 @@ TEST(Simulate, WritesACmuLogTheReaderAcceptsAndMatchingGroundTruth) {
   while (reader->next(scan)) {
     for (std::size_t i = 0; i < scan.size(); ++i)
       EXPECT_EQ(scan.hasReturn(i), labels[scans * 180 + i].label != Label::Invalid) << scans << " " << i;
-    EXPECT_NEAR(std::hypot(scan.sensor.x - scan.odometry.x, scan.sensor.y - scan.odometry.y), sim::kLaserOffset, 1e-6);
+    EXPECT_NEAR(std::hypot(scan.sensor.x - scan.odometry.x, scan.sensor.y - scan.odometry.y),
+                sim::kLaserOffset, 1e-6);
     ++scans;
   }
   EXPECT_EQ(scans, 120u);
@@ -137,12 +143,14 @@ TEST(Simulate, IsDeterministicForASeed) {
 
 TEST(Simulate, OdometryDriftGrowsWithTheNoiseLevel) {
   auto finalError = [](const std::string& level) {
-    sim::SceneConfig c = smallScene("static", 400);
+    sim::SceneParams c = smallScene("static", 400);
     c.odometry_noise = level;
     sim::Simulator s(c);
     double error = 0;
     s.run([](const sim::OdometryRecord&) {},
-          [&](const sim::SimScan& scan) { error = std::hypot(scan.truth.x - scan.odometry.x, scan.truth.y - scan.odometry.y); });
+          [&](const sim::SimScan& scan) {
+            error = std::hypot(scan.truth.x - scan.odometry.x, scan.truth.y - scan.odometry.y);
+          });
     return error;
   };
   EXPECT_LT(finalError("none"), 1e-9);
@@ -160,7 +168,8 @@ TEST(BundledSample, IsWhatTheSimulatorWritesToday) {
   // data/sample is regenerated with: build/bin/landscape simulate --scene sample --out data/sample --png
   TempDir dir;
   ASSERT_EQ(runCli("simulate --scene sample --out " + dir.path() + " --png").exit_code, 0);
-  for (const char* f : {"sample.log", "sample.labels.csv", "sample.tum", "sample.map.pgm", "sample.map.yaml", "sample.png"})
+  for (const char* f :
+       {"sample.log", "sample.labels.csv", "sample.tum", "sample.map.pgm", "sample.map.yaml", "sample.png"})
     EXPECT_EQ(slurp(dir.file(f)), slurp(landscape::test::sourcePath(std::string("data/sample/") + f)))
         << f << " is stale: regenerate data/sample (see README)";
 }
@@ -168,8 +177,13 @@ TEST(BundledSample, IsWhatTheSimulatorWritesToday) {
 TEST(SimulateNoise, AddsDriftToTheOdometryAndKeepsEverythingElse) {
   TempDir dir;
   const auto original = landscape::test::sourcePath("data/sample/sample.log");
-  ASSERT_EQ(runCli("simulate noise " + original + " --out " + dir.file("none.log") + " --odometry-noise none").exit_code, 0);
-  ASSERT_EQ(runCli("simulate noise " + original + " --out " + dir.file("bad.log") + " --odometry-noise bad --seed 3").exit_code, 0);
+  ASSERT_EQ(runCli("simulate noise " + original + " --out " + dir.file("none.log") + " --odometry-noise none")
+                .exit_code,
+            0);
+  ASSERT_EQ(runCli("simulate noise " + original + " --out " + dir.file("bad.log") +
+                   " --odometry-noise bad --seed 3")
+                .exit_code,
+            0);
   auto a = openLog(original), b = openLog(dir.file("none.log")), c = openLog(dir.file("bad.log"));
   Scan sa, sb, sc;
   double drift = 0;
@@ -177,7 +191,7 @@ TEST(SimulateNoise, AddsDriftToTheOdometryAndKeepsEverythingElse) {
   while (a->next(sa)) {
     ASSERT_TRUE(b->next(sb));
     ASSERT_TRUE(c->next(sc));
-    EXPECT_EQ(sa.ranges, sc.ranges);  // only poses change
+    EXPECT_EQ(sa.ranges, sc.ranges);                  // only poses change
     EXPECT_NEAR(sa.odometry.x, sb.odometry.x, 1e-6);  // "none" reproduces the poses
     EXPECT_NEAR(sa.odometry.theta, sb.odometry.theta, 1e-6);
     // the laser keeps its place on the robot
@@ -190,5 +204,7 @@ TEST(SimulateNoise, AddsDriftToTheOdometryAndKeepsEverythingElse) {
   EXPECT_FALSE(c->next(sc));
   EXPECT_EQ(n, 300u);
   EXPECT_GT(drift, 0.05);  // bad odometry drifts away
-  EXPECT_EQ(runCli("simulate noise " + dir.write("x.pcd", "VERSION .7\n") + " --out " + dir.file("y.log")).exit_code, 2);
+  EXPECT_EQ(runCli("simulate noise " + dir.write("x.pcd", "VERSION .7\n") + " --out " + dir.file("y.log"))
+                .exit_code,
+            2);
 }

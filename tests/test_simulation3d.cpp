@@ -8,11 +8,11 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 
-#include "landscape/cloud_io.h"
-#include "landscape/error.h"
-#include "landscape/frame_reader.h"
-#include "landscape/occupancy_map.h"
-#include "landscape/simulation3d.h"
+#include "landscape/core/error.h"
+#include "landscape/io/cloud_io.h"
+#include "landscape/io/frame_reader.h"
+#include "landscape/map/occupancy_map.h"
+#include "landscape/sim/simulation3d.h"
 #include "test_support.h"
 
 using namespace landscape;
@@ -26,8 +26,8 @@ std::string slurp(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-sim3d::SceneSettings smallStreet() {
-  sim3d::SceneSettings s = sim3d::namedScene("street");
+sim3d::SceneParams smallStreet() {
+  sim3d::SceneParams s = sim3d::namedScene("street");
   s.frames = 12;
   s.lidar.rings = 16;
   s.lidar.columns = 512;
@@ -228,7 +228,7 @@ TEST(Lidar3D, TheFilterKeepsTheStaticPointsAndTheCombinationRemovesMoreThanTheOc
     const auto summary = nlohmann::json::parse(slurp(out + "/map.json"));
     EXPECT_EQ(summary["removal"], removal);
     // OctoMap's pass-through probability, the combined removal's own, or --prob-miss when given
-    double prob_miss = removal == "combined" ? kCombinedProbMiss : MapSettings{}.prob_miss;
+    double prob_miss = removal == "combined" ? kCombinedProbMiss : MapParams{}.prob_miss;
     if (!options.empty()) prob_miss = 0.4;  // the only option passed below
     EXPECT_DOUBLE_EQ(summary["prob_miss"].get<double>(), prob_miss);
     const auto e = runCli("eval dynamic-map " + out + "/static_points.pcd " + dir.file("seq/gt_cloud.pcd") +

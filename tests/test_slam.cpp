@@ -15,15 +15,15 @@
 #include <random>
 #include <thread>
 
-#include "landscape/cloud_io.h"
-#include "landscape/correlative_matcher.h"
-#include "landscape/evaluation.h"
-#include "landscape/log_reader.h"
-#include "landscape/occupancy_grid.h"
-#include "landscape/pose_graph.h"
-#include "landscape/registration.h"
-#include "landscape/slam2d.h"
-#include "landscape/trajectory.h"
+#include "landscape/core/trajectory.h"
+#include "landscape/eval/evaluation.h"
+#include "landscape/io/cloud_io.h"
+#include "landscape/io/log_reader.h"
+#include "landscape/map/occupancy_grid.h"
+#include "landscape/registration/correlative_matcher.h"
+#include "landscape/registration/registration.h"
+#include "landscape/slam/pose_graph.h"
+#include "landscape/slam/slam2d.h"
 #include "test_support.h"
 
 using namespace landscape;
@@ -72,7 +72,7 @@ TEST(Registration, NoReturnsAtTheOriginNeverEnter) {
         std::count_if(v.begin(), v.end(), [](const Eigen::Vector3f& p) { return p.norm() < 1e-3f; }));
   };
   ASSERT_GT(zeros(source) + zeros(target), 9000u);
-  const RegistrationResult r = registerClouds(source, target, autoSettings(source, target));
+  const RegistrationResult r = registerClouds(source, target, autoRegistrationParams(source, target));
   EXPECT_EQ(r.no_returns, zeros(source) + zeros(target));
   const Eigen::Isometry3d E = readTransform(k + "T_target_source.txt").inverse() * r.T_target_source;
   EXPECT_LT(E.translation().norm(), 0.05);
@@ -92,7 +92,7 @@ TEST(Registration, ResidualFitnessIgnoresTheGapsBetweenSparseSamplesOfAWall) {
     for (double y = 1.0; y <= 3.0 + 1e-9; y += step) pts.emplace_back(6.0f, static_cast<float>(y), 0.0f);
     return pts;
   };
-  RegistrationSettings st;
+  RegistrationParams st;
   st.method = RegistrationMethod::Plane;
   st.planar = true;
   st.max_distance = 0.5;
@@ -225,7 +225,7 @@ TEST(CorrelativeMatcher, FindsAPoseFarOutsideIcpsBasin) {
   const auto map = roomPoints();
   const Pose2D truth{2.0, 2.0, 0.4};
   const auto scan = seenFrom(map, truth);
-  CorrelativeSettings st;
+  CorrelativeParams st;
   st.linear_window = 1.0;
   st.angular_window = 0.4;
   const CorrelativeMatcher matcher(map, st);
@@ -240,7 +240,7 @@ TEST(CorrelativeMatcher, FindsAPoseFarOutsideIcpsBasin) {
 
 TEST(CorrelativeMatcher, BranchAndBoundScoresLikeTheExhaustiveSearchWithFarFewerNodes) {
   const auto map = roomPoints();
-  CorrelativeSettings st;
+  CorrelativeParams st;
   st.linear_window = 0.6;
   st.angular_window = 0.2;
   const CorrelativeMatcher matcher(map, st);
@@ -259,7 +259,7 @@ TEST(CorrelativeMatcher, BranchAndBoundScoresLikeTheExhaustiveSearchWithFarFewer
 
 TEST(CorrelativeMatcher, ReportsNothingBelowTheMinimumScore) {
   const auto map = roomPoints();
-  CorrelativeSettings st;
+  CorrelativeParams st;
   st.min_score = 0.9;
   const CorrelativeMatcher matcher(map, st);
   // a scan of a different room (a 2 m square) cannot reach 0.9 anywhere
@@ -277,7 +277,7 @@ TEST(CorrelativeMatcher, ThePriorPicksTheNearestOfEquallyGoodPosesInACorridor) {
   std::vector<Eigen::Vector3f> scan;
   for (double t = -3; t <= 3; t += 0.05)
     scan.emplace_back(float(t), -1.0f, 0.0f), scan.emplace_back(float(t), 1.0f, 0.0f);
-  CorrelativeSettings st;
+  CorrelativeParams st;
   st.linear_window = 1.0;
   st.angular_window = 0.1;
   st.translation_sigma = 1.0;
@@ -433,8 +433,8 @@ RelationMetrics slamSlice(const std::string& log, std::size_t first, std::size_t
 
 SlamParams oneStepMotionCheck() {
   SlamParams p;
-  p.motion_check_span = 1;
-  p.motion_check_margin = -1;
+  p.motion_check.span = 1;
+  p.motion_check.margin = -1;
   return p;
 }
 
@@ -455,7 +455,7 @@ TEST(SlamFrontEnd, AMatchThatExplainsTheScanBeatsAWrongOdometry) {
   // fr079, scans 1405-1433: the robot backs up while its odometry says it drives forward. The
   // matches fit the submap (almost every point within 5 cm) where the odometry's poses do not.
   SlamParams no_margin;
-  no_margin.motion_check_margin = -1;
+  no_margin.motion_check.margin = -1;
   const RelationMetrics trusted_odometry = slamSlice("fr079", 1380, 1460, no_margin);
   EXPECT_GT(trusted_odometry.translation.max, 0.3);
   const RelationMetrics m = slamSlice("fr079", 1380, 1460, SlamParams{});

@@ -1,5 +1,6 @@
 #include "test_support.h"
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <cstdio>
@@ -8,8 +9,6 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-
-#include <gtest/gtest.h>
 
 namespace landscape::test {
 namespace fs = std::filesystem;
@@ -25,7 +24,9 @@ std::string sharedData(const std::string& relative) {
   return p.string();
 }
 
-std::string sourcePath(const std::string& relative) { return (fs::path(LANDSCAPE_SOURCE_DIR) / relative).string(); }
+std::string sourcePath(const std::string& relative) {
+  return (fs::path(LANDSCAPE_SOURCE_DIR) / relative).string();
+}
 
 TempDir::TempDir() {
   std::string tmpl = (fs::temp_directory_path() / "landscape-test-XXXXXX").string();

@@ -14,7 +14,7 @@ std::string sourcePath(const std::string& relative);
 
 /// A fresh, empty temporary folder, removed when the object dies.
 class TempDir {
-public:
+ public:
   TempDir();
   ~TempDir();
   const std::string& path() const { return path_; }
@@ -22,7 +22,7 @@ public:
   /// Writes `content` into `name` and returns its path.
   std::string write(const std::string& name, const std::string& content) const;
 
-private:
+ private:
   std::string path_;
 };
 

@@ -5,8 +5,8 @@
 #include <iostream>
 
 #include "commands.h"
-#include "landscape/atomic_output.h"
-#include "landscape/frame_reader.h"
+#include "core/atomic_output.h"
+#include "landscape/io/frame_reader.h"
 
 namespace landscape::cli {
 namespace {

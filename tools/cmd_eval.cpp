@@ -6,12 +6,12 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "landscape/atomic_output.h"
-#include "landscape/cloud_io.h"
-#include "landscape/error.h"
-#include "landscape/evaluation.h"
-#include "landscape/log_reader.h"
-#include "landscape/scan_cloud.h"
+#include "core/atomic_output.h"
+#include "landscape/core/error.h"
+#include "landscape/eval/evaluation.h"
+#include "landscape/io/cloud_io.h"
+#include "landscape/io/log_reader.h"
+#include "landscape/io/scan_cloud.h"
 
 namespace landscape::cli {
 namespace {
@@ -28,7 +28,7 @@ struct EvalOptions {
   // revisit-fit
   std::string log;
   std::vector<std::string> trajectories;
-  RevisitFitSettings revisit;
+  RevisitFitParams revisit;
   Format format = Format::Auto;
   BagTopics topics;
 };
@@ -166,26 +166,7 @@ std::string score(double value, const std::string& kind) {
 }
 
 void runDynamicMap(const EvalOptions& opt) {
-  const Cloud output = loadCloud(opt.predicted);
-  bool has_intensity = false;
-  const Cloud truth = loadCloud(opt.truth, Format::Auto, &has_intensity);
-  if (!has_intensity)
-    throw InputError(opt.truth, 0, "the ground-truth map has no intensity field (1 marks a dynamic point)");
-  std::vector<Eigen::Vector3f> out, gt;
-  std::vector<bool> dynamic;
-  out.reserve(output.size());
-  for (const auto& p : output) out.emplace_back(p.x, p.y, p.z);
-  if (truth.empty()) throw InputError(opt.truth, 0, "the ground-truth map has no points");
-  gt.reserve(truth.size());
-  for (std::size_t i = 0; i < truth.size(); ++i) {
-    const auto& p = truth[i];
-    if (!std::isfinite(p.intensity))
-      throw InputError(opt.truth, 0,
-                       "point " + std::to_string(i) + ": its label (intensity) is not a number");
-    gt.emplace_back(p.x, p.y, p.z);
-    dynamic.push_back(p.intensity > 0.5f);
-  }
-  const DynamicMapMetrics m = evaluateDynamicMap(out, gt, dynamic, opt.distance);
+  const DynamicMapMetrics m = evaluateDynamicMapFiles(opt.predicted, opt.truth, opt.distance);
   const nlohmann::json j = {{"output", opt.predicted},
                             {"truth", opt.truth},
                             {"distance_m", opt.distance},
@@ -243,45 +224,9 @@ void runRelations(const EvalOptions& opt) {
         {"rotation, sq (deg^2)", meanStd(m.rotation_squared_deg, 3)}});
 }
 
-/// Every scan's returns in its sensor frame, and each trajectory's sensor pose per scan (the
-/// trajectories give the robot base; the log gives the sensor's mounting on it).
-void readRevisitInputs(const EvalOptions& opt, std::vector<std::vector<Eigen::Vector2f>>& scans,
-                       std::vector<std::vector<Pose2D>>& sensor_poses) {
-  std::vector<Trajectory> trajectories;
-  for (const std::string& path : opt.trajectories) trajectories.push_back(readTum(path));
-  sensor_poses.assign(trajectories.size(), {});
-  auto log = openLog(opt.log, opt.format, opt.topics);
-  std::vector<ScanPoses> lookups(trajectories.begin(), trajectories.end());
-  Scan scan;
-  Progress progress("eval revisit-fit: scan");
-  while (log->next(scan)) {
-    const std::size_t n = scans.size();
-    const Pose2D mounting = between(scan.odometry, scan.sensor);
-    for (std::size_t k = 0; k < trajectories.size(); ++k) {
-      checkPosesPerScan(opt.trajectories[k], trajectories[k].size(), n + 1, false);
-      const Pose2D* pose = lookups[k].find(n, scan.timestamp);
-      if (!pose)
-        throw InputError(opt.trajectories[k], 0,
-                         "no pose for scan " + std::to_string(n) + " (each pose serves one scan)");
-      sensor_poses[k].push_back(compose(*pose, mounting));
-    }
-    const auto& directions = beamDirections(scan);
-    std::vector<Eigen::Vector2f> points;
-    for (std::size_t b = 0; b < scan.size(); ++b)
-      if (scan.hasReturn(b)) points.push_back(scan.ranges[b] * directions[b]);
-    scans.push_back(std::move(points));
-    progress.update(scans.size());
-  }
-  progress.finish();
-  for (std::size_t k = 0; k < trajectories.size(); ++k)
-    checkPosesPerScan(opt.trajectories[k], trajectories[k].size(), scans.size(), true);
-}
-
 void runRevisitFit(const EvalOptions& opt) {
-  std::vector<std::vector<Eigen::Vector2f>> scans;
-  std::vector<std::vector<Pose2D>> sensor_poses;
-  readRevisitInputs(opt, scans, sensor_poses);
-  const RevisitFit fit = evaluateRevisitFit(scans, sensor_poses, opt.revisit);
+  const RevisitFit fit =
+      evaluateRevisitFitOnLog(opt.log, opt.format, opt.topics, opt.trajectories, opt.revisit);
   nlohmann::json per = nlohmann::json::array();
   std::vector<std::pair<std::string, std::string>> rows = {{"revisit pairs", std::to_string(fit.pairs)}};
   for (std::size_t k = 0; k < opt.trajectories.size(); ++k) {
@@ -290,7 +235,7 @@ void runRevisitFit(const EvalOptions& opt) {
     rows.push_back({opt.trajectories[k], num(1000.0 * fit.residual[k], 2) + " mm, lowest in " +
                                              std::to_string(fit.best[k]) + " pairs"});
   }
-  const RevisitFitSettings& s = opt.revisit;
+  const RevisitFitParams& s = opt.revisit;
   const nlohmann::json j = {{"log", opt.log},
                             {"pairs", fit.pairs},
                             {"trajectories", per},

@@ -7,9 +7,9 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "landscape/atomic_output.h"
-#include "landscape/frame_reader.h"
-#include "landscape/scan_cloud.h"
+#include "core/atomic_output.h"
+#include "landscape/io/frame_reader.h"
+#include "landscape/io/scan_cloud.h"
 
 namespace landscape::cli {
 namespace {

@@ -1,6 +1,4 @@
 // `landscape register SOURCE TARGET`: the rigid transform T_target_source between two clouds.
-#include <pcl/common/transforms.h>
-
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -8,53 +6,31 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "landscape/atomic_output.h"
-#include "landscape/cloud_io.h"
-#include "landscape/error.h"
-#include "landscape/registration.h"
+#include "core/atomic_output.h"
+#include "landscape/core/error.h"
+#include "landscape/io/cloud_io.h"
+#include "landscape/pipeline/register_files.h"
 
 namespace landscape::cli {
 namespace {
 
 struct RegisterOptions {
-  std::string source, target, init, json, out;
+  std::string source, target, json, out;
   std::string voxel = kAuto, huber = kAuto;
-  std::string method = registrationMethodName(RegistrationSettings{}.method);
-  Format format = Format::Auto;
-  double min_range = 0.0;
-  RegistrationSettings settings;
+  std::string method = registrationMethodName(RegistrationParams{}.method);
+  RegisterFilesParams params;
 };
-
-std::vector<Eigen::Vector3f> points(const Cloud& cloud, double min_range) {
-  std::vector<Eigen::Vector3f> out;
-  out.reserve(cloud.size());
-  for (const auto& p : cloud) {
-    const Eigen::Vector3f v(p.x, p.y, p.z);
-    if (v.norm() >= min_range) out.push_back(v);
-  }
-  return out;
-}
-
-/// The settings the options ask for: "auto" lengths chosen from the clouds (autoSettings).
-RegistrationSettings chosenSettings(const RegisterOptions& opt, const std::vector<Eigen::Vector3f>& source,
-                                    const std::vector<Eigen::Vector3f>& target) {
-  RegistrationSettings s = opt.settings;
-  s.method = parseRegistrationMethod(opt.method);
-  s.voxel = opt.voxel == kAuto ? autoVoxel(source, target) : std::stod(opt.voxel);
-  s.huber = opt.huber == kAuto ? s.voxel : std::stod(opt.huber);
-  return s;
-}
 
 void runRegister(RegisterOptions& opt) {
   for (const std::string* path : {&opt.out, &opt.json})
     if (!path->empty()) checkOutputPath(*path);  // before the work
-  const Cloud source = loadCloud(opt.source, opt.format);
-  const Cloud target = loadCloud(opt.target, opt.format);
-  const Eigen::Isometry3d init = opt.init.empty() ? Eigen::Isometry3d::Identity() : readTransform(opt.init);
-  const std::vector<Eigen::Vector3f> source_points = points(source, opt.min_range),
-                                     target_points = points(target, opt.min_range);
-  const RegistrationSettings settings = chosenSettings(opt, source_points, target_points);
-  const RegistrationResult r = registerClouds(source_points, target_points, settings, init);
+  RegisterFilesParams p = opt.params;
+  p.registration.method = parseRegistrationMethod(opt.method);
+  if (opt.voxel != kAuto) p.voxel = std::stod(opt.voxel);
+  if (opt.huber != kAuto) p.huber = std::stod(opt.huber);
+  const RegisterFilesResult result = registerFiles(opt.source, opt.target, p);
+  const RegistrationResult& r = result.registration;
+  const RegistrationParams& settings = result.used;
   const Eigen::Matrix4d& T = r.T_target_source.matrix();
   nlohmann::json rows = nlohmann::json::array();
   for (int i = 0; i < 4; ++i) rows.push_back({T(i, 0), T(i, 1), T(i, 2), T(i, 3)});
@@ -73,13 +49,7 @@ void runRegister(RegisterOptions& opt) {
                             {"voxel", settings.voxel},
                             {"huber", settings.huber},
                             {"time_ms", r.milliseconds}};
-  if (!opt.out.empty()) {
-    Cloud aligned;
-    pcl::transformPointCloud(source, aligned, T.cast<float>());
-    aligned.sensor_origin_.head<3>() =
-        (r.T_target_source * source.sensor_origin_.head<3>().cast<double>()).cast<float>();
-    savePcdAtomic(opt.out, aligned);
-  }
+  if (!opt.out.empty()) savePcdAtomic(opt.out, result.aligned);
   if (!opt.json.empty()) writeTextAtomic(opt.json, j.dump(2) + "\n");
   std::printf("T_target_source (%s, %s, %d iterations, %.1f ms):\n", opt.method.c_str(),
               r.converged ? "converged" : "not converged", r.iterations, r.milliseconds);
@@ -96,14 +66,13 @@ void runRegister(RegisterOptions& opt) {
 
 void addRegisterCommand(CLI::App& app) {
   auto opt = std::make_shared<RegisterOptions>();
-  RegistrationSettings& s = opt->settings;
-  s.neighbours = kAutoNeighbours;
+  RegistrationParams& s = opt->params.registration;
   CLI::App* cmd = app.add_subcommand("register", "rigid registration of two clouds: T_target_source");
   cmd->add_option("source", opt->source, "cloud to move (PCD, PLY, CSV, KITTI)")->required();
   cmd->add_option("target", opt->target, "cloud to align onto")->required();
-  addFormatOption(*cmd, opt->format);
+  addFormatOption(*cmd, opt->params.format);
   cmd->add_option("--method", opt->method, "icp, plane (point-to-plane), gicp or ndt")
-      ->check(CLI::IsMember({"icp", "plane", "gicp", "ndt"}))
+      ->check(CLI::IsMember(registrationMethodNames()))
       ->capture_default_str();
   char voxel_rule[96];
   std::snprintf(voxel_rule, sizeof voxel_rule, "auto: 1/%g of the median range, %g-%g m",
@@ -120,9 +89,9 @@ void addRegisterCommand(CLI::App& app) {
   cmd->add_option("--neighbours", s.neighbours, "points per normal / covariance")->capture_default_str();
   cmd->add_option("--ndt-resolution", s.ndt_resolution, "NDT cell size, m")->capture_default_str();
   cmd->add_flag("--planar", s.planar, "estimate x, y and yaw only");
-  cmd->add_option("--min-range", opt->min_range, "drop points closer than this to the sensor, m")
+  cmd->add_option("--min-range", opt->params.min_range, "drop points closer than this to the sensor, m")
       ->capture_default_str();
-  cmd->add_option("--init", opt->init, "initial guess: a 4x4 row-major matrix file");
+  cmd->add_option("--init", opt->params.init, "initial guess: a 4x4 row-major matrix file");
   cmd->add_option("--json", opt->json,
                   "write T_target_source (row-major), converged, iterations, fitness, time_ms");
   cmd->add_option("--out", opt->out, "write the source, aligned, as PCD");

@@ -6,10 +6,11 @@
 #include <stdexcept>
 #include <string>
 
-#include "landscape/format.h"
-#include "landscape/frame_reader.h"
-#include "landscape/landscape_classifier.h"
-#include "landscape/log_reader.h"
+#include "landscape/classifier/landscape_classifier.h"
+#include "landscape/core/format.h"
+#include "landscape/core/progress.h"
+#include "landscape/io/frame_reader.h"
+#include "landscape/io/log_reader.h"
 
 namespace landscape::cli {
 
@@ -38,13 +39,6 @@ void addPointsFrameOption(CLI::App& command, PointsFrame& points);
 /// Adds `--window-reach` and `--min-window` (when the 2D classifier abstains) bound to `params`.
 void addWindowEvidenceOptions(CLI::App& command, ClassifierParams& params);
 
-/// \brief A trajectory given for a log holds one pose per scan. `scans` is how many scans of the
-/// log are known so far; before the end of the log (`log_ended` false) a trajectory may not have
-/// fewer poses than that, at its end it must have exactly as many.
-/// \throws InputError naming the trajectory file.
-void checkPosesPerScan(const std::string& trajectory_path, std::size_t poses, std::size_t scans,
-                       bool log_ended);
-
 /// \brief Thrown at the next progress step after SIGINT or SIGTERM: the command unwinds, its
 /// staged outputs are removed, main() says so and exits 128 + signal.
 struct Interrupted : std::runtime_error {
@@ -55,27 +49,6 @@ struct Interrupted : std::runtime_error {
 void installInterruptHandlers();
 void checkInterrupted();
 
-/// True when stderr is a terminal (progress lines are drawn only then).
-bool stderrIsTerminal();
-
-/// Draws "\r<label> <done>[/<total>]" on stderr at most every 100 ms, when it is a terminal;
-/// every update() also calls checkInterrupted().
-/// Seconds between two progress lines when stderr is no terminal.
-constexpr double kProgressLogInterval = 10.0;
-
-/// Progress of a long run: a live line on a terminal, else a line every kProgressLogInterval.
-class Progress {
- public:
-  Progress(std::string label, std::size_t total = 0);
-  void update(std::size_t done);
-  void finish();
-
- private:
-  std::string label_;
-  std::size_t total_;
-  bool enabled_;
-  double last_ = -1.0;
-  double started_ = -1.0;
-};
+using landscape::Progress;
 
 }  // namespace landscape::cli

@@ -2,21 +2,22 @@
 // labels: precision, recall and IoU of the dynamic class, static accuracy, and where the errors
 // are (by class and by range), with the time per frame. Prints Markdown.
 //   build/bin/results_3d [--scene street|hall] [--frames N] [--rings N --columns N] [--node-voxel M]
-//                        [--window N] [--ground M] [--no-image] [--map] [--seed N] ...
+//                        [--window N] [--ground M] [--no-image] [--map] [--seed N] ... (--help)
 //   --map: also builds the "filter + OctoMap" map of `landscape map --removal combined` (0.1 m)
 //   and scores it as `landscape eval dynamic-map` does, with the ground-truth voxels it loses
 //   (static) or keeps (dynamic) by class and by the evidence that decided their first point.
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <string>
 
-#include "landscape/evaluation.h"
-#include "landscape/occupancy_map.h"
-#include "landscape/point_index.h"
-#include "landscape/sequence_classifier.h"
-#include "landscape/simulation3d.h"
+#include "landscape/classifier/sequence_classifier.h"
+#include "landscape/core/point_index.h"
+#include "landscape/eval/evaluation.h"
+#include "landscape/map/occupancy_map.h"
+#include "landscape/sim/simulation3d.h"
 
 using namespace landscape;
 
@@ -25,22 +26,33 @@ namespace {
 struct Counts {
   std::size_t tp = 0, fp = 0, fn = 0, tn = 0;
   void add(bool truth, bool said) {
-    if (truth && said) ++tp;
-    else if (!truth && said) ++fp;
-    else if (truth) ++fn;
-    else ++tn;
+    if (truth && said)
+      ++tp;
+    else if (!truth && said)
+      ++fp;
+    else if (truth)
+      ++fn;
+    else
+      ++tn;
   }
 };
 
 const char* semanticName(sim3d::Semantic s) {
   switch (s) {
-    case sim3d::Semantic::Road: return "road";
-    case sim3d::Semantic::Building: return "building";
-    case sim3d::Semantic::Pole: return "pole";
-    case sim3d::Semantic::Car: return "parked car";
-    case sim3d::Semantic::Person: return "standing person";
-    case sim3d::Semantic::MovingCar: return "moving car";
-    case sim3d::Semantic::MovingPerson: return "moving person";
+    case sim3d::Semantic::Road:
+      return "road";
+    case sim3d::Semantic::Building:
+      return "building";
+    case sim3d::Semantic::Pole:
+      return "pole";
+    case sim3d::Semantic::Car:
+      return "parked car";
+    case sim3d::Semantic::Person:
+      return "standing person";
+    case sim3d::Semantic::MovingCar:
+      return "moving car";
+    case sim3d::Semantic::MovingPerson:
+      return "moving person";
   }
   return "?";
 }
@@ -64,7 +76,8 @@ void scoreCombinedMap(const std::vector<MapPoint>& points, OccupancyMapBuilder& 
   for (std::size_t i = 0; i < points.size(); ++i) {
     const MapPoint& p = points[i];
     if (gt.add(p.world)) gt_source.push_back(i);
-    if (keptByCombinedRemoval(tree, p.world, p.said_dynamic, p.evidence == Evidence::Ground)) kept.add(p.world);
+    if (keptByCombinedRemoval(tree, p.world, p.said_dynamic, p.evidence == Evidence::Ground))
+      kept.add(p.world);
   }
   const IndexedScan index(kept.points(), Eigen::Isometry3d::Identity());
   std::map<std::string, std::size_t> lost_static, kept_dynamic;
@@ -76,18 +89,26 @@ void scoreCombinedMap(const std::vector<MapPoint>& points, OccupancyMapBuilder& 
                             (p.said_dynamic ? ", said dynamic" : ", said static");
     if (p.dynamic) {
       ++n_dynamic;
-      if (in_output) ++kept_dynamic[key];
-      else ++ok_dynamic;
+      if (in_output)
+        ++kept_dynamic[key];
+      else
+        ++ok_dynamic;
     } else {
       ++n_static;
-      if (in_output) ++ok_static;
-      else ++lost_static[key];
+      if (in_output)
+        ++ok_static;
+      else
+        ++lost_static[key];
     }
   }
-  const double sa = 100.0 * ok_static / std::max<std::size_t>(1, n_static), da = 100.0 * ok_dynamic / std::max<std::size_t>(1, n_dynamic);
-  std::printf("\nfilter + OctoMap map (0.1 m): SA %.2f, DA %.2f, AA %.2f over %zu static and %zu dynamic ground-truth voxels\n",
-              sa, da, std::sqrt(sa * da), n_static, n_dynamic);
-  std::printf("\n| ground-truth voxels lost (static) / kept (dynamic), by their first point | voxels |\n|---|---|\n");
+  const double sa = 100.0 * ok_static / std::max<std::size_t>(1, n_static),
+               da = 100.0 * ok_dynamic / std::max<std::size_t>(1, n_dynamic);
+  std::printf(
+      "\nfilter + OctoMap map (0.1 m): SA %.2f, DA %.2f, AA %.2f over %zu static and %zu dynamic "
+      "ground-truth voxels\n",
+      sa, da, std::sqrt(sa * da), n_static, n_dynamic);
+  std::printf(
+      "\n| ground-truth voxels lost (static) / kept (dynamic), by their first point | voxels |\n|---|---|\n");
   for (const auto& [key, n] : lost_static) std::printf("| static lost: %s | %zu |\n", key.c_str(), n);
   for (const auto& [key, n] : kept_dynamic) std::printf("| dynamic kept: %s | %zu |\n", key.c_str(), n);
 }
@@ -98,42 +119,40 @@ int main(int argc, char** argv) {
   std::string scene = "street";
   int frames = 60;
   bool map = false;
-  std::uint64_t seed = sim3d::SceneSettings{}.seed;
+  std::uint64_t seed = sim3d::SceneParams{}.seed;
   SequenceClassifierParams params;
-  sim3d::LidarSettings lidar;
-  for (int i = 1; i < argc; ++i) {
-    const std::string option = argv[i];
-    auto value = [&] {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "%s needs a value\n", option.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (option == "--scene") scene = value();
-    else if (option == "--frames") frames = std::atoi(value());
-    else if (option == "--seed") seed = std::strtoull(value(), nullptr, 10);
-    else if (option == "--node-voxel") params.node_voxel = std::atof(value());
-    else if (option == "--window") params.window = static_cast<std::size_t>(std::atoi(value()));
-    else if (option == "--floor") params.classifier.consistency_floor = std::atof(value());
-    else if (option == "--gate") params.classifier.gate_radius = std::atof(value());
-    else if (option == "--object-gap") params.classifier.object_gap = std::atof(value());
-    else if (option == "--object-extent") params.classifier.object_extent = std::atof(value());
-    else if (option == "--ground") params.ground_threshold = std::atof(value());
-    else if (option == "--rings") lidar.rings = std::atoi(value());
-    else if (option == "--columns") lidar.columns = std::atoi(value());
-    else if (option == "--no-image") params.rings = 0;
-    else if (option == "--map") map = true;
-    else if (option == "--object-share") params.classifier.object_share = std::atof(value());
-    else if (option == "--no-align") params.classifier.align_window = false;
-    else if (option == "--odometry-translation") params.classifier.odometry_translation = std::atof(value());
-    else if (option == "--odometry-rotation") params.classifier.odometry_rotation = std::atof(value());
-    else {
-      std::fprintf(stderr, "unknown option %s\n", option.c_str());
-      return 2;
-    }
-  }
-  sim3d::SceneSettings settings = sim3d::namedScene(scene);
+  sim3d::LidarParams lidar;
+  bool no_image = false;
+  CLI::App app{"the landscape filter on the simulated 3D scenes, per point and (--map) as the combined map"};
+  app.add_option("--scene", scene, "simulated scene")
+      ->check(CLI::IsMember(sim3d::sceneNames()))
+      ->capture_default_str();
+  app.add_option("--frames", frames, "revolutions")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--seed", seed, "random seed")->capture_default_str();
+  app.add_option("--node-voxel", params.node_voxel, "the filter's node voxel, m")->capture_default_str();
+  app.add_option("--window", params.window, "other frames in each window")->capture_default_str();
+  app.add_option("--floor", params.classifier.consistency_floor, "rigidity bound floor, m")
+      ->capture_default_str();
+  app.add_option("--gate", params.classifier.gate_radius, "correspondence gate radius, m")
+      ->capture_default_str();
+  app.add_option("--object-gap", params.classifier.object_gap, "m")->capture_default_str();
+  app.add_option("--object-extent", params.classifier.object_extent, "m")->capture_default_str();
+  app.add_option("--object-share", params.classifier.object_share)->capture_default_str();
+  app.add_option("--ground", params.ground_threshold, "ground plane distance, m")->capture_default_str();
+  app.add_option("--rings", lidar.rings, "the simulated LiDAR's rings")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  app.add_option("--columns", lidar.columns, "columns per revolution")
+      ->check(CLI::Range(8, 8192))
+      ->capture_default_str();
+  app.add_flag("--no-image", no_image, "no range image (no free-space evidence)");
+  app.add_flag("--map", map, "also the combined map's scores");
+  app.add_flag("!--no-align", params.classifier.align_window, "no ICP alignment of the window");
+  app.add_option("--odometry-translation", params.classifier.odometry_translation)->capture_default_str();
+  app.add_option("--odometry-rotation", params.classifier.odometry_rotation)->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  if (no_image) params.rings = 0;
+  sim3d::SceneParams settings = sim3d::namedScene(scene);
   settings.frames = frames;
   settings.seed = seed;
   settings.lidar = lidar;
@@ -153,7 +172,7 @@ int main(int argc, char** argv) {
   double ms = 0.0;
   std::size_t done = 0, nodes = 0, unreliable = 0;
   std::vector<ClassifiedFrame> ready;
-  MapSettings map_settings;
+  MapParams map_settings;
   map_settings.resolution = 0.1;
   map_settings.prob_miss = kCombinedProbMiss;  // as `landscape map --removal combined`
   OccupancyMapBuilder builder(map_settings);
@@ -166,7 +185,8 @@ int main(int argc, char** argv) {
       for (std::size_t i = 0; i < c.labels.size() && map; ++i) {
         const auto& p = t.cloud[i];
         const Eigen::Vector3f w = T * Eigen::Vector3f(p.x, p.y, p.z);
-        map_points.push_back({w, t.semantic[i], c.evidence[i], t.dynamic[i] != 0, c.labels[i] == Label::Dynamic});
+        map_points.push_back(
+            {w, t.semantic[i], c.evidence[i], t.dynamic[i] != 0, c.labels[i] == Label::Dynamic});
         if (c.labels[i] == Label::Static) hits.push_back(w);
       }
       if (map) builder.insert(hits, {}, T.translation());
@@ -176,7 +196,8 @@ int main(int argc, char** argv) {
         all.add(dynamic, said);
         by_class[semanticName(t.semantic[i])].add(dynamic, said);
         by_evidence[std::string("evidence: ") + evidenceName(c.evidence[i])].add(dynamic, said);
-        if (dynamic && !said) ++missed[std::string(semanticName(t.semantic[i])) + ", " + evidenceName(c.evidence[i])];
+        if (dynamic && !said)
+          ++missed[std::string(semanticName(t.semantic[i])) + ", " + evidenceName(c.evidence[i])];
         const auto& p = t.cloud[i];
         by_range[static_cast<int>(std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z) / 10.0)].add(dynamic, said);
       }
@@ -205,18 +226,24 @@ int main(int argc, char** argv) {
     const double recall = c.tp + c.fn ? 100.0 * c.tp / (c.tp + c.fn) : 0.0;
     const double iou = c.tp + c.fp + c.fn ? 100.0 * c.tp / (c.tp + c.fp + c.fn) : 0.0;
     const double static_accuracy = c.tn + c.fp ? 100.0 * c.tn / (c.tn + c.fp) : 0.0;
-    std::printf("| %s | %zu | %zu | %.2f | %.2f | %.2f | %.2f |\n", name, c.tp + c.fn + c.fp + c.tn, c.tp + c.fn, precision,
-                recall, iou, static_accuracy);
+    std::printf("| %s | %zu | %zu | %.2f | %.2f | %.2f | %.2f |\n", name, c.tp + c.fn + c.fp + c.tn,
+                c.tp + c.fn, precision, recall, iou, static_accuracy);
   };
-  std::printf("%s, %zu frames, node voxel %.2f m, window %zu: %.1f ms a frame, %.0f nodes a frame, %zu unreliable\n\n",
-              scene.c_str(), done, params.node_voxel, params.window, ms / done, static_cast<double>(nodes) / done, unreliable);
-  std::printf("| points | count | dynamic | precision | recall | IoU | static accuracy |\n|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "%s, %zu frames, node voxel %.2f m, window %zu: %.1f ms a frame, %.0f nodes a frame, %zu "
+      "unreliable\n\n",
+      scene.c_str(), done, params.node_voxel, params.window, ms / done, static_cast<double>(nodes) / done,
+      unreliable);
+  std::printf(
+      "| points | count | dynamic | precision | recall | IoU | static accuracy "
+      "|\n|---|---|---|---|---|---|---|\n");
   row("all", all);
   for (const auto& [name, c] : by_class) row(name.c_str(), c);
   for (const auto& [name, c] : by_evidence) row(name.c_str(), c);
   for (const auto& [bin, c] : by_range)
     row((std::to_string(bin * 10) + "-" + std::to_string(bin * 10 + 10) + " m").c_str(), c);
-  std::printf("\nMoving points labelled static, by class and evidence:\n\n| class, evidence | points |\n|---|---|\n");
+  std::printf(
+      "\nMoving points labelled static, by class and evidence:\n\n| class, evidence | points |\n|---|---|\n");
   for (const auto& [name, n] : missed) std::printf("| %s | %zu |\n", name.c_str(), n);
   if (map) scoreCombinedMap(map_points, builder);
   return 0;

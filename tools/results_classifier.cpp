@@ -4,6 +4,7 @@
 //   docs/results.md)
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -12,12 +13,12 @@
 #include <string>
 #include <vector>
 
-#include "landscape/atomic_output.h"
-#include "landscape/cmu_writer.h"
-#include "landscape/evaluation.h"
-#include "landscape/log_reader.h"
-#include "landscape/scan_classifier.h"
-#include "landscape/simulation.h"
+#include "core/atomic_output.h"
+#include "landscape/classifier/scan_classifier.h"
+#include "landscape/eval/evaluation.h"
+#include "landscape/io/cmu_writer.h"
+#include "landscape/io/log_reader.h"
+#include "landscape/sim/simulation.h"
 
 using namespace landscape;
 
@@ -45,7 +46,7 @@ struct Scene {
 
 Scene makeScene(const std::string& name, const std::string& noise, std::size_t scans, const std::string& dir,
                 const std::string& wean_map) {
-  sim::SceneConfig c = sim::namedScene(name);
+  sim::SceneParams c = sim::namedScene(name);
   c.scans = scans;
   c.odometry_noise = noise;
   c.wean_map = wean_map;
@@ -101,10 +102,10 @@ Row run(const Scene& scene, const Method& m) {
 int main(int argc, char** argv) {
   std::size_t scans = 300;
   std::string wean_map;  // --wean-map PATH adds the scene in the real Wean Hall map
-  for (int i = 1; i + 1 < argc; ++i) {
-    if (std::string(argv[i]) == "--scans") scans = static_cast<std::size_t>(std::atol(argv[i + 1]));
-    if (std::string(argv[i]) == "--wean-map") wean_map = argv[i + 1];
-  }
+  CLI::App app{"the 2D classifier's methods on every simulated scene at three odometry-noise levels"};
+  app.add_option("--scans", scans, "scans per scene")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--wean-map", wean_map, "wean.dat(.gz): adds the scene in the real Wean Hall map");
+  CLI11_PARSE(app, argc, argv);
   const std::string dir =
       (std::filesystem::temp_directory_path() / ("landscape-results-" + std::to_string(::getpid()))).string();
   std::filesystem::create_directories(dir);

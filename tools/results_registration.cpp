@@ -2,6 +2,12 @@
 // on the two real pairs of ../shared/data/registration-pairs, error against the reference and ms
 // per registration (median of 5 runs, everything included, one thread). Prints Markdown.
 //   build/bin/results_registration [DATA_DIR]
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/registration/gicp.h>
+#include <pcl/registration/icp.h>
+#include <pcl/registration/ndt.h>
+
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -10,13 +16,8 @@
 #include <string>
 #include <vector>
 
-#include <pcl/filters/voxel_grid.h>
-#include <pcl/registration/gicp.h>
-#include <pcl/registration/icp.h>
-#include <pcl/registration/ndt.h>
-
-#include "landscape/cloud_io.h"
-#include "landscape/registration.h"
+#include "landscape/io/cloud_io.h"
+#include "landscape/registration/registration.h"
 
 using namespace landscape;
 
@@ -77,7 +78,10 @@ Eigen::Isometry3d runPcl(Reg& reg, const Pair& p) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string data = argc > 1 ? argv[1] : LANDSCAPE_SHARED_DATA;
+  std::string data = LANDSCAPE_SHARED_DATA;
+  CLI::App app{"registration of the real pairs of registration-pairs by every method, against the reference"};
+  app.add_option("data", data, "the shared data folder")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
   std::vector<Pair> pairs;
   {
     Pair k;
@@ -91,21 +95,26 @@ int main(int argc, char** argv) {
     c.name = "car";
     c.source = points(loadCloud(data + "/registration-pairs/libpointmatcher-car/car_cloud401.csv"), 0.0);
     c.target = points(loadCloud(data + "/registration-pairs/libpointmatcher-car/car_cloud400.csv"), 0.0);
-    c.reference = readTransform(data + "/registration-pairs/libpointmatcher-car/carCloudList.csv", "car_cloud401");
+    c.reference =
+        readTransform(data + "/registration-pairs/libpointmatcher-car/carCloudList.csv", "car_cloud401");
     c.voxel = 0.1;
     pairs.push_back(c);
   }
-  std::printf("| method | pair | points (source / target) | error (cm) | error (deg) | ms |\n|---|---|---|---|---|---|\n");
+  std::printf(
+      "| method | pair | points (source / target) | error (cm) | error (deg) | ms "
+      "|\n|---|---|---|---|---|---|\n");
   for (const auto& p : pairs) {
     auto row = [&](const char* name, const Outcome& o) {
       const Eigen::Isometry3d E = p.reference.inverse() * o.T;
       const double deg = Eigen::AngleAxisd(E.rotation()).angle() * 180.0 / M_PI;
-      std::printf("| %s | %s | %zu / %zu | %.1f | %.2f | %.1f |\n", name, p.name.c_str(), voxelDownsample(p.source, p.voxel).size(),
-                  voxelDownsample(p.target, p.voxel).size(), 100.0 * E.translation().norm(), deg, o.ms);
+      std::printf("| %s | %s | %zu / %zu | %.1f | %.2f | %.1f |\n", name, p.name.c_str(),
+                  voxelDownsample(p.source, p.voxel).size(), voxelDownsample(p.target, p.voxel).size(),
+                  100.0 * E.translation().norm(), deg, o.ms);
       std::fflush(stdout);
     };
-    for (auto m : {RegistrationMethod::Icp, RegistrationMethod::Plane, RegistrationMethod::Gicp, RegistrationMethod::Ndt}) {
-      RegistrationSettings s;
+    for (auto m : {RegistrationMethod::Icp, RegistrationMethod::Plane, RegistrationMethod::Gicp,
+                   RegistrationMethod::Ndt}) {
+      RegistrationParams s;
       s.method = m;
       s.voxel = p.voxel;
       const std::string name = "landscape " + registrationMethodName(m);

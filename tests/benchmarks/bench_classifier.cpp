@@ -5,15 +5,15 @@
 //  - the course project's Ceres relaxation (continuous u_i in [0,1], pair residuals and a
 //    penalty pushing u_i to 0 or 1) against the landscape solver on the same window graphs.
 //   build/bin/bench_classifier --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+#include <ceres/ceres.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <random>
 
-#include <benchmark/benchmark.h>
-#include <ceres/ceres.h>
-
-#include "landscape/log_reader.h"
-#include "landscape/scan_classifier.h"
+#include "landscape/classifier/scan_classifier.h"
+#include "landscape/io/log_reader.h"
 
 using namespace landscape;
 
@@ -46,7 +46,8 @@ void perScan(benchmark::State& state) {
     classified += ready.size();
   }
   // seconds per scan (the table prints SI prefixes: 1.4m = 1.4 ms)
-  state.counters["per_scan"] = benchmark::Counter(static_cast<double>(classified), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["per_scan"] = benchmark::Counter(static_cast<double>(classified),
+                                                  benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(perScan)->Arg(10)->Arg(20)->Unit(benchmark::kMillisecond);
 
@@ -69,10 +70,18 @@ std::vector<std::unique_ptr<IndexedScan>> syntheticWindow(std::size_t per_scan) 
       } else {
         const float t = u(rng);
         switch (i % 4) {
-          case 0: w = {-10.0f + 20.0f * t, -6.0f, 0.0f}; break;
-          case 1: w = {-10.0f + 20.0f * t, 6.0f, 0.0f}; break;
-          case 2: w = {-10.0f, -6.0f + 12.0f * t, 0.0f}; break;
-          default: w = {10.0f, -6.0f + 12.0f * t, 0.0f}; break;
+          case 0:
+            w = {-10.0f + 20.0f * t, -6.0f, 0.0f};
+            break;
+          case 1:
+            w = {-10.0f + 20.0f * t, 6.0f, 0.0f};
+            break;
+          case 2:
+            w = {-10.0f, -6.0f + 12.0f * t, 0.0f};
+            break;
+          default:
+            w = {10.0f, -6.0f + 12.0f * t, 0.0f};
+            break;
         }
       }
       pts.push_back((pose.inverse() * w.cast<double>()).cast<float>());
@@ -100,9 +109,17 @@ void windowGrowth(benchmark::State& state) {
   }
   state.counters["points"] = static_cast<double>(total);
   state.counters["sparse"] = sparse ? 1 : 0;
-  state.counters["per_point"] = benchmark::Counter(static_cast<double>(total), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["per_point"] =
+      benchmark::Counter(static_cast<double>(total),
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(windowGrowth)->Arg(1000)->Arg(3000)->Arg(10000)->Arg(30000)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK(windowGrowth)
+    ->Arg(1000)
+    ->Arg(3000)
+    ->Arg(10000)
+    ->Arg(30000)
+    ->Arg(100000)
+    ->Unit(benchmark::kMillisecond);
 
 // ---- the Ceres relaxation baseline ------------------------------------------------------------
 /// Graphs of real windows (robotdata1.log, window 10), the same the landscape solver sees.
@@ -167,11 +184,18 @@ std::vector<std::uint8_t> ceresRelaxation(const SignedGraph& g) {
     problem.AddParameterBlock(&u[i], 1);
     problem.SetParameterLowerBound(&u[i], 0, 0.0);
     problem.SetParameterUpperBound(&u[i], 0, 1.0);
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<BinaryPenalty, 1, 1>(new BinaryPenalty{1.0}), nullptr, &u[i]);
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<BinaryPenalty, 1, 1>(new BinaryPenalty{1.0}),
+                             nullptr, &u[i]);
     for (std::size_t j = i + 1; j < g.n; ++j) {
       const double w = g.weight(i, j);
-      if (w > 0) problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AttractResidual, 1, 1, 1>(new AttractResidual{std::sqrt(w)}), nullptr, &u[i], &u[j]);
-      else if (w < 0) problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RepelResidual, 1, 1, 1>(new RepelResidual{std::sqrt(-w)}), nullptr, &u[i], &u[j]);
+      if (w > 0)
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<AttractResidual, 1, 1, 1>(new AttractResidual{std::sqrt(w)}),
+            nullptr, &u[i], &u[j]);
+      else if (w < 0)
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<RepelResidual, 1, 1, 1>(new RepelResidual{std::sqrt(-w)}),
+            nullptr, &u[i], &u[j]);
     }
   }
   ceres::Solver::Options options;
@@ -195,7 +219,9 @@ void ceresBaseline(benchmark::State& state) {
       nodes += static_cast<double>(g.n);
     }
   }
-  state.counters["per_window"] = benchmark::Counter(static_cast<double>(graphs.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["per_window"] =
+      benchmark::Counter(static_cast<double>(graphs.size()),
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["energy"] = energy / static_cast<double>(state.iterations() * graphs.size());
   state.counters["nodes"] = nodes / static_cast<double>(state.iterations() * graphs.size());
 }
@@ -218,7 +244,9 @@ void landscapeSolver(benchmark::State& state) {
       energy += cutEnergy(g, x);
     }
   }
-  state.counters["per_window"] = benchmark::Counter(static_cast<double>(graphs.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["per_window"] =
+      benchmark::Counter(static_cast<double>(graphs.size()),
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["energy"] = energy / static_cast<double>(state.iterations() * graphs.size());
 }
 BENCHMARK(landscapeSolver)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);

@@ -1,16 +1,16 @@
 // KD-tree choice for the correspondences: pcl::KdTreeFLANN against nanoflann (IndexedScan), exact
 // 1-NN of every point of one scan in the next, on robotdata1.log scans (odometry frame).
 //   build/bin/bench_kdtree --benchmark_repetitions=7 --benchmark_report_aggregates_only=true
-#include <cstdlib>
-#include <vector>
-
 #include <benchmark/benchmark.h>
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
-#include "landscape/log_reader.h"
-#include "landscape/scan_classifier.h"
+#include <cstdlib>
+#include <vector>
+
+#include "landscape/classifier/scan_classifier.h"
+#include "landscape/io/log_reader.h"
 
 namespace {
 struct Pair {
@@ -21,7 +21,8 @@ struct Pair {
 const std::vector<Pair>& pairs() {
   static std::vector<Pair> data = [] {
     const char* env = std::getenv("LANDSCAPE_SHARED_DATA");
-    auto reader = landscape::openLog(std::string(env ? env : LANDSCAPE_SHARED_DATA) + "/cmu16833/robotdata1.log");
+    auto reader =
+        landscape::openLog(std::string(env ? env : LANDSCAPE_SHARED_DATA) + "/cmu16833/robotdata1.log");
     std::vector<Pair> out;
     landscape::Scan scan;
     std::vector<Eigen::Vector3f> previous;
@@ -56,7 +57,8 @@ void pclKdTreeFlann(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(distance[0]);
   }
-  state.counters["ns/query"] = benchmark::Counter(static_cast<double>(queries), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns/query"] = benchmark::Counter(static_cast<double>(queries),
+                                                  benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 void nanoflannIndexedScan(benchmark::State& state) {
@@ -72,7 +74,8 @@ void nanoflannIndexedScan(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(sink);
   }
-  state.counters["ns/query"] = benchmark::Counter(static_cast<double>(queries), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns/query"] = benchmark::Counter(static_cast<double>(queries),
+                                                  benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 }  // namespace
 

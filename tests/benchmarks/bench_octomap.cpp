@@ -3,15 +3,15 @@
 // at 5 cm and 10 cm. robotdata1.log at its odometry poses, every return, no-return beams
 // clearing 4 m; and 3 simulated 64 x 2048 street frames (about 1.2e5 returns each, 3D rays of up
 // to 80 m) at 10 cm. Counters: scans/s and points/s (returns + clearing rays).
+#include <benchmark/benchmark.h>
+
 #include <cstdlib>
 #include <string>
 #include <vector>
 
-#include <benchmark/benchmark.h>
-
-#include "landscape/log_reader.h"
-#include "landscape/occupancy_map.h"
-#include "landscape/simulation3d.h"
+#include "landscape/io/log_reader.h"
+#include "landscape/map/occupancy_map.h"
+#include "landscape/sim/simulation3d.h"
 
 namespace {
 
@@ -32,7 +32,7 @@ const std::vector<landscape::Scan>& scans() {
 }
 
 void insertion(benchmark::State& state, landscape::MapInsertion mode) {
-  landscape::MapSettings settings;
+  landscape::MapParams settings;
   settings.insertion = mode;
   settings.resolution = static_cast<double>(state.range(0)) / 100.0;
   const auto& log = scans();
@@ -43,8 +43,10 @@ void insertion(benchmark::State& state, landscape::MapInsertion mode) {
     leaves = builder.tree().getNumLeafNodes();  // includes the final inner update and pruning
     points = builder.points();
   }
-  state.counters["scans/s"] = benchmark::Counter(static_cast<double>(log.size()), benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["points/s"] = benchmark::Counter(static_cast<double>(points), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["scans/s"] =
+      benchmark::Counter(static_cast<double>(log.size()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["points/s"] =
+      benchmark::Counter(static_cast<double>(points), benchmark::Counter::kIsIterationInvariantRate);
   state.counters["leaves"] = static_cast<double>(leaves);
 }
 
@@ -55,7 +57,7 @@ struct Frame3D {
 };
 const std::vector<Frame3D>& frames3d() {
   static const std::vector<Frame3D> f = [] {
-    landscape::sim3d::SceneSettings scene = landscape::sim3d::namedScene("street");
+    landscape::sim3d::SceneParams scene = landscape::sim3d::namedScene("street");
     scene.frames = 3;
     scene.lidar.rings = 64;
     scene.lidar.columns = 2048;
@@ -74,7 +76,7 @@ const std::vector<Frame3D>& frames3d() {
 }
 
 void insertion3d(benchmark::State& state, landscape::MapInsertion mode) {
-  landscape::MapSettings settings;
+  landscape::MapParams settings;
   settings.insertion = mode;
   settings.resolution = 0.1;
   const auto& frames = frames3d();
@@ -85,8 +87,10 @@ void insertion3d(benchmark::State& state, landscape::MapInsertion mode) {
     leaves = builder.tree().getNumLeafNodes();
     points = builder.points();
   }
-  state.counters["scans/s"] = benchmark::Counter(static_cast<double>(frames.size()), benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["points/s"] = benchmark::Counter(static_cast<double>(points), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["scans/s"] =
+      benchmark::Counter(static_cast<double>(frames.size()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["points/s"] =
+      benchmark::Counter(static_cast<double>(points), benchmark::Counter::kIsIterationInvariantRate);
   state.counters["leaves"] = static_cast<double>(leaves);
 }
 

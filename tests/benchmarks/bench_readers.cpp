@@ -1,13 +1,13 @@
 // Reader throughput: MB/s of log text parsed into PCL clouds (robotdata2.log and intel).
 //   build/bin/bench_readers --benchmark_repetitions=7 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <string>
 
-#include <benchmark/benchmark.h>
-
-#include "landscape/log_reader.h"
-#include "landscape/scan_cloud.h"
+#include "landscape/io/log_reader.h"
+#include "landscape/io/scan_cloud.h"
 
 namespace {
 std::string dataPath(const char* relative) {
@@ -40,8 +40,10 @@ void readLog(benchmark::State& state, const char* relative, bool to_cloud) {
 }  // namespace
 
 BENCHMARK_CAPTURE(readLog, robotdata2_parse, "cmu16833/robotdata2.log", false)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(readLog, robotdata2_to_clouds, "cmu16833/robotdata2.log", true)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(readLog, intel_gz_to_clouds, "carmen-corrected/intel-corrected.log.gz", true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(readLog, robotdata2_to_clouds, "cmu16833/robotdata2.log", true)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(readLog, intel_gz_to_clouds, "carmen-corrected/intel-corrected.log.gz", true)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(readLog, loop5_to_clouds, "dpslam-loop5/loop5.log", true)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -1,13 +1,13 @@
 // Uses the installed library: reads a laser log and filters each scan with the PCL filter
 // against the scans before it; prints the counts.
-#include <iostream>
-
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <iostream>
+
 #include "landscape/filters/landscape_filter.h"
-#include "landscape/log_reader.h"
-#include "landscape/scan_cloud.h"
+#include "landscape/io/log_reader.h"
+#include "landscape/io/scan_cloud.h"
 
 int main(int argc, char** argv) {
   if (argc != 2) {

@@ -2,16 +2,16 @@
 # They link a readers-only library built with the fuzzer's coverage instrumentation.
 set(LANDSCAPE_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 add_library(landscape_readers_fuzz STATIC
-  ${PROJECT_SOURCE_DIR}/src/error.cpp
-  ${PROJECT_SOURCE_DIR}/src/line_source.cpp
-  ${PROJECT_SOURCE_DIR}/src/format.cpp
-  ${PROJECT_SOURCE_DIR}/src/log_readers.cpp
-  ${PROJECT_SOURCE_DIR}/src/rosbag_reader.cpp
-  ${PROJECT_SOURCE_DIR}/src/cloud_io.cpp
-  ${PROJECT_SOURCE_DIR}/src/atomic_output.cpp
-  ${PROJECT_SOURCE_DIR}/src/occupancy_grid.cpp)
+  ${PROJECT_SOURCE_DIR}/src/core/error.cpp
+  ${PROJECT_SOURCE_DIR}/src/core/line_source.cpp
+  ${PROJECT_SOURCE_DIR}/src/core/format.cpp
+  ${PROJECT_SOURCE_DIR}/src/io/log_readers.cpp
+  ${PROJECT_SOURCE_DIR}/src/io/rosbag_reader.cpp
+  ${PROJECT_SOURCE_DIR}/src/io/cloud_io.cpp
+  ${PROJECT_SOURCE_DIR}/src/core/atomic_output.cpp
+  ${PROJECT_SOURCE_DIR}/src/map/occupancy_grid.cpp)
 target_compile_features(landscape_readers_fuzz PUBLIC cxx_std_17)
-target_include_directories(landscape_readers_fuzz PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/filters/include)
+target_include_directories(landscape_readers_fuzz PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/filters/include ${PROJECT_SOURCE_DIR}/src)
 target_include_directories(landscape_readers_fuzz SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 target_include_directories(landscape_readers_fuzz SYSTEM PRIVATE ${LANDSCAPE_ROSBAG_INCLUDE_DIRS})
 target_compile_definitions(landscape_readers_fuzz PUBLIC ${PCL_DEFINITIONS})

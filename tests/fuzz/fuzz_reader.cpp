@@ -11,10 +11,10 @@
 #include <fstream>
 #include <string>
 
-#include "landscape/cloud_io.h"
-#include "landscape/error.h"
-#include "landscape/log_reader.h"
-#include "landscape/occupancy_grid.h"
+#include "landscape/core/error.h"
+#include "landscape/io/cloud_io.h"
+#include "landscape/io/log_reader.h"
+#include "landscape/map/occupancy_grid.h"
 
 namespace {
 

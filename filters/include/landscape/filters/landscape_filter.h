@@ -10,9 +10,10 @@
 #include <tuple>
 #include <vector>
 
-#include "landscape/landscape_classifier.h"
-#include "landscape/point_index.h"
-#include "landscape/point_types.h"
+#include "landscape/classifier/landscape_classifier.h"
+#include "landscape/core/point_index.h"
+#include "landscape/core/point_types.h"
+#include "landscape/core/windowed_stream.h"
 
 namespace landscape {
 
@@ -260,21 +261,24 @@ class LandscapeStream {
   using PointCloud = pcl::PointCloud<PointT>;
   using PointCloudConstPtr = typename PointCloud::ConstPtr;
 
-  explicit LandscapeStream(std::size_t window = 10) : window_size_(window) {}
+  explicit LandscapeStream(std::size_t window = 10) : stream_(window, true) {}
   /** \brief The filter, to set its parameters. */
   LandscapeFilter<PointT>& filterObject() { return filter_; }
-  /** \brief Filters `cloud` against the clouds seen before, then adds it to the window. */
+  /** \brief Filters `cloud` against the clouds seen before (the last `window`, nearest first),
+   * then adds it to the window. */
   void filter(const PointCloudConstPtr& cloud, PointCloud& static_points) {
-    filter_.setInputCloud(cloud);
-    filter_.setWindow(std::vector<PointCloudConstPtr>(history_.rbegin(), history_.rend()));
-    filter_.filter(static_points);
-    history_.push_back(cloud);
-    if (history_.size() > window_size_) history_.erase(history_.begin());
+    stream_.push(cloud, [&](const PointCloudConstPtr& reference,
+                            const typename WindowedStream<PointCloudConstPtr>::Window& w) {
+      std::vector<PointCloudConstPtr> window;
+      for (const auto* c : w.items) window.push_back(*c);
+      filter_.setInputCloud(reference);
+      filter_.setWindow(window);
+      filter_.filter(static_points);
+    });
   }
 
  private:
-  std::size_t window_size_;
-  std::vector<PointCloudConstPtr> history_;
+  WindowedStream<PointCloudConstPtr> stream_;  // online: each cloud filtered as it arrives
   LandscapeFilter<PointT> filter_{true};
 };
 

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <limits>
 
+#include "landscape/classifier/ground.h"
+#include "landscape/core/voxel_nodes.h"
 #include "landscape/filters/landscape_filter.h"
-#include "landscape/ground.h"
-#include "landscape/voxel_nodes.h"
 
 namespace landscape {
 

@@ -1,0 +1,220 @@
+#pragma once
+/// \file slam2d.h  2D SLAM on the static points: scan-to-submap matching seeded by odometry,
+/// keyframes, loop closures verified by registration, an SE(2) pose graph in Ceres.
+
+#include <memory>
+#include <vector>
+
+#include "landscape/classifier/scan_classifier.h"
+#include "landscape/core/point_index.h"
+#include "landscape/core/trajectory.h"
+#include "landscape/registration/correlative_matcher.h"
+#include "landscape/registration/registration.h"
+#include "landscape/slam/pose_graph.h"
+
+namespace landscape {
+
+/// \brief SLAM's front end: keyframes, the submap and each scan's match onto it.
+struct FrontEndParams {
+  double keyframe_distance = 0.3;  ///< m travelled before a new keyframe
+  double keyframe_angle = 0.2;     ///< rad turned before a new keyframe
+  int submap_keyframes = 15;       ///< keyframes in the local submap
+  double submap_voxel = 0.05;      ///< m
+  RegistrationParams registration = [] {
+    RegistrationParams s;
+    s.method = RegistrationMethod::Plane;
+    s.planar = true;
+    s.max_distance = 0.5;
+    s.neighbours = 8;
+    s.max_iterations = 30;
+    s.huber = 0.1;
+    return s;
+  }();
+  double min_inlier_ratio = 0.5;  ///< a scan match needs this share of points matched
+  /// Front end: a correlative search (Olson 2009) around the odometry prediction seeds the scan's
+  /// ICP against the submap, so that ICP starts in the right basin (a wrong local minimum was the
+  /// front end's largest error on intel). Off: ICP starts at the prediction.
+  bool correlative = false;
+  double linear_window = 0.2;   ///< m, +- around the prediction
+  double angular_window = 0.1;  ///< rad, +- around the prediction
+  double resolution = 0.03;     ///< m, likelihood field cell (and translation step)
+  double max_range = 15.0;      ///< m, scan points the search uses
+};
+
+/// \brief The motion check: when a scan match may overrule the odometry.
+struct MotionCheckParams {
+  /// Motion check: a match may disagree with the odometry of its step by sigmas
+  /// standard deviations of the odometry model below, and at least by the floors; beyond, the
+  /// odometry is used instead.
+  double sigmas = 3.0;
+  double translation = 0.25;  ///< m, floor
+  double rotation = 0.15;     ///< rad, floor
+  /// The check compares the match with the odometry over this many scans back, from the pose
+  /// estimated there: a log's odometry can be right over a second yet wrong by a step (aces,
+  /// scan 1840: the odometry said -7.2 deg, the match -16.0, the truth over scans 1836-1842
+  /// -49.9 deg; the one-step check kept the odometry and drew the corner 9 deg short).
+  int span = 5;
+  /// ... and at most this path (m): the span is for jitter that cancels within a second, not for
+  /// the drift of a longer path (sparse logs, 1 m a scan: over five scans orebro 0.21 -> 0.64 m).
+  double span_path = 0.5;
+  /// A match the check doubts is kept when it explains clearly more of the scan than the odometry
+  /// does: this much larger a share of its points within distance of the submap
+  /// (in a corridor, where a match can slide, both explain about as much and odometry wins).
+  double margin = 0.2;
+  double distance = 0.05;  ///< m
+};
+
+/// \brief Loop closures: candidates, their correlative search and registration, their checks.
+struct LoopClosureParams {
+  /// m, plus drift of the path since the candidate. 4 m reaches loop5's ends (the robot stops
+  /// 4.6 m short of its start); 2.5 m did not, and 4 m leaves the simulated scenes within 1 mm.
+  double search_radius = 4.0;
+  int min_separation = 40;     ///< keyframes between a loop's two ends
+  double max_fitness = 0.003;  ///< m^2 mean squared point-to-line residual
+                               ///< (RegistrationResult::residual_fitness) an accepted closure may have, ...
+  double fitness_factor =
+      2.0;  ///< ... or this times the median of the scan matches so far (the sensor's scale)
+  double min_inlier_ratio = 0.75;
+  /// A closure must also hold on every return of the keyframe, the filter's removals included: at
+  /// least this share of them (within max_range) lands within overlap_distance of the
+  /// map around the candidate. fr079 (full rate): the closures of --no-filter reach 0.55-1.0; a
+  /// wrong one in a crowd that 92 kept points of 326 supported, 0.39.
+  double min_overlap = 0.5;
+  double overlap_distance = 0.1;  ///< m
+  double max_correction = 0.3;  ///< m: the loop search window is +- this, plus drift of the path between ...
+  double max_window = 4.0;      ///< ... but at most this
+  double angular_window = 0.2;  ///< rad: the search covers +- this, plus angular_drift per m of path ...
+  double angular_drift = 0.005;
+  double max_angular_window = 0.8;  ///< ... but at most this
+  double sigma = 0.03;              ///< m, a closure's uncertainty along its best-constrained direction
+  double resolution = 0.1;          ///< m, cell of the correlative search's likelihood field
+  double max_range = 15.0;          ///< m, scan points the correlative search uses
+  double min_score = 0.5;           ///< mean likelihood (correlative matching) a closure needs
+  double max_refinement = 0.15;     ///< m (and 2x in rad) ICP may move a closure from the correlative answer
+  double drift = 0.03;              ///< share of the path between a loop's ends it may have drifted
+  int candidates = 3;               ///< closures tried per keyframe (the nearest, spread along the path)
+  int candidate_spacing = 10;       ///< keyframes between two candidates of one keyframe
+  double max_chi2 = 16.0;           ///< a closure whose error after optimisation exceeds this is dropped
+  /// Closures that the graph already agrees with (chi2 at the current poses at most this) are
+  /// added without optimising; finish() optimises them all. Revisits of a closed area add many,
+  /// and optimising the whole graph for each makes the cost quadratic in the log
+  /// (intel-corrected x3: 74 of 131 s; 16 cut it to 4 s). Off (0) by default: on the sparse
+  /// orebro log with drift it raised ATE on two seeds of three (0.185 -> 0.595 m, 0.132 -> 0.605
+  /// m at 16; at 1 too), why is not yet known. For long logs of dense scans.
+  double optimise_chi2 = 0.0;
+};
+
+/// \brief The pose graph's odometry model and edges.
+struct BackEndParams {
+  /// Odometry noise model (a random walk, as the simulator's): over a motion of distance d and
+  /// turn a, sigma_t = odometry_translation * sqrt(d), sigma_r = odometry_rotation * sqrt(d + |a|).
+  /// It sets the motion check and the odometry constraint between keyframes.
+  /// Odometry between keyframes as a pose-graph edge besides the scan match. Off by default: it
+  /// lowers ATE on intel (0.076 -> 0.064 m) but carries a biased odometry's heading drift into
+  /// the graph (the long loop scene: 0.012 -> 0.077 m). See docs/results.md.
+  bool odometry_constraint = false;
+  double odometry_translation = 0.05;  ///< m per sqrt(m)
+  double odometry_rotation = 0.05;     ///< rad per sqrt(m + rad)
+};
+
+struct SlamParams {
+  bool filter = true;  ///< false: every point static (the baseline)
+  FrontEndParams front_end;
+  MotionCheckParams motion_check;
+  LoopClosureParams loop;
+  BackEndParams back_end;
+};
+
+/// \brief One accepted loop closure: the scans at its two ends and how far it moved the later
+/// keyframe from where the graph had it when the closure was found.
+struct LoopClosureRecord {
+  std::size_t from_scan = 0, to_scan = 0;
+  double shift = 0.0, turn = 0.0;  ///< m, rad
+  bool kept = true;                ///< false: dropped as inconsistent after optimisation
+};
+
+struct SlamSummary {
+  std::size_t scans = 0, keyframes = 0, matches_rejected = 0;
+  /// Scan matches the odometry disagreed with, and those of them kept because they explained
+  /// the scan clearly better (SlamParams::motion_check_margin).
+  std::size_t motion_checks_failed = 0, motion_checks_overruled = 0;
+  std::size_t loops_accepted = 0, loops_rejected = 0, loops_inconsistent = 0;
+  std::size_t optimisations = 0;  ///< of the whole graph while closing loops (finish() adds one)
+  double classify_ms = 0, match_ms = 0, loop_ms = 0, optimise_ms = 0;
+  std::vector<LoopClosureRecord> closures;  ///< every closure that passed registration, in order
+};
+
+/// \brief Feed classified scans in order; finish() closes loops, optimises and returns the
+/// trajectory (one pose per scan, robot base, first at the origin with yaw 0).
+class Slam2D {
+ public:
+  explicit Slam2D(const SlamParams& params);
+  void add(const ClassifiedScan& scan);
+  Trajectory finish();
+  const SlamSummary& summary() const { return summary_; }
+
+ private:
+  struct Keyframe {
+    int node;                             // pose graph node
+    std::vector<Eigen::Vector3f> points;  // static points in the keyframe's sensor frame
+    Pose2D mount;                         // sensor in the robot frame
+    double path;                          // m travelled when taken
+    Pose2D odometry;                      // the robot's odometry pose when taken
+    std::size_t scan;                     // index of the scan it was taken at
+    std::vector<Eigen::Vector3f> all;     // every return (the dynamic ones too) when the filter removed some
+  };
+  struct ScanRef {
+    double t;
+    int keyframe;   // index into keyframes_
+    Pose2D offset;  // robot pose relative to that keyframe's robot pose
+  };
+  /// The static points of the last submap_keyframes keyframes, in the map frame, downsampled;
+  /// rebuilt (with its likelihood field) when a keyframe was added or the graph moved.
+  const std::vector<Eigen::Vector3f>& submap();
+  /// The scan-to-submap match of one scan's points from the odometry prediction.
+  RegistrationResult matchScan(const std::vector<Eigen::Vector3f>& points, const Pose2D& predicted_sensor);
+  /// Past keyframes close enough to keyframe k to be a loop's other end, nearest first.
+  std::vector<std::size_t> loopCandidates(std::size_t k) const;
+  /// Registers keyframe k against the map around keyframe j; adds the closure when it passes.
+  bool tryLoop(std::size_t k, std::size_t j);
+  /// Closes loops at keyframe k, optimises, then drops closures the other constraints disagree with.
+  void closeLoops(std::size_t k);
+  /// Path (m) over which keyframe k may have drifted from keyframe j: since j, or since the last
+  /// accepted closure if that is more recent.
+  double driftPath(std::size_t k, std::size_t j) const;
+  double maxLoopFitness();
+  /// loop_min_overlap's share of `points` (sensor frame) moved by T onto `map`.
+  double overlap(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& map,
+                 const Eigen::Isometry3d& T) const;
+  struct OdometrySigma {
+    double translation, rotation;
+  };
+  OdometrySigma odometrySigma(const Pose2D& motion) const;
+  /// Whether a match placing the robot at `robot` agrees with the odometry (see motion_check_span).
+  bool agreesWithOdometry(const Pose2D& robot, const Pose2D& odometry) const;
+  /// Whether the scan fits the submap clearly better at the match than at the odometry's prediction.
+  bool explainsBetter(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& match,
+                      const Pose2D& predicted_sensor);
+  PoseEdge odometryEdge(int from, int to, const Pose2D& motion) const;
+
+  SlamParams params_;
+  SlamSummary summary_;
+  PoseGraph2D graph_;
+  std::vector<Keyframe> keyframes_;
+  std::vector<ScanRef> scans_;
+  std::vector<Eigen::Vector3f> submap_;
+  std::unique_ptr<CorrelativeMatcher> submap_field_;
+  std::unique_ptr<IndexedScan> submap_index_;  // built when the motion check needs it
+  bool submap_stale_ = true;
+  Pose2D last_odometry_, estimate_, last_keyframe_estimate_;
+  double path_ = 0.0;
+  std::vector<double> match_fitness_;  // of the accepted scan matches
+  struct Recent {
+    Pose2D odometry, estimate;
+    double path;  // path_ then
+  };
+  std::vector<Recent> recent_;  // the last motion_check_span scans, oldest first
+  bool started_ = false;
+};
+
+}  // namespace landscape

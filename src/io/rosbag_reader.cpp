@@ -1,0 +1,406 @@
+// ROS 1 bag input: sensor_msgs/LaserScan scans with nav_msgs/Odometry or /tf odometry, read with
+// Debian's rosbag_storage (bz2 and lz4 chunks are its own business).
+#include "io/rosbag_reader.h"
+
+#include <nav_msgs/Odometry.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/LaserScan.h>
+#include <tf2_msgs/TFMessage.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string_view>
+
+#include "landscape/core/error.h"
+
+namespace landscape {
+namespace {
+
+constexpr const char* kLaserScanType = "sensor_msgs/LaserScan";
+constexpr const char* kOdometryType = "nav_msgs/Odometry";
+constexpr const char* kTfType = "tf2_msgs/TFMessage";
+/// Beams a LaserScan may carry (a 0.01 deg scanner over 360 deg has 36000).
+constexpr std::size_t kMaxBeams = 100000;
+
+double yawOf(const geometry_msgs::Quaternion& q) {
+  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+}
+
+Pose2D planarPose(const geometry_msgs::Transform& t) {
+  return {t.translation.x, t.translation.y, yawOf(t.rotation)};
+}
+
+std::string join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out.empty() ? "none" : out;
+}
+
+/// Bytes of a record header that rosbag_storage would be asked to buffer (real ones hold a few
+/// fields of at most some hundred bytes).
+constexpr std::uint64_t kMaxRecordHeader = 1 << 20;
+/// The magic line that opens a rosbag 2.0 file.
+constexpr std::string_view kBagMagic = "#ROSBAG V2.0\n";
+
+/// Little-endian uint32 at `p`.
+std::uint32_t readU32(const char* p) {
+  const auto* b = reinterpret_cast<const unsigned char*>(p);
+  return static_cast<std::uint32_t>(b[0]) | static_cast<std::uint32_t>(b[1]) << 8 |
+         static_cast<std::uint32_t>(b[2]) << 16 | static_cast<std::uint32_t>(b[3]) << 24;
+}
+
+/// \brief Checks one record header (a run of fields, each a uint32 length then "name=value") and
+/// returns its fields. rosbag_storage's ros::Header::parse trusts each field's length up to 1e6
+/// bytes, past the end of its buffer (a fuzzed bag read out of bounds, tests/fuzz).
+/// \throws InputError naming the byte offset.
+std::vector<std::pair<std::string, std::string>> checkRecordHeader(const std::string& path,
+                                                                   std::uint64_t offset,
+                                                                   const std::string& header) {
+  std::vector<std::pair<std::string, std::string>> fields;
+  std::size_t at = 0;
+  while (at < header.size()) {
+    if (header.size() - at < 4)
+      throw InputError(path, 0,
+                       "bag record at byte " + std::to_string(offset) + ": a header field is cut off");
+    const std::uint32_t length = readU32(header.data() + at);
+    at += 4;
+    if (length > header.size() - at)
+      throw InputError(path, 0,
+                       "bag record at byte " + std::to_string(offset) + ": a header field of " +
+                           std::to_string(length) + " bytes runs past its header");
+    const std::string field = header.substr(at, length);
+    at += length;
+    const std::size_t eq = field.find('=');
+    if (eq == std::string::npos)
+      throw InputError(path, 0,
+                       "bag record at byte " + std::to_string(offset) + ": a header field has no '='");
+    fields.emplace_back(field.substr(0, eq), field.substr(eq + 1));
+  }
+  return fields;
+}
+
+/// \brief Walks the records of `in` from `begin` to `end` (rosbag 2.0: header length, header,
+/// data length, data), checking every length against what is left and every header's fields,
+/// before rosbag_storage parses them; the records of an uncompressed chunk are walked too.
+/// \throws InputError naming the byte offset of the bad record.
+void checkBagRecords(const std::string& path, std::istream& in, std::uint64_t begin, std::uint64_t end) {
+  std::uint64_t at = begin;
+  char word[4];
+  std::string header;
+  while (at < end) {
+    const auto need = [&](std::uint64_t bytes, const char* what) {
+      if (end - at < bytes)
+        throw InputError(path, 0, "bag record at byte " + std::to_string(at) + ": " + what + " is cut off");
+    };
+    const std::uint64_t record = at;
+    need(4, "the header length");
+    in.seekg(static_cast<std::streamoff>(at));
+    in.read(word, 4);
+    at += 4;
+    const std::uint64_t header_length = readU32(word);
+    if (header_length > kMaxRecordHeader)
+      throw InputError(path, 0,
+                       "bag record at byte " + std::to_string(record) + ": a header of " +
+                           std::to_string(header_length) + " bytes");
+    need(header_length, "the header");
+    header.resize(header_length);
+    in.read(header.data(), static_cast<std::streamsize>(header_length));
+    at += header_length;
+    const auto fields = checkRecordHeader(path, record, header);
+    need(4, "the data length");
+    in.read(word, 4);
+    at += 4;
+    const std::uint64_t data_length = readU32(word);
+    need(data_length, "the data");
+    if (!in) throw InputError(path, 0, "bag record at byte " + std::to_string(record) + ": cannot be read");
+    const auto field = [&](const char* name) {
+      for (const auto& [key, value] : fields)
+        if (key == name) return value;
+      return std::string();
+    };
+    // a chunk (op 0x05) stored uncompressed holds records rosbag parses the same way
+    if (field("op") == std::string(1, '\x05') && field("compression") == "none")
+      checkBagRecords(path, in, at, at + data_length);
+    at += data_length;
+  }
+}
+
+/// Checks the whole bag's record structure before rosbag_storage opens it. \throws InputError.
+void checkBag(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "cannot open");
+  in.seekg(0, std::ios::end);
+  const auto size = static_cast<std::uint64_t>(in.tellg());
+  std::string magic(kBagMagic.size(), '\0');
+  in.seekg(0);
+  in.read(magic.data(), static_cast<std::streamsize>(magic.size()));
+  if (!in || magic != kBagMagic) throw InputError(path, 1, "not a ROS 1 bag (no '#ROSBAG V2.0' line)");
+  checkBagRecords(path, in, kBagMagic.size(), size);
+}
+
+class RosBagReader final : public LogReader {
+ public:
+  RosBagReader(const std::string& path, const BagTopics& topics) : path_(path) {
+    warn_ = [](const std::string& message) { std::cerr << "landscape: warning: " << message << "\n"; };
+    checkBag(path);
+    try {
+      bag_.open(path, rosbag::bagmode::Read);
+      chooseTopics(topics);
+      readOdometryAndMount();
+      view_ = std::make_unique<rosbag::View>(bag_, rosbag::TopicQuery(scan_topic_));
+      it_ = view_->begin();
+    } catch (const rosbag::BagException& e) {
+      throw InputError(path_, 0, std::string("not a readable ROS 1 bag: ") + e.what());
+    } catch (const ros::Exception& e) {
+      throw InputError(path_, 0, std::string("a message cannot be read: ") + e.what());
+    }
+    params_["scan_topic"] = scan_topic_;
+    params_["odom_topic"] = odom_topic_.empty() ? "/tf" : odom_topic_;
+  }
+
+  bool next(Scan& scan) override {
+    try {
+      while (it_ != view_->end()) {
+        checkInterrupt();
+        const rosbag::MessageInstance& m = *it_;  // valid until the iterator moves on
+        ++message_;
+        const auto msg = m.instantiate<sensor_msgs::LaserScan>();
+        const double received = m.getTime().toSec();
+        ++it_;
+        if (!msg) continue;
+        fill(scan, *msg, received);
+        return true;
+      }
+    } catch (const rosbag::BagException& e) {
+      throw InputError(path_, message_, std::string("scan message cannot be read: ") + e.what());
+    } catch (const ros::Exception& e) {
+      throw InputError(path_, message_, std::string("scan message cannot be read: ") + e.what());
+    }
+    if (extrapolated_ > 0)
+      warn_(path_ + ": " + std::to_string(extrapolated_) +
+            " scans come before the first odometry pose; they take it");
+    return false;
+  }
+
+  Format format() const override { return Format::RosBag; }
+  const LogStats& stats() const override { return stats_; }
+  const std::map<std::string, std::string>& params() const override { return params_; }
+  void setWarningHandler(WarningHandler handler) override { warn_ = std::move(handler); }
+
+ private:
+  void fail(const std::string& problem) const {
+    throw InputError(path_, message_, "message " + std::to_string(message_) + ": " + problem);
+  }
+
+  /// The topics of each message type, and the ones to read: as asked, or the only one of its type.
+  void chooseTopics(const BagTopics& topics) {
+    rosbag::View all(bag_);
+    std::map<std::string, std::vector<std::string>> by_type;
+    for (const rosbag::ConnectionInfo* c : all.getConnections()) {
+      auto& list = by_type[c->datatype];
+      if (std::find(list.begin(), list.end(), c->topic) == list.end()) list.push_back(c->topic);
+    }
+    scan_topic_ = chooseTopic(by_type[kLaserScanType], topics.scan_topic, kLaserScanType, "--scan-topic");
+    const auto& odometry = by_type[kOdometryType];
+    if (!topics.odom_topic.empty() || !odometry.empty())
+      odom_topic_ = chooseTopic(odometry, topics.odom_topic, kOdometryType, "--odom-topic");
+    has_tf_ = !by_type[kTfType].empty();
+    if (odom_topic_.empty() && !has_tf_)
+      throw InputError(path_, 0, "no odometry: the bag has no nav_msgs/Odometry topic and no /tf");
+  }
+
+  std::string chooseTopic(const std::vector<std::string>& found, const std::string& asked, const char* type,
+                          const char* option) const {
+    if (!asked.empty()) {
+      if (std::find(found.begin(), found.end(), asked) == found.end())
+        throw InputError(
+            path_, 0, "no " + std::string(type) + " topic '" + asked + "' (the bag's: " + join(found) + ")");
+      return asked;
+    }
+    if (found.empty()) throw InputError(path_, 0, "the bag has no " + std::string(type) + " topic");
+    if (found.size() > 1)
+      throw InputError(
+          path_, 0,
+          "several " + std::string(type) + " topics (" + join(found) + "): choose one with " + option);
+    return found.front();
+  }
+
+  /// One pass over the odometry and /tf: the odometry poses by stamp (Odometry messages, or else
+  /// /tf from the odometry frame to the robot base) and the laser's mount on the base (/tf_static).
+  void readOdometryAndMount() {
+    std::string laser_frame;
+    {
+      rosbag::View first(bag_, rosbag::TopicQuery(scan_topic_));
+      for (const rosbag::MessageInstance& m : first) {
+        if (const auto s = m.instantiate<sensor_msgs::LaserScan>()) laser_frame = s->header.frame_id;
+        break;
+      }
+    }
+    std::vector<std::string> topics = {"/tf", "/tf_static"};
+    if (!odom_topic_.empty()) topics.push_back(odom_topic_);
+    std::map<std::string, std::pair<std::string, Pose2D>> parent_of;  // child -> (parent, pose in parent)
+    std::vector<std::pair<double, geometry_msgs::TransformStamped>> tf;
+    rosbag::View view(bag_, rosbag::TopicQuery(topics));
+    for (const rosbag::MessageInstance& m : view) {
+      if (const auto o = m.instantiate<nav_msgs::Odometry>()) {
+        const auto& p = o->pose.pose;
+        odometry_.push_back(
+            {stampOf(o->header.stamp, m.getTime()), {p.position.x, p.position.y, yawOf(p.orientation)}});
+        base_frame_ = o->child_frame_id;
+        ++stats_.odometry_records;
+      } else if (const auto t = m.instantiate<tf2_msgs::TFMessage>()) {
+        for (const auto& tr : t->transforms) {
+          parent_of[tr.child_frame_id] = {tr.header.frame_id, planarPose(tr.transform)};
+          if (odom_topic_.empty()) tf.emplace_back(stampOf(tr.header.stamp, m.getTime()), tr);
+        }
+      }
+    }
+    mount_ = mountOf(laser_frame, parent_of);
+    if (odom_topic_.empty()) odometryFromTf(tf);
+    std::stable_sort(odometry_.begin(), odometry_.end(),
+                     [](const StampedPose& a, const StampedPose& b) { return a.t < b.t; });
+    for (const auto& o : odometry_)
+      if (!(std::abs(o.pose.x) <= kMaxCoordinate && std::abs(o.pose.y) <= kMaxCoordinate &&
+            std::isfinite(o.pose.theta)))
+        throw InputError(path_, 0,
+                         "an odometry pose is not finite or beyond " + std::to_string(kMaxCoordinate) + " m");
+    if (odometry_.empty()) throw InputError(path_, 0, "no odometry pose in " + params_odometry());
+  }
+
+  std::string params_odometry() const {
+    return odom_topic_.empty() ? "/tf to the laser's base frame" : odom_topic_;
+  }
+
+  static double stampOf(const ros::Time& stamp, const ros::Time& received) {
+    return stamp.isZero() ? received.toSec() : stamp.toSec();
+  }
+
+  /// The laser's pose on the robot base: the /tf_static chain from its frame up to the base frame.
+  Pose2D mountOf(const std::string& laser_frame,
+                 const std::map<std::string, std::pair<std::string, Pose2D>>& parent_of) {
+    if (base_frame_.empty()) {
+      // no Odometry message names the base: the laser's parent is taken as the base
+      const auto p = parent_of.find(laser_frame);
+      base_frame_ = p != parent_of.end() ? p->second.first : laser_frame;
+    }
+    Pose2D mount;
+    std::string frame = laser_frame;
+    for (int hop = 0; frame != base_frame_ && hop < 16; ++hop) {
+      const auto p = parent_of.find(frame);
+      if (p == parent_of.end()) {
+        warn_(path_ + ": no transform from '" + base_frame_ + "' to the laser frame '" + laser_frame +
+              "' in /tf_static: the laser is taken at the robot centre");
+        return {};
+      }
+      mount = compose(p->second.second, mount);
+      frame = p->second.first;
+    }
+    if (!(std::hypot(mount.x, mount.y) <= kMaxLaserOffset))
+      throw InputError(
+          path_, 0,
+          "the laser sits more than " + std::to_string(kMaxLaserOffset) + " m from the robot centre");
+    return mount;
+  }
+
+  /// Odometry from /tf: the transforms whose child is the base frame.
+  void odometryFromTf(const std::vector<std::pair<double, geometry_msgs::TransformStamped>>& tf) {
+    for (const auto& [t, tr] : tf)
+      if (tr.child_frame_id == base_frame_) {
+        odometry_.push_back({t, planarPose(tr.transform)});
+        ++stats_.odometry_records;
+      }
+  }
+
+  /// The odometry at time t: the last pose at or before it (what the robot knew when the scan
+  /// came; CARMEN loggers did the same: intel.clf's 13631 laser lines carry exactly the last ODOM
+  /// line before them). Interpolating at the stamp instead puts intel's scans whose stamps are
+  /// up to 0.9 s off (631 step back) at the wrong place: 0.478 m relation error against 0.019 m.
+  /// Before the first pose: the first (counted).
+  Pose2D odometryAt(double t) {
+    const auto after = std::upper_bound(odometry_.begin(), odometry_.end(), t,
+                                        [](double v, const StampedPose& a) { return v < a.t; });
+    if (after == odometry_.begin()) {
+      ++extrapolated_;
+      return odometry_.front().pose;
+    }
+    return (after - 1)->pose;
+  }
+
+  void fill(Scan& scan, const sensor_msgs::LaserScan& msg, double received) {
+    if (msg.ranges.size() > kMaxBeams)
+      fail(std::to_string(msg.ranges.size()) + " beams, more than " + std::to_string(kMaxBeams));
+    if (!std::isfinite(msg.angle_min) || !std::isfinite(msg.angle_increment) || msg.angle_increment == 0.0f ||
+        std::abs(msg.angle_increment) * static_cast<double>(msg.ranges.size()) > 2.0 * M_PI + 1e-3)
+      fail("scan geometry angle_min " + std::to_string(msg.angle_min) + ", angle_increment " +
+           std::to_string(msg.angle_increment) + " is not a fan of at most 360 deg");
+    scan.index = stats_.scans;
+    scan.line = message_;
+    scan.timestamp = stampOf(msg.header.stamp, ros::Time(received));
+    checkTimestamp(scan.timestamp);
+    scan.angle_min = msg.angle_min;
+    scan.angle_increment = msg.angle_increment;
+    scan.range_max = std::isfinite(msg.range_max)
+                         ? std::min(msg.range_max, static_cast<float>(kMaxLaserRange))
+                         : static_cast<float>(kMaxLaserRange);
+    scan.ranges.assign(msg.ranges.begin(), msg.ranges.end());
+    scan.hit.resize(scan.ranges.size());
+    for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+      const float r = scan.ranges[i];
+      // ROS: readings outside [range_min, range_max] are no returns; scanners report range_max
+      // (aces: 50 m) for none
+      scan.hit[i] = std::isfinite(r) && r >= msg.range_min && r < scan.range_max ? 1 : 0;
+    }
+    scan.odometry = odometryAt(scan.timestamp);
+    scan.sensor = compose(scan.odometry, mount_);
+    ++stats_.scans;
+    stats_.lines = message_;
+  }
+
+  void checkTimestamp(double t) {
+    if (stats_.scans > 0 && t < last_timestamp_) {
+      ++stats_.timestamp_regressions;
+      std::ostringstream os;
+      os.precision(17);
+      if (last_timestamp_ - t > kMaxTimestampRegression) {
+        os << "timestamp " << t << " goes back " << last_timestamp_ - t << " s from the previous scan's";
+        fail(os.str());
+      }
+      os << path_ << ": message " << message_ << ": timestamp " << t
+         << " is earlier than the previous scan's " << last_timestamp_ << "; kept in bag order";
+      warn_(os.str());
+    }
+    last_timestamp_ = t;
+  }
+
+  struct StampedPose {
+    double t;
+    Pose2D pose;
+  };
+
+  std::string path_;
+  rosbag::Bag bag_;
+  std::unique_ptr<rosbag::View> view_;
+  rosbag::View::iterator it_;
+  std::string scan_topic_, odom_topic_, base_frame_;
+  bool has_tf_ = false;
+  std::vector<StampedPose> odometry_;
+  Pose2D mount_;
+  std::size_t message_ = 0, extrapolated_ = 0;
+  double last_timestamp_ = 0.0;
+  LogStats stats_;
+  std::map<std::string, std::string> params_;
+  WarningHandler warn_;
+};
+
+}  // namespace
+
+std::unique_ptr<LogReader> openRosBag(const std::string& path, const BagTopics& topics) {
+  return std::make_unique<RosBagReader>(path, topics);
+}
+
+}  // namespace landscape
