@@ -80,6 +80,9 @@ void addClassifyCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--odometry-rotation", p.odometry_rotation, "correspondence error per scan apart, rad")
       ->capture_default_str();
+  cmd->add_option("--see-through-spread", p.see_through_spread,
+                  "share of the per-scan correspondence error a seen-through place must clear sideways")
+      ->capture_default_str();
   cmd->add_flag("!--no-align", p.align_window,
                 "use the raw odometry between window scans (no ICP correction)");
   cmd->add_option("--margin", p.margin, "m beyond the bound at which a pair is fully inconsistent")

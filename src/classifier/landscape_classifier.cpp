@@ -267,10 +267,19 @@ float sightTolerance(float r, int offset, const ClassifierParams& p) {
                             std::abs(offset) * (p.odometry_translation + r * p.odometry_rotation));
 }
 
+/// The beams either side of a point's bearing that its place may fall on in a scan `offset` scans
+/// away: its sideways uncertainty e = consistency_floor + see_through_spread |offset|
+/// (odometry_translation + r odometry_rotation) over the beam spacing r * increment, at least one.
+long sightSpread(float r, int offset, float increment, const ClassifierParams& p) {
+  const double lateral = p.consistency_floor + p.see_through_spread * std::abs(offset) *
+                                                   (p.odometry_translation + r * p.odometry_rotation);
+  return std::max(1L, static_cast<long>(std::ceil(lateral / (static_cast<double>(r) * increment))));
+}
+
 /// Where a point of the odometry frame falls in another scan: outside its field of view or behind
-/// something (Hidden: no evidence either way), on its beam's return (Visible), or short of the
-/// returns of its beam and both neighbours (SeeThrough: the place is free now). Scans without
-/// beam geometry see everything.
+/// something (Hidden: no evidence either way), on its beam's return or a neighbour's (Visible), or
+/// short of the returns of every beam within sightSpread (SeeThrough: the place is free now); in
+/// between, Hidden. Scans without beam geometry see everything.
 Sight sightOfPlanar(const IndexedScan::Beams& beams, const Eigen::Vector3f& q, int offset,
                     const ClassifierParams& p, float sampling) {
   const float r = std::hypot(q.x(), q.y());
@@ -286,6 +295,13 @@ Sight sightOfPlanar(const IndexedScan::Beams& beams, const Eigen::Vector3f& q, i
   if (rho < r - tolerance) return Sight::Hidden;  // occluded
   for (long c = std::max(0L, b - 1); c <= std::min(n - 1, b + 1); ++c)
     if (beams.ranges[static_cast<std::size_t>(c)] <= r + tolerance) return Sight::Visible;
+  // Free space only where every beam the place can fall on, given how far sideways the window
+  // scan's alignment may be off (sightSpread), returns beyond it: a thin object (a chair leg) that
+  // the alignment error moves off its beams is no evidence of motion, only of not knowing.
+  const long spread = sightSpread(r, offset, std::abs(beams.angle_increment), p);
+  if (b - spread < 0 || b + spread >= n) return Sight::Hidden;
+  for (long c = b - spread; c <= b + spread; ++c)
+    if (beams.ranges[static_cast<std::size_t>(c)] <= r + tolerance) return Sight::Hidden;
   return Sight::SeeThrough;
 }
 

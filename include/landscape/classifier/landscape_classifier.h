@@ -74,7 +74,14 @@ struct ClassifierParams {
   double odometry_translation = 0.01;    ///< m of correspondence error per scan of separation
   double odometry_rotation = 0.002;      ///< rad of correspondence error per scan of separation
   double margin = 0.10;                  ///< m beyond the bound at which p_ij reaches -1
-  bool align_window = true;              ///< correct the odometry to each window scan by trimmed ICP
+  /// A window scan sees through a point's place (evidence that it moved) only when every beam
+  /// within e = consistency_floor + see_through_spread * |a| * (odometry_translation + r *
+  /// odometry_rotation) sideways of it returns beyond it; narrower than the full separation term
+  /// (1) so that sparse walkers are still seen through (own simulator, recall 0.93 at 1, 0.95 at
+  /// 0.5), wide enough that chairs and table legs the alignment moves off their beams are not
+  /// (fr079: 5.4 % of the returns dynamic at 0, 2.2 % at 0.5).
+  double see_through_spread = 0.5;
+  bool align_window = true;  ///< correct the odometry to each window scan by trimmed ICP
   // ---- hua2016: delta(a) = sqrt(delta_observation^2 + |a| delta_motion^2)
   double delta_observation = 0.05;  ///< m
   double delta_motion = 0.03;       ///< m per sqrt(scan)
@@ -87,10 +94,9 @@ struct ClassifierParams {
   int vote_partners = 32;         ///< static nodes a partially tracked point is compared with
   double neighbour_radius = 0.3;  ///< m: untracked points take the label of decided neighbours
   double rigid_fit_factor = 3.0;  ///< unreliable when the static fit RMS exceeds factor * mean bound
-  double min_static_share = 0.2;
+  double min_static_share = 0.2;  ///< unreliable when fewer of the points than this are static
   double displacement_excess =
-      0.025;  ///< m beyond its slide bound a correspondence must be to count as moved    ///< unreliable when
-              ///< fewer of the points than this are static
+      0.025;                   ///< m beyond its slide bound a correspondence must be to count as moved
   double object_gap = 0.25;    ///< m: points closer than this belong to one cluster
   double object_extent = 1.0;  ///< m: clusters at most this large move as one (0: off)
   double object_share = 0.5;   ///< share of a cluster that must be dynamic for all of it to be
