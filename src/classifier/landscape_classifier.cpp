@@ -278,8 +278,9 @@ long sightSpread(float r, int offset, float increment, const ClassifierParams& p
 
 /// Where a point of the odometry frame falls in another scan: outside its field of view or behind
 /// something (Hidden: no evidence either way), on its beam's return or a neighbour's (Visible), or
-/// short of the returns of every beam within sightSpread (SeeThrough: the place is free now); in
-/// between, Hidden. Scans without beam geometry see everything.
+/// short of the returns of its beam and both neighbours with no beam within sightSpread returning
+/// at its range (SeeThrough: the place is free now); else Hidden. Scans without beam geometry see
+/// everything.
 Sight sightOfPlanar(const IndexedScan::Beams& beams, const Eigen::Vector3f& q, int offset,
                     const ClassifierParams& p, float sampling) {
   const float r = std::hypot(q.x(), q.y());
@@ -295,13 +296,15 @@ Sight sightOfPlanar(const IndexedScan::Beams& beams, const Eigen::Vector3f& q, i
   if (rho < r - tolerance) return Sight::Hidden;  // occluded
   for (long c = std::max(0L, b - 1); c <= std::min(n - 1, b + 1); ++c)
     if (beams.ranges[static_cast<std::size_t>(c)] <= r + tolerance) return Sight::Visible;
-  // Free space only where every beam the place can fall on, given how far sideways the window
-  // scan's alignment may be off (sightSpread), returns beyond it: a thin object (a chair leg) that
-  // the alignment error moves off its beams is no evidence of motion, only of not knowing.
+  // Free space only where no beam the place can fall on, given how far sideways the window scan's
+  // alignment may be off (sightSpread), returns at the place's range: a thin object (a chair leg)
+  // that the alignment error moves off its central beams is no evidence of motion, only of not
+  // knowing. A beam that stops short (an occluder in front, the next person of a crowd) says
+  // nothing either way.
   const long spread = sightSpread(r, offset, std::abs(beams.angle_increment), p);
   if (b - spread < 0 || b + spread >= n) return Sight::Hidden;
   for (long c = b - spread; c <= b + spread; ++c)
-    if (beams.ranges[static_cast<std::size_t>(c)] <= r + tolerance) return Sight::Hidden;
+    if (std::abs(beams.ranges[static_cast<std::size_t>(c)] - r) <= tolerance) return Sight::Hidden;
   return Sight::SeeThrough;
 }
 

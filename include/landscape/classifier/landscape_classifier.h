@@ -74,12 +74,12 @@ struct ClassifierParams {
   double odometry_translation = 0.01;    ///< m of correspondence error per scan of separation
   double odometry_rotation = 0.002;      ///< rad of correspondence error per scan of separation
   double margin = 0.10;                  ///< m beyond the bound at which p_ij reaches -1
-  /// A window scan sees through a point's place (evidence that it moved) only when every beam
-  /// within e = consistency_floor + see_through_spread * |a| * (odometry_translation + r *
-  /// odometry_rotation) sideways of it returns beyond it; narrower than the full separation term
-  /// (1) so that sparse walkers are still seen through (own simulator, recall 0.93 at 1, 0.95 at
-  /// 0.5), wide enough that chairs and table legs the alignment moves off their beams are not
-  /// (fr079: 5.4 % of the returns dynamic at 0, 2.2 % at 0.5).
+  /// A window scan sees through a point's place (evidence that it moved) only when no beam within
+  /// e = consistency_floor + see_through_spread * |a| * (odometry_translation + r *
+  /// odometry_rotation) sideways of it returns at its range; narrower than the full separation
+  /// term (1), which lost simulated sparse walkers (recall 0.93), wide enough that chairs and table
+  /// legs the alignment moves off their beams are not seen through (fr079 with medium drift:
+  /// 5.4 % of the returns dynamic with the beam and its two neighbours only, 2.7 % at 0.5).
   double see_through_spread = 0.5;
   bool align_window = true;  ///< correct the odometry to each window scan by trimmed ICP
   // ---- hua2016: delta(a) = sqrt(delta_observation^2 + |a| delta_motion^2)
