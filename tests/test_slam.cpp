@@ -465,18 +465,20 @@ TEST(SlamFrontEnd, AMatchThatExplainsTheScanBeatsAWrongOdometry) {
 
 TEST(SlamFrontEnd, OnASparseLogTheSpanAdmitsNoDrift) {
   // orebro (carmen-corrected, 1 m a scan) with medium odometry drift: five scans are 5 m of path,
-  // whose drift the span must not admit (it did: ATE 0.21 -> 0.64 m)
+  // whose drift the span must not admit (it did: ATE 0.21 -> 0.64 m). The front end alone, without
+  // the filter, so that a change of labels does not move the case (seed 2: 0.69 m with the span
+  // unbounded, 0.19 m with the default)
   landscape::test::TempDir dir;
   const std::string log = landscape::test::sharedData("carmen-corrected/orebro-corrected.log.gz");
   ASSERT_EQ(landscape::test::runCli("slam " + log + " --odometry-only --no-png --out " + dir.file("truth"))
                 .exit_code,
             0);
   const auto noisy = landscape::test::runCli(
-      "simulate noise " + log + " --odometry-noise medium --seed 1 --out " + dir.file("noisy.log"));
+      "simulate noise " + log + " --odometry-noise medium --seed 2 --out " + dir.file("noisy.log"));
   ASSERT_EQ(noisy.exit_code, 0) << noisy.err;
   auto ate = [&](const std::string& options) {
-    const auto r = landscape::test::runCli("slam " + dir.file("noisy.log") + " --no-png " + options +
-                                           " --out " + dir.file("run"));
+    const auto r = landscape::test::runCli("slam " + dir.file("noisy.log") + " --no-png --no-filter " +
+                                           options + " --out " + dir.file("run"));
     EXPECT_EQ(r.exit_code, 0) << r.err;
     Trajectory predicted = readTum(dir.file("run/trajectory.tum")),
                truth = readTum(dir.file("truth/trajectory.tum"));
