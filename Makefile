@@ -25,10 +25,14 @@ test: build
 
 # The whole gtest suite under ASan + UBSan (separate build folder, no benchmarks, no Python
 # package: an instrumented extension needs the ASan runtime preloaded into python; the downstream
-# packaging test runs in `make test`). Any report fails the run.
+# packaging test runs in `make test`). Any report fails the run. -O1 with line tables only (-g1):
+# what the sanitizers' reports need, and about 0.6x the compile time of -O2 -g (cloud_io.cpp:
+# 54 s against 86 s), which CI's time limit needs.
 SANITIZE_BUILD ?= build-sanitize
+SANITIZE_FLAGS ?= -O1 -g1 -DNDEBUG
 test-sanitize: deps
-	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLANDSCAPE_SANITIZE=ON -DLANDSCAPE_BUILD_BENCHMARKS=OFF -DLANDSCAPE_BUILD_PYTHON=OFF
+	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$(SANITIZE_FLAGS)" \
+	  "-DCMAKE_C_FLAGS_RELWITHDEBINFO=$(SANITIZE_FLAGS)" -DLANDSCAPE_SANITIZE=ON -DLANDSCAPE_BUILD_BENCHMARKS=OFF -DLANDSCAPE_BUILD_PYTHON=OFF
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
 	cd $(SANITIZE_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_odr_violation=0 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
