@@ -69,9 +69,12 @@ INSTANTIATE_TEST_SUITE_P(Benchmark, FreiburgBags, ::testing::Values("intel", "ac
 
 /// A small bag: `scans` LaserScans on each of `scan_topics` at 10 Hz, the robot driving along x at
 /// 1 m/s with odometry on /tf (odom -> base_link) at 5 Hz, the laser 0.2 m ahead (/tf_static).
+/// The first beam reads `first_range`, and the chunks are compressed as asked.
 void writeBag(const std::string& path, const std::vector<std::string>& scan_topics, int scans,
-              bool with_tf = true) {
+              bool with_tf = true, float first_range = 1.0f,
+              rosbag::CompressionType compression = rosbag::compression::Uncompressed) {
   rosbag::Bag bag(path, rosbag::bagmode::Write);
+  bag.setCompression(compression);
   const ros::Time start(100.0);
   if (with_tf) {
     tf2_msgs::TFMessage mount;
@@ -104,7 +107,7 @@ void writeBag(const std::string& path, const std::vector<std::string>& scan_topi
       s.angle_increment = 0.5f;
       s.range_min = 0.1f;
       s.range_max = 30.0f;
-      s.ranges = {1.0f, 0.05f, 30.0f, std::numeric_limits<float>::infinity(), 2.0f};
+      s.ranges = {first_range, 0.05f, 30.0f, std::numeric_limits<float>::infinity(), 2.0f};
       bag.write(topic, s.header.stamp, s);
     }
 }
@@ -145,6 +148,39 @@ TEST(RosBag, OdometryFromTfIsTheLastPoseBeforeTheScanAndTheLaserMountApplied) {
     EXPECT_EQ(s.hit, (std::vector<std::uint8_t>{1, 0, 0, 0, 1}));
   }
   EXPECT_NEAR(scans.front().timestamp, 100.05, 1e-9);
+}
+
+TEST(RosBag, BagsReadOneAfterAnotherOrAtOnceEachGiveTheirOwnScans) {
+  // the reader reuses closed rosbag::Bag objects: nothing of one file may reach the next, even
+  // where the two have the same layout (the same chunk at the same offset)
+  TempDir dir;
+  for (const auto compression :
+       {rosbag::compression::Uncompressed, rosbag::compression::BZ2, rosbag::compression::LZ4}) {
+    SCOPED_TRACE(static_cast<int>(compression));
+    writeBag(dir.file("a.bag"), {"/scan"}, 6, true, 1.5f, compression);
+    writeBag(dir.file("b.bag"), {"/scan"}, 6, true, 2.5f, compression);
+    for (int round = 0; round < 3; ++round)
+      for (const char* name : {"a.bag", "b.bag"}) {
+        const std::vector<Scan> scans = readScans(dir.file(name));
+        ASSERT_EQ(scans.size(), 6u);
+        for (const Scan& s : scans) EXPECT_FLOAT_EQ(s.ranges[0], name[0] == 'a' ? 1.5f : 2.5f);
+      }
+    auto a = openLog(dir.file("a.bag"));
+    auto b = openLog(dir.file("b.bag"));
+    Scan sa, sb;
+    for (int i = 0; i < 6; ++i) {
+      ASSERT_TRUE(a->next(sa));
+      ASSERT_TRUE(b->next(sb));
+      EXPECT_FLOAT_EQ(sa.ranges[0], 1.5f);
+      EXPECT_FLOAT_EQ(sb.ranges[0], 2.5f);
+    }
+    EXPECT_FALSE(a->next(sa));
+    EXPECT_FALSE(b->next(sb));
+  }
+  // a bag that fails to open leaves nothing behind for the next one either
+  std::ofstream(dir.file("bad.bag")) << "#ROSBAG V2.0\n" << std::string(40, '\x7f');
+  EXPECT_THROW(readScans(dir.file("bad.bag")), InputError);
+  EXPECT_FLOAT_EQ(readScans(dir.file("b.bag")).at(0).ranges[0], 2.5f);
 }
 
 TEST(RosBag, BadBagsAreOneInputErrorNamingTheFile) {

@@ -13,8 +13,11 @@
 #include <cstdint>
 #include <fstream>
 #include <iostream>
+#include <memory>
+#include <mutex>
 #include <sstream>
 #include <string_view>
+#include <vector>
 
 #include "landscape/core/error.h"
 
@@ -143,16 +146,65 @@ void checkBag(const std::string& path) {
   checkBagRecords(path, in, kBagMagic.size(), size);
 }
 
+/// rosbag::Bag makes a pluginlib loader for its encryption plugins whenever a Bag is made: it reads
+/// the plugin XML and dlopens the plugin library, and dlcloses it when the Bag goes. That costs
+/// 2.4 ms and keeps about 16 KB for every Bag made, where opening a closed Bag again costs 0.3 ms
+/// (a 4.7 KB bag, -O2; under ASan the load dominates a fuzz input). So closed bags are kept and
+/// lent again: a Python loop over thousands of bags stays flat, and the bag fuzzer runs its inputs.
+class BagPool {
+ public:
+  struct Return {
+    void operator()(rosbag::Bag* bag) const { BagPool::instance().giveBack(bag); }
+  };
+  using Lease = std::unique_ptr<rosbag::Bag, Return>;
+
+  static Lease lend() {
+    BagPool& pool = instance();
+    std::lock_guard<std::mutex> lock(pool.mutex_);
+    if (pool.idle_.empty()) return Lease(new rosbag::Bag);
+    Lease bag(pool.idle_.back().release());
+    pool.idle_.pop_back();
+    return bag;
+  }
+
+ private:
+  /// Bags a pool keeps: one for each reader a program has open at once, up to this many.
+  static constexpr std::size_t kMaxIdle = 8;
+
+  /// Never destroyed: a Bag destroyed after class_loader's own statics at exit could crash.
+  static BagPool& instance() {
+    static BagPool* pool = new BagPool;
+    return *pool;
+  }
+
+  /// A bag comes back closed and with the encryptor a new Bag has, so no state of the last file
+  /// (an encrypted bag's plugin) reaches the next one.
+  void giveBack(rosbag::Bag* bag) {
+    std::unique_ptr<rosbag::Bag> owned(bag);
+    try {
+      owned->close();
+      owned->setEncryptorPlugin("rosbag/NoEncryptor");
+    } catch (const std::exception&) {
+      return;  // not reusable: destroyed
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (idle_.size() < kMaxIdle) idle_.push_back(std::move(owned));
+  }
+
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<rosbag::Bag>> idle_;
+};
+
 class RosBagReader final : public LogReader {
  public:
   RosBagReader(const std::string& path, const BagTopics& topics) : path_(path) {
     warn_ = [](const std::string& message) { std::cerr << "landscape: warning: " << message << "\n"; };
     checkBag(path);
     try {
-      bag_.open(path, rosbag::bagmode::Read);
+      bag_->open(path, rosbag::bagmode::Read);
       chooseTopics(topics);
       readOdometryAndMount();
-      view_ = std::make_unique<rosbag::View>(bag_, rosbag::TopicQuery(scan_topic_));
+      view_ = std::make_unique<rosbag::View>(*bag_, rosbag::TopicQuery(scan_topic_));
       it_ = view_->begin();
     } catch (const rosbag::BagException& e) {
       throw InputError(path_, 0, std::string("not a readable ROS 1 bag: ") + e.what());
@@ -199,7 +251,7 @@ class RosBagReader final : public LogReader {
 
   /// The topics of each message type, and the ones to read: as asked, or the only one of its type.
   void chooseTopics(const BagTopics& topics) {
-    rosbag::View all(bag_);
+    rosbag::View all(*bag_);
     std::map<std::string, std::vector<std::string>> by_type;
     for (const rosbag::ConnectionInfo* c : all.getConnections()) {
       auto& list = by_type[c->datatype];
@@ -235,7 +287,7 @@ class RosBagReader final : public LogReader {
   void readOdometryAndMount() {
     std::string laser_frame;
     {
-      rosbag::View first(bag_, rosbag::TopicQuery(scan_topic_));
+      rosbag::View first(*bag_, rosbag::TopicQuery(scan_topic_));
       for (const rosbag::MessageInstance& m : first) {
         if (const auto s = m.instantiate<sensor_msgs::LaserScan>()) laser_frame = s->header.frame_id;
         break;
@@ -245,7 +297,7 @@ class RosBagReader final : public LogReader {
     if (!odom_topic_.empty()) topics.push_back(odom_topic_);
     std::map<std::string, std::pair<std::string, Pose2D>> parent_of;  // child -> (parent, pose in parent)
     std::vector<std::pair<double, geometry_msgs::TransformStamped>> tf;
-    rosbag::View view(bag_, rosbag::TopicQuery(topics));
+    rosbag::View view(*bag_, rosbag::TopicQuery(topics));
     for (const rosbag::MessageInstance& m : view) {
       if (const auto o = m.instantiate<nav_msgs::Odometry>()) {
         const auto& p = o->pose.pose;
@@ -383,7 +435,7 @@ class RosBagReader final : public LogReader {
   };
 
   std::string path_;
-  rosbag::Bag bag_;
+  BagPool::Lease bag_ = BagPool::lend();
   std::unique_ptr<rosbag::View> view_;
   rosbag::View::iterator it_;
   std::string scan_topic_, odom_topic_, base_frame_;
