@@ -272,7 +272,8 @@ std::vector<std::size_t> Slam2D::loopCandidates(std::size_t k) const {
   std::sort(near.begin(), near.end());
   // the nearest first, then the nearest of those at least loop_candidate_spacing keyframes from every pick
   std::vector<std::size_t> picked;
-  for (const auto& [d, j] : near) {
+  for (const auto& entry : near) {
+    const std::size_t j = entry.second;  // a lambda may not capture a structured binding in C++17
     if (static_cast<int>(picked.size()) >= params_.loop.candidates) break;
     const bool spread = std::all_of(picked.begin(), picked.end(), [&](std::size_t p) {
       return std::abs(static_cast<long>(p) - static_cast<long>(j)) >= params_.loop.candidate_spacing;
