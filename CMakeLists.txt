@@ -10,7 +10,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(LANDSCAPE_BUILD_TESTS "Build the tests" ON)
 option(LANDSCAPE_BUILD_BENCHMARKS "Build the benchmarks" ON)
-option(LANDSCAPE_FUZZ "Build only the libFuzzer targets of the readers (needs clang)" OFF)
+option(LANDSCAPE_FUZZ "Build only the libFuzzer targets: readers and pipeline (needs clang)" OFF)
 option(LANDSCAPE_BUILD_PYTHON "Build the Python package (pybind11)" ON)
 option(LANDSCAPE_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 if(LANDSCAPE_SANITIZE)
@@ -38,10 +38,10 @@ include(cmake/rosbag.cmake)
 add_library(landscape_warnings INTERFACE)
 target_compile_options(landscape_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
-# ---- fuzzing build: only the readers' libFuzzer targets ---------------------
+# ---- fuzzing build: the library with libFuzzer's coverage, and the fuzz targets only -----
 if(LANDSCAPE_FUZZ)
-  add_subdirectory(tests/fuzz)
-  return()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
 endif()
 
 # ---- the library, one target per module -----------------------------------
@@ -142,6 +142,12 @@ add_library(landscape_slam::landscape_slam ALIAS landscape_slam)
 foreach(m ${LANDSCAPE_MODULES})
   target_link_libraries(landscape_slam INTERFACE landscape_slam_${m})
 endforeach()
+
+if(LANDSCAPE_FUZZ)
+  set_target_properties(landscape_slam_sim PROPERTIES EXCLUDE_FROM_ALL ON)  # no fuzz target needs it
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 # ---- command-line tool ------------------------------------------------------
 add_executable(landscape

@@ -7,7 +7,7 @@ BUILD_TYPE ?= Release
 SAMPLE := data/sample/sample.log
 DEMO_OUT := $(BUILD)/demo
 
-.PHONY: all deps configure build test test-sanitize fuzz demo results results-real scaling clean
+.PHONY: all deps configure build test test-sanitize fuzz hostile-inputs demo results results-real scaling clean
 
 all: build
 
@@ -38,14 +38,20 @@ test-sanitize: deps
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
 	  ctest --output-on-failure -j $(JOBS) -E downstream_find_package
 
-# libFuzzer targets of every reader (clang), each run FUZZ_SECONDS on seeds from the shared data.
+# libFuzzer targets of every reader and of the classify/slam pipeline (clang, the library built
+# with the sanitizers' flags), each run FUZZ_SECONDS on seeds from the shared data.
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
 FUZZ_RUNS ?=
 fuzz: deps
-	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLANDSCAPE_FUZZ=ON
+	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLANDSCAPE_FUZZ=ON \
+	  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$(SANITIZE_FLAGS)" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=$(SANITIZE_FLAGS)"
 	cmake --build $(FUZZ_BUILD) -j $(JOBS)
 	scripts/fuzz $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_RUNS)
+
+# Issue #21's hostile inputs against the CLI: exit code, time, peak memory, leftovers, one row each.
+hostile-inputs: build
+	scripts/hostile-inputs $(BUILD)
 
 demo: build
 	$(BUILD)/bin/landscape info $(SAMPLE)

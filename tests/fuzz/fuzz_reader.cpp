@@ -1,6 +1,8 @@
 // libFuzzer target for one reader, chosen at compile time by LANDSCAPE_FUZZ_TARGET:
 //   cmu carmen carmen-gz dpslam bag pcd ply csv kitti map
-// (carmen-gz: the input is a gzip stream the CARMEN reader decompresses; bag: a ROS 1 bag)
+//   labels tum relations wean kitti-label sequence detect
+// (carmen-gz: the input is a gzip stream the CARMEN reader decompresses; bag: a ROS 1 bag;
+// sequence: a KITTI sequence folder; detect: a file without extension, opened as its content says)
 // The input goes to a temporary file (the readers read files) and through the reader; an
 // InputError is the expected answer to bad input, anything else (a crash, a sanitizer report, an
 // uncaught exception) is a finding. Built by `make fuzz` with clang (-fsanitize=fuzzer,address,undefined).
@@ -8,11 +10,18 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "landscape/core/error.h"
+#include "landscape/core/format.h"
+#include "landscape/core/labels.h"
+#include "landscape/core/trajectory.h"
+#include "landscape/eval/evaluation.h"
 #include "landscape/io/cloud_io.h"
+#include "landscape/io/frame_reader.h"
 #include "landscape/io/log_reader.h"
 #include "landscape/map/occupancy_grid.h"
 
@@ -40,12 +49,61 @@ void readLog(const std::string& path, landscape::Format format) {
   }
 }
 
+/// The input cut at its NUL bytes into `parts` pieces (the last takes the rest; missing ones are empty).
+std::vector<std::string> splitAtNul(const std::uint8_t* data, std::size_t size, std::size_t parts) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  for (std::size_t k = 0; k + 1 < parts; ++k) {
+    std::size_t end = start;
+    while (end < size && data[end] != 0) ++end;
+    out.emplace_back(reinterpret_cast<const char*>(data) + start, end - start);
+    start = std::min(size, end + 1);
+  }
+  out.emplace_back(reinterpret_cast<const char*>(data) + start, size - start);
+  return out;
+}
+
+void writeText(const std::string& path, const std::string& text) {
+  writeFile(path, reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
+}
+
+/// A KITTI sequence folder from poses.txt, calib.txt, times.txt and one velodyne frame (twice).
+void readSequence(const std::uint8_t* data, std::size_t size) {
+  namespace fs = std::filesystem;
+  const std::vector<std::string> part = splitAtNul(data, size, 4);
+  const std::string dir = scratch() + "/sequence";
+  fs::remove_all(dir);
+  fs::create_directories(dir + "/velodyne");
+  writeText(dir + "/poses.txt", part[0]);
+  writeText(dir + "/calib.txt", part[1]);
+  writeText(dir + "/times.txt", part[2]);
+  writeText(dir + "/velodyne/000000.bin", part[3]);
+  writeText(dir + "/velodyne/000001.bin", part[3]);
+  landscape::FrameReader frames(dir);
+  landscape::Frame frame;
+  while (frames.next(frame)) {
+  }
+}
+
+/// Opens a file by what detectFormat says of its content, as every subcommand does.
+void readDetected(const std::string& path) {
+  const landscape::Format format = landscape::detectFormat(path);
+  if (landscape::isLaserLog(format))
+    readLog(path, format);
+  else
+    landscape::loadCloud(path, format);
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using landscape::Format;
   const std::string target = LANDSCAPE_FUZZ_TARGET;
   try {
+    if (target == "sequence") {
+      readSequence(data, size);
+      return 0;
+    }
     if (target == "map") {
       // the input is a YAML, a NUL byte, then the PGM it names as "f.pgm"
       std::size_t split = 0;
@@ -55,7 +113,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       landscape::readMapServer(scratch() + "/f.yaml");
       return 0;
     }
-    const std::string ext = target == "kitti" ? ".bin" : target == "carmen-gz" ? ".log.gz" : "." + target;
+    const std::string ext = target == "kitti"         ? ".bin"
+                            : target == "carmen-gz"   ? ".log.gz"
+                            : target == "labels"      ? ".csv"
+                            : target == "relations"   ? ".relations"
+                            : target == "wean"        ? ".dat"
+                            : target == "kitti-label" ? ".label"
+                            : target == "detect"      ? ""
+                                                      : "." + target;
     const std::string path = scratch() + "/input" + ext;
     writeFile(path, data, size);
     if (target == "cmu")
@@ -74,6 +139,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       landscape::loadCloud(path, Format::Csv);
     else if (target == "kitti")
       landscape::loadCloud(path, Format::Kitti);
+    else if (target == "labels")
+      landscape::readLabels(path);
+    else if (target == "tum") {
+      landscape::readTum(path);
+      landscape::readTum3(path);
+    } else if (target == "relations")
+      landscape::readRelations(path);
+    else if (target == "wean")
+      landscape::readWeanMap(path);
+    else if (target == "kitti-label")
+      landscape::loadKittiLabels(path, size / 4);
+    else if (target == "detect")
+      readDetected(path);
   } catch (const landscape::InputError&) {
     // the one expected answer to bad input
   }
