@@ -68,7 +68,8 @@ add_library(landscape_rosbag_reader OBJECT src/io/rosbag_reader.cpp)
 target_compile_features(landscape_rosbag_reader PRIVATE cxx_std_17)
 target_include_directories(landscape_rosbag_reader PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(landscape_rosbag_reader SYSTEM PRIVATE ${LANDSCAPE_ROSBAG_INCLUDE_DIRS})
-target_link_libraries(landscape_rosbag_reader PRIVATE Eigen3::Eigen landscape_warnings)
+# core's usage requirements: the include folders, PCL's and Eigen's (the PointCloud2 reader fills clouds)
+target_link_libraries(landscape_rosbag_reader PRIVATE landscape_slam_core landscape_warnings)
 set_target_properties(landscape_rosbag_reader PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 landscape_module(core

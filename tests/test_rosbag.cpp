@@ -4,15 +4,19 @@
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
 #include <sensor_msgs/LaserScan.h>
+#include <sensor_msgs/PointCloud2.h>
 #include <tf2_msgs/TFMessage.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 
 #include "landscape/core/error.h"
+#include "landscape/io/frame_reader.h"
 #include "landscape/io/log_reader.h"
 #include "test_support.h"
 
@@ -181,6 +185,181 @@ TEST(RosBag, BagsReadOneAfterAnotherOrAtOnceEachGiveTheirOwnScans) {
   std::ofstream(dir.file("bad.bag")) << "#ROSBAG V2.0\n" << std::string(40, '\x7f');
   EXPECT_THROW(readScans(dir.file("bad.bag")), InputError);
   EXPECT_FLOAT_EQ(readScans(dir.file("b.bag")).at(0).ranges[0], 2.5f);
+}
+
+namespace {
+
+geometry_msgs::TransformStamped transformOf(const Eigen::Isometry3d& pose, const std::string& parent,
+                                            const std::string& child, const ros::Time& stamp) {
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = stamp;
+  t.header.frame_id = parent;
+  t.child_frame_id = child;
+  t.transform.translation.x = pose.translation().x();
+  t.transform.translation.y = pose.translation().y();
+  t.transform.translation.z = pose.translation().z();
+  const Eigen::Quaterniond q(pose.linear());
+  t.transform.rotation.x = q.x(), t.transform.rotation.y = q.y(), t.transform.rotation.z = q.z();
+  t.transform.rotation.w = q.w();
+  return t;
+}
+
+/// A frame's sensor-frame points as a PointCloud2 (x y z intensity FLOAT32, 16 bytes a point).
+sensor_msgs::PointCloud2 cloudMessage(const Cloud& cloud, const ros::Time& stamp) {
+  sensor_msgs::PointCloud2 m;
+  m.header.stamp = stamp;
+  m.header.frame_id = "velodyne";
+  m.height = 1;
+  m.width = static_cast<std::uint32_t>(cloud.size());
+  const char* names[] = {"x", "y", "z", "intensity"};
+  for (std::uint32_t k = 0; k < 4; ++k) {
+    sensor_msgs::PointField f;
+    f.name = names[k];
+    f.offset = 4 * k;
+    f.datatype = sensor_msgs::PointField::FLOAT32;
+    f.count = 1;
+    m.fields.push_back(f);
+  }
+  m.point_step = 16;
+  m.row_step = 16 * m.width;
+  m.is_dense = true;
+  m.data.resize(m.row_step);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const float v[4] = {cloud[i].x, cloud[i].y, cloud[i].z, cloud[i].intensity};
+    std::memcpy(m.data.data() + 16 * i, v, 16);
+  }
+  return m;
+}
+
+/// The LiDAR's mount on the robot: 0.4 m ahead, 1.7 m up, turned 0.2 rad and pitched 0.05 rad.
+Eigen::Isometry3d lidarMount() {
+  Eigen::Isometry3d mount = Eigen::Isometry3d::Identity();
+  mount.translate(Eigen::Vector3d(0.4, 0.0, 1.7));
+  mount.rotate(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitZ()) *
+               Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()));
+  return mount;
+}
+
+/// A bag of a sequence's frames as a driver and a robot would record them: PointCloud2 in the
+/// LiDAR's frame on /points, the robot's odometry on /tf (odom -> base_link, 3D), the mount on
+/// /tf_static.
+void writeCloudBag(const std::string& sequence, const std::string& bag_path) {
+  FrameReader frames(sequence);
+  rosbag::Bag bag(bag_path, rosbag::bagmode::Write);
+  bag.setCompression(rosbag::compression::LZ4);
+  const Eigen::Isometry3d mount = lidarMount();
+  tf2_msgs::TFMessage fixed;
+  fixed.transforms.push_back(transformOf(mount, "base_link", "velodyne", ros::Time(50.0)));
+  bag.write("/tf_static", ros::Time(50.0), fixed);
+  Frame frame;
+  while (frames.next(frame)) {
+    const ros::Time stamp(50.0 + 0.1 * static_cast<double>(frame.index));
+    Eigen::Isometry3d sensor = Eigen::Isometry3d::Identity();
+    sensor.translation() = frame.cloud.sensor_origin_.head<3>().cast<double>();
+    sensor.linear() = frame.cloud.sensor_orientation_.cast<double>().toRotationMatrix();
+    tf2_msgs::TFMessage odom;
+    odom.transforms.push_back(
+        transformOf(sensor * mount.inverse(), "odom", "base_link", stamp - ros::Duration(0.01)));
+    bag.write("/tf", stamp - ros::Duration(0.01), odom);
+    bag.write("/points", stamp, cloudMessage(frame.cloud, stamp));
+  }
+}
+
+}  // namespace
+
+TEST(RosBag, APointCloud2BagMadeFromASequenceMapsLikeTheSequence) {
+  TempDir dir;
+  const std::string sequence = dir.file("street");
+  ASSERT_EQ(
+      landscape::test::runCli(
+          "simulate lidar --scene street --frames 12 --rings 16 --columns 512 --seed 3 --out " + sequence)
+          .exit_code,
+      0);
+  const std::string bag = dir.file("street.bag");
+  writeCloudBag(sequence, bag);
+  EXPECT_TRUE(isSequenceInput(bag, Format::Auto));
+  // frame by frame: the same points in the sensor frame, the same sensor pose
+  FrameReader from_sequence(sequence), from_bag(bag);
+  EXPECT_EQ(from_bag.format(), Format::RosBag);
+  EXPECT_TRUE(from_bag.hasStamps());
+  Frame a, b;
+  std::size_t frames = 0;
+  while (from_sequence.next(a)) {
+    ASSERT_TRUE(from_bag.next(b)) << "frame " << frames;
+    ASSERT_EQ(a.cloud.size(), b.cloud.size());
+    EXPECT_NEAR(b.timestamp, 50.0 + 0.1 * static_cast<double>(frames), 1e-6);
+    EXPECT_LT((a.cloud.sensor_origin_ - b.cloud.sensor_origin_).norm(), 1e-4f);
+    EXPECT_LT(a.cloud.sensor_orientation_.angularDistance(b.cloud.sensor_orientation_), 1e-5f);
+    for (std::size_t i = 0; i < a.cloud.size(); i += 97)
+      EXPECT_LT((a.cloud[i].getVector3fMap() - b.cloud[i].getVector3fMap()).norm(), 1e-5f);
+    ++frames;
+  }
+  EXPECT_FALSE(from_bag.next(b));
+  EXPECT_EQ(frames, 12u);
+  // and `map` with its defaults on either gives the same map
+  const auto map_sequence = landscape::test::runCli("map " + sequence + " --no-png --out " + dir.file("m1"));
+  ASSERT_EQ(map_sequence.exit_code, 0) << map_sequence.err;
+  const auto map_bag = landscape::test::runCli("map " + bag + " --no-png --out " + dir.file("m2"));
+  ASSERT_EQ(map_bag.exit_code, 0) << map_bag.err;
+  const auto summary = [&](const std::string& folder) {
+    std::ifstream in(dir.file(folder + "/map.json"));
+    return nlohmann::json::parse(in);
+  };
+  const auto s1 = summary("m1"), s2 = summary("m2");
+  EXPECT_EQ(s1["frames"], s2["frames"]);
+  EXPECT_EQ(s1["points"], s2["points"]);
+  const double kept1 = s1["kept_points"].get<double>(), kept2 = s2["kept_points"].get<double>();
+  EXPECT_NEAR(kept2, kept1, 0.002 * kept1);
+  const double leaves1 = s1["leaves"].get<double>(), leaves2 = s2["leaves"].get<double>();
+  std::printf("map of the sequence: %.0f points kept, %.0f leaves; of its bag: %.0f, %.0f\n", kept1, leaves1,
+              kept2, leaves2);
+  EXPECT_NEAR(leaves2, leaves1, 0.002 * leaves1);
+  // a LaserScan reader refuses it with a reason
+  EXPECT_THROW(openLog(bag), InputError);
+}
+
+TEST(RosBag, APointCloud2ThatDoesNotFitItsBytesIsAnInputError) {
+  TempDir dir;
+  Cloud cloud;
+  for (int i = 0; i < 10; ++i) {
+    BeamPoint p;
+    p.x = 1.0f + static_cast<float>(i), p.y = 2.0f, p.z = 0.5f, p.intensity = 0.0f;
+    cloud.push_back(p);
+  }
+  const auto read = [&](const sensor_msgs::PointCloud2& message) {
+    const std::string path = dir.file("bad.bag");
+    {
+      rosbag::Bag bag(path, rosbag::bagmode::Write);
+      nav_msgs::Odometry odom;
+      odom.header.stamp = ros::Time(1.0);
+      odom.child_frame_id = "velodyne";
+      odom.pose.pose.orientation.w = 1.0;
+      bag.write("/odom", ros::Time(1.0), odom);
+      bag.write("/points", ros::Time(1.5), message);
+    }
+    FrameReader frames(path);
+    Frame frame;
+    while (frames.next(frame)) {
+    }
+    return frame.cloud.size();
+  };
+  EXPECT_EQ(read(cloudMessage(cloud, ros::Time(1.5))), 10u);
+  auto short_data = cloudMessage(cloud, ros::Time(1.5));
+  short_data.data.resize(100);
+  EXPECT_THROW(read(short_data), InputError);
+  auto huge = cloudMessage(cloud, ros::Time(1.5));
+  huge.width = 0x7fffffff;
+  EXPECT_THROW(read(huge), InputError);
+  auto no_z = cloudMessage(cloud, ros::Time(1.5));
+  no_z.fields.erase(no_z.fields.begin() + 2);
+  EXPECT_THROW(read(no_z), InputError);
+  auto outside = cloudMessage(cloud, ros::Time(1.5));
+  outside.fields[3].offset = 14;  // intensity would run past its point
+  EXPECT_THROW(read(outside), InputError);
+  auto nan_points = cloudMessage(cloud, ros::Time(1.5));
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::memcpy(nan_points.data.data(), &nan, 4);  // a no-return of an organised cloud
+  EXPECT_EQ(read(nan_points), 9u);
 }
 
 TEST(RosBag, BadBagsAreOneInputErrorNamingTheFile) {

@@ -34,6 +34,7 @@ void runSequenceMap(const MapCommandOptions& opt, Format format) {
     throw CLI::ValidationError("--benchmark-output is for a DynamicMap sequence (pcd/NNNNNN.pcd)");
   SequenceMapParams p;
   p.format = format;
+  p.topics = opt.topics;
   p.points_frame = opt.points_frame;
   p.removal = opt.removal;
   p.prob_miss_given = opt.prob_miss_given;
@@ -54,9 +55,10 @@ void runSequenceMap(const MapCommandOptions& opt, Format format) {
 
 void runMap(const MapCommandOptions& opt) {
   const Format format = opt.format == Format::Auto ? detectFormat(opt.input) : opt.format;
-  if (!isSequence(format) && opt.points_frame != PointsFrame::Auto)
+  const bool sequence = isSequenceInput(opt.input, format, opt.topics);
+  if (!sequence && opt.points_frame != PointsFrame::Auto)
     throw CLI::ValidationError("--points-frame is for 3D sequences");
-  if (isSequence(format)) return runSequenceMap(opt, format);
+  if (sequence) return runSequenceMap(opt, format);
   if (opt.trajectory.empty())
     throw CLI::ValidationError("--trajectory is required for a laser log (one pose per scan)");
   LogMapParams p;

@@ -29,6 +29,7 @@ struct SlamOptions {
 void runSequenceSlam(const SlamOptions& opt, Format format) {
   SequenceSlamParams p;
   p.format = format;
+  p.topics = opt.topics;
   p.points_frame = opt.points_frame;
   p.filter = !opt.no_filter;
   p.odometry_only = opt.odometry_only;
@@ -51,9 +52,10 @@ void runSequenceSlam(const SlamOptions& opt, Format format) {
 
 void runSlam(const SlamOptions& opt) {
   const Format format = opt.format == Format::Auto ? detectFormat(opt.input) : opt.format;
-  if (!isSequence(format) && opt.points_frame != PointsFrame::Auto)
+  const bool sequence = isSequenceInput(opt.input, format, opt.topics);
+  if (!sequence && opt.points_frame != PointsFrame::Auto)
     throw CLI::ValidationError("--points-frame is for 3D sequences");
-  if (isSequence(format)) return runSequenceSlam(opt, format);
+  if (sequence) return runSequenceSlam(opt, format);
   LogSlamParams p;
   p.format = opt.format;
   p.topics = opt.topics;

@@ -5,6 +5,7 @@
 
 #include "core/line_source.h"
 #include "core/name_table.h"
+#include "io/rosbag_reader.h"
 #include "landscape/core/error.h"
 #include "landscape/core/trajectory.h"
 #include "landscape/io/scan_cloud.h"
@@ -111,10 +112,17 @@ PointsFrame parsePointsFrame(const std::string& name) {
   return valueIn(pointsFrameTable(), name, "points frame");
 }
 
+bool isSequenceInput(const std::string& path, Format format, const BagTopics& topics) {
+  if (format == Format::Auto) format = detectFormat(path);
+  return isSequence(format) || (format == Format::RosBag && bagHoldsClouds(path, topics));
+}
+
 FrameReader::FrameReader(const std::string& path, Format format, const BagTopics& topics, PointsFrame points)
     : path_(path), format_(format == Format::Auto ? detectFormat(path) : format) {
   points_ = resolvePointsFrame(path, format_, points);
-  if (isLaserLog(format_)) {
+  if (format_ == Format::RosBag && bagHoldsClouds(path, topics)) {
+    bag_ = std::make_unique<CloudBagReader>(path, topics);
+  } else if (isLaserLog(format_)) {
     log_ = openLog(path, format_, topics);
   } else if (format_ == Format::DynamicMap) {
     files_ = listSequenceFrames(path, "pcd", {".pcd"});
@@ -150,6 +158,13 @@ bool FrameReader::next(Frame& frame) {
     frame.timestamp = scan_.timestamp;
     frame.beams = scan_.size();
     scanToCloud(scan_, frame.cloud);
+    return true;
+  }
+  if (bag_) {
+    if (!bag_->next(frame.cloud, frame.timestamp)) return false;
+    frame.index = next_file_++;
+    frame.beams = frame.cloud.size();
+    frame.cloud.header.seq = static_cast<std::uint32_t>(frame.index);
     return true;
   }
   if (next_file_ == files_.size()) return false;

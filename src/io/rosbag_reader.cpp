@@ -6,11 +6,13 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/LaserScan.h>
+#include <sensor_msgs/PointCloud2.h>
 #include <tf2_msgs/TFMessage.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -27,6 +29,9 @@ namespace {
 constexpr const char* kLaserScanType = "sensor_msgs/LaserScan";
 constexpr const char* kOdometryType = "nav_msgs/Odometry";
 constexpr const char* kTfType = "tf2_msgs/TFMessage";
+constexpr const char* kPointCloud2Type = "sensor_msgs/PointCloud2";
+/// Points a PointCloud2 may carry (a 128-ring LiDAR gives about 260000 a turn).
+constexpr std::size_t kMaxCloudPoints = 10000000;
 /// Beams a LaserScan may carry (a 0.01 deg scanner over 360 deg has 36000).
 constexpr std::size_t kMaxBeams = 100000;
 
@@ -195,6 +200,33 @@ class BagPool {
   std::vector<std::unique_ptr<rosbag::Bag>> idle_;
 };
 
+/// The topics of each message type in an open bag.
+std::map<std::string, std::vector<std::string>> topicsByType(rosbag::Bag& bag) {
+  rosbag::View all(bag);
+  std::map<std::string, std::vector<std::string>> by_type;
+  for (const rosbag::ConnectionInfo* c : all.getConnections()) {
+    auto& list = by_type[c->datatype];
+    if (std::find(list.begin(), list.end(), c->topic) == list.end()) list.push_back(c->topic);
+  }
+  return by_type;
+}
+
+/// The topic of `type` to read: `asked` (which must be among `found`), or the only one found.
+std::string chooseTopic(const std::string& path, const std::vector<std::string>& found,
+                        const std::string& asked, const char* type, const char* option) {
+  if (!asked.empty()) {
+    if (std::find(found.begin(), found.end(), asked) == found.end())
+      throw InputError(path, 0,
+                       "no " + std::string(type) + " topic '" + asked + "' (the bag's: " + join(found) + ")");
+    return asked;
+  }
+  if (found.empty()) throw InputError(path, 0, "the bag has no " + std::string(type) + " topic");
+  if (found.size() > 1)
+    throw InputError(
+        path, 0, "several " + std::string(type) + " topics (" + join(found) + "): choose one with " + option);
+  return found.front();
+}
+
 class RosBagReader final : public LogReader {
  public:
   RosBagReader(const std::string& path, const BagTopics& topics) : path_(path) {
@@ -249,37 +281,17 @@ class RosBagReader final : public LogReader {
     throw InputError(path_, message_, "message " + std::to_string(message_) + ": " + problem);
   }
 
-  /// The topics of each message type, and the ones to read: as asked, or the only one of its type.
+  /// The topics to read: as asked, or the only one of their type.
   void chooseTopics(const BagTopics& topics) {
-    rosbag::View all(*bag_);
-    std::map<std::string, std::vector<std::string>> by_type;
-    for (const rosbag::ConnectionInfo* c : all.getConnections()) {
-      auto& list = by_type[c->datatype];
-      if (std::find(list.begin(), list.end(), c->topic) == list.end()) list.push_back(c->topic);
-    }
-    scan_topic_ = chooseTopic(by_type[kLaserScanType], topics.scan_topic, kLaserScanType, "--scan-topic");
+    auto by_type = topicsByType(*bag_);
+    scan_topic_ =
+        chooseTopic(path_, by_type[kLaserScanType], topics.scan_topic, kLaserScanType, "--scan-topic");
     const auto& odometry = by_type[kOdometryType];
     if (!topics.odom_topic.empty() || !odometry.empty())
-      odom_topic_ = chooseTopic(odometry, topics.odom_topic, kOdometryType, "--odom-topic");
+      odom_topic_ = chooseTopic(path_, odometry, topics.odom_topic, kOdometryType, "--odom-topic");
     has_tf_ = !by_type[kTfType].empty();
     if (odom_topic_.empty() && !has_tf_)
       throw InputError(path_, 0, "no odometry: the bag has no nav_msgs/Odometry topic and no /tf");
-  }
-
-  std::string chooseTopic(const std::vector<std::string>& found, const std::string& asked, const char* type,
-                          const char* option) const {
-    if (!asked.empty()) {
-      if (std::find(found.begin(), found.end(), asked) == found.end())
-        throw InputError(
-            path_, 0, "no " + std::string(type) + " topic '" + asked + "' (the bag's: " + join(found) + ")");
-      return asked;
-    }
-    if (found.empty()) throw InputError(path_, 0, "the bag has no " + std::string(type) + " topic");
-    if (found.size() > 1)
-      throw InputError(
-          path_, 0,
-          "several " + std::string(type) + " topics (" + join(found) + "): choose one with " + option);
-    return found.front();
   }
 
   /// One pass over the odometry and /tf: the odometry poses by stamp (Odometry messages, or else
@@ -449,10 +461,236 @@ class RosBagReader final : public LogReader {
   WarningHandler warn_;
 };
 
+Eigen::Isometry3d isometryOf(const geometry_msgs::Vector3& t, const geometry_msgs::Quaternion& q) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized().toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(t.x, t.y, t.z);
+  return pose;
+}
+
 }  // namespace
+
+/// \brief A ROS 1 bag's sensor_msgs/PointCloud2 messages as clouds in the sensor frame with the
+/// sensor's pose: the odometry (nav_msgs/Odometry, or /tf to the base) last at or before the cloud's
+/// stamp, composed with the /tf_static chain from the cloud's frame to the base (3D).
+class CloudBag {
+ public:
+  CloudBag(const std::string& path, const BagTopics& topics) : path_(path) {
+    checkBag(path);
+    try {
+      bag_->open(path, rosbag::bagmode::Read);
+      auto by_type = topicsByType(*bag_);
+      cloud_topic_ =
+          chooseTopic(path_, by_type[kPointCloud2Type], topics.scan_topic, kPointCloud2Type, "--scan-topic");
+      if (!topics.odom_topic.empty() || !by_type[kOdometryType].empty())
+        odom_topic_ =
+            chooseTopic(path_, by_type[kOdometryType], topics.odom_topic, kOdometryType, "--odom-topic");
+      if (odom_topic_.empty() && by_type[kTfType].empty())
+        throw InputError(path_, 0, "no odometry: the bag has no nav_msgs/Odometry topic and no /tf");
+      readOdometryAndMount();
+      view_ = std::make_unique<rosbag::View>(*bag_, rosbag::TopicQuery(cloud_topic_));
+      it_ = view_->begin();
+    } catch (const rosbag::BagException& e) {
+      throw InputError(path_, 0, std::string("not a readable ROS 1 bag: ") + e.what());
+    } catch (const ros::Exception& e) {
+      throw InputError(path_, 0, std::string("a message cannot be read: ") + e.what());
+    }
+  }
+
+  bool next(Cloud& cloud, double& stamp) {
+    try {
+      while (it_ != view_->end()) {
+        checkInterrupt();
+        const rosbag::MessageInstance& m = *it_;
+        ++message_;
+        const auto msg = m.instantiate<sensor_msgs::PointCloud2>();
+        const ros::Time received = m.getTime();
+        ++it_;
+        if (!msg) continue;
+        stamp = msg->header.stamp.isZero() ? received.toSec() : msg->header.stamp.toSec();
+        fill(cloud, *msg, stamp);
+        return true;
+      }
+    } catch (const rosbag::BagException& e) {
+      throw InputError(path_, message_, std::string("cloud message cannot be read: ") + e.what());
+    } catch (const ros::Exception& e) {
+      throw InputError(path_, message_, std::string("cloud message cannot be read: ") + e.what());
+    }
+    return false;
+  }
+
+ private:
+  void fail(const std::string& problem) const {
+    throw InputError(path_, message_, "message " + std::to_string(message_) + ": " + problem);
+  }
+
+  void readOdometryAndMount() {
+    std::string sensor_frame;
+    {
+      rosbag::View first(*bag_, rosbag::TopicQuery(cloud_topic_));
+      for (const rosbag::MessageInstance& m : first) {
+        if (const auto c = m.instantiate<sensor_msgs::PointCloud2>()) sensor_frame = c->header.frame_id;
+        break;
+      }
+    }
+    std::vector<std::string> topics = {"/tf", "/tf_static"};
+    if (!odom_topic_.empty()) topics.push_back(odom_topic_);
+    std::map<std::string, std::pair<std::string, Eigen::Isometry3d>> parent_of;
+    std::vector<std::pair<double, geometry_msgs::TransformStamped>> tf;
+    rosbag::View view(*bag_, rosbag::TopicQuery(topics));
+    for (const rosbag::MessageInstance& m : view) {
+      const auto when = [&](const ros::Time& t) { return t.isZero() ? m.getTime().toSec() : t.toSec(); };
+      if (const auto o = m.instantiate<nav_msgs::Odometry>()) {
+        const auto& p = o->pose.pose;
+        geometry_msgs::Vector3 t;
+        t.x = p.position.x, t.y = p.position.y, t.z = p.position.z;
+        odometry_.emplace_back(when(o->header.stamp), isometryOf(t, p.orientation));
+        base_frame_ = o->child_frame_id;
+      } else if (const auto msg = m.instantiate<tf2_msgs::TFMessage>()) {
+        for (const auto& tr : msg->transforms) {
+          parent_of[tr.child_frame_id] = {tr.header.frame_id,
+                                          isometryOf(tr.transform.translation, tr.transform.rotation)};
+          if (odom_topic_.empty()) tf.emplace_back(when(tr.header.stamp), tr);
+        }
+      }
+    }
+    if (base_frame_.empty()) {  // no Odometry names the base: the sensor's parent is taken as it
+      const auto p = parent_of.find(sensor_frame);
+      base_frame_ = p != parent_of.end() ? p->second.first : sensor_frame;
+    }
+    int hops = 0;
+    for (std::string frame = sensor_frame; frame != base_frame_;) {
+      const auto p = parent_of.find(frame);
+      if (p == parent_of.end()) {
+        std::cerr << "landscape: warning: " << path_ << ": no transform from '" << base_frame_
+                  << "' to the sensor frame '" << sensor_frame
+                  << "': the sensor is taken at the robot centre\n";
+        mount_ = Eigen::Isometry3d::Identity();
+        break;
+      }
+      mount_ = p->second.second * mount_;
+      frame = p->second.first;
+      if (++hops > 16) throw InputError(path_, 0, "the /tf_static chain to the sensor frame is a loop");
+    }
+    if (!(mount_.translation().norm() <= kMaxLaserOffset))
+      throw InputError(
+          path_, 0,
+          "the sensor sits more than " + std::to_string(kMaxLaserOffset) + " m from the robot centre");
+    if (odom_topic_.empty())
+      for (const auto& [t, tr] : tf)
+        if (tr.child_frame_id == base_frame_)
+          odometry_.emplace_back(t, isometryOf(tr.transform.translation, tr.transform.rotation));
+    std::stable_sort(odometry_.begin(), odometry_.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& o : odometry_)
+      if (!(o.second.translation().cwiseAbs().maxCoeff() <= kMaxCoordinate) || !o.second.matrix().allFinite())
+        throw InputError(path_, 0,
+                         "an odometry pose is not finite or beyond " + std::to_string(kMaxCoordinate) + " m");
+    if (odometry_.empty())
+      throw InputError(
+          path_, 0,
+          "no odometry pose in " + (odom_topic_.empty() ? "/tf to the sensor's base frame" : odom_topic_));
+  }
+
+  /// The odometry last at or before t (before the first pose: the first), as for laser scans.
+  const Eigen::Isometry3d& odometryAt(double t) const {
+    const auto after = std::upper_bound(odometry_.begin(), odometry_.end(), t,
+                                        [](double v, const auto& a) { return v < a.first; });
+    return after == odometry_.begin() ? odometry_.front().second : (after - 1)->second;
+  }
+
+  /// The offset of the FLOAT32 field `name` in each point, or -1 when the cloud has none.
+  long fieldOffset(const sensor_msgs::PointCloud2& msg, const char* name, bool required) const {
+    for (const auto& f : msg.fields) {
+      if (f.name != name) continue;
+      if (f.datatype != sensor_msgs::PointField::FLOAT32 || f.count != 1 || f.offset > msg.point_step ||
+          msg.point_step - f.offset < 4)
+        fail(std::string("field '") + name + "' is not one FLOAT32 inside the point");
+      return static_cast<long>(f.offset);
+    }
+    if (required) fail(std::string("the cloud has no '") + name + "' field");
+    return -1;
+  }
+
+  void fill(Cloud& cloud, const sensor_msgs::PointCloud2& msg, double stamp) {
+    if (msg.is_bigendian) fail("a big-endian cloud");
+    const std::uint64_t points = static_cast<std::uint64_t>(msg.width) * msg.height;
+    if (points > kMaxCloudPoints)
+      fail(std::to_string(points) + " points, more than " + std::to_string(kMaxCloudPoints));
+    if (msg.point_step == 0 ||
+        static_cast<std::uint64_t>(msg.row_step) < static_cast<std::uint64_t>(msg.width) * msg.point_step ||
+        static_cast<std::uint64_t>(msg.row_step) * msg.height > msg.data.size())
+      fail("point_step " + std::to_string(msg.point_step) + ", row_step " + std::to_string(msg.row_step) +
+           " and " + std::to_string(msg.width) + " x " + std::to_string(msg.height) +
+           " points do not fit its " + std::to_string(msg.data.size()) + " bytes");
+    const long x = fieldOffset(msg, "x", true), y = fieldOffset(msg, "y", true),
+               z = fieldOffset(msg, "z", true);
+    const long intensity = fieldOffset(msg, "intensity", false);
+    const auto at = [&](const std::uint8_t* point, long offset) {
+      float v;
+      std::memcpy(&v, point + offset, 4);
+      return v;
+    };
+    cloud.clear();
+    cloud.reserve(points);
+    for (std::uint32_t row = 0; row < msg.height; ++row)
+      for (std::uint32_t col = 0; col < msg.width; ++col) {
+        const std::uint8_t* point = msg.data.data() + static_cast<std::size_t>(row) * msg.row_step +
+                                    static_cast<std::size_t>(col) * msg.point_step;
+        BeamPoint p;
+        p.x = at(point, x), p.y = at(point, y), p.z = at(point, z);
+        p.beam = row * msg.width + col;  // the point's index in the message
+        p.intensity = intensity >= 0 ? at(point, intensity) : 0.0f;
+        // organised clouds mark no-returns NaN, some drivers put them at the origin
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) ||
+            p.getVector3fMap().squaredNorm() < 1e-6f ||
+            !(p.getVector3fMap().cwiseAbs().maxCoeff() <= kMaxLaserRange))
+          continue;
+        cloud.push_back(p);
+      }
+    cloud.width = static_cast<std::uint32_t>(cloud.size());
+    cloud.height = 1;
+    cloud.is_dense = true;
+    const Eigen::Isometry3f sensor = (odometryAt(stamp) * mount_).cast<float>();
+    cloud.sensor_origin_ =
+        Eigen::Vector4f(sensor.translation().x(), sensor.translation().y(), sensor.translation().z(), 0.0f);
+    cloud.sensor_orientation_ = Eigen::Quaternionf(sensor.linear()).normalized();
+  }
+
+  std::string path_;
+  BagPool::Lease bag_ = BagPool::lend();
+  std::unique_ptr<rosbag::View> view_;
+  rosbag::View::iterator it_;
+  std::string cloud_topic_, odom_topic_, base_frame_;
+  std::vector<std::pair<double, Eigen::Isometry3d>> odometry_;
+  Eigen::Isometry3d mount_ = Eigen::Isometry3d::Identity();
+  std::size_t message_ = 0;
+};
 
 std::unique_ptr<LogReader> openRosBag(const std::string& path, const BagTopics& topics) {
   return std::make_unique<RosBagReader>(path, topics);
 }
+
+bool bagHoldsClouds(const std::string& path, const BagTopics& topics) {
+  checkBag(path);
+  BagPool::Lease bag = BagPool::lend();
+  try {
+    bag->open(path, rosbag::bagmode::Read);
+    auto by_type = topicsByType(*bag);
+    const auto& clouds = by_type[kPointCloud2Type];
+    if (!topics.scan_topic.empty())
+      return std::find(clouds.begin(), clouds.end(), topics.scan_topic) != clouds.end();
+    return !clouds.empty() && by_type[kLaserScanType].empty();
+  } catch (const rosbag::BagException& e) {
+    throw InputError(path, 0, std::string("not a readable ROS 1 bag: ") + e.what());
+  }
+}
+
+CloudBagReader::CloudBagReader(const std::string& path, const BagTopics& topics)
+    : bag_(std::make_unique<CloudBag>(path, topics)) {}
+
+CloudBagReader::~CloudBagReader() = default;
+
+bool CloudBagReader::next(Cloud& cloud, double& stamp) { return bag_->next(cloud, stamp); }
 
 }  // namespace landscape

@@ -99,8 +99,8 @@ void MapProducts::insert(OccupancyMapBuilder& builder, const Scan& scan, const P
   for (const auto& p : dynamic) dynamic_points.add(p);
 }
 
-Cloud firstFrame(const std::string& input, Format format, PointsFrame points) {
-  FrameReader reader(input, format, {}, points);
+Cloud firstFrame(const std::string& input, Format format, PointsFrame points, const BagTopics& topics) {
+  FrameReader reader(input, format, topics, points);
   Frame frame;
   if (!reader.next(frame)) throw InputError(input, 0, "the sequence holds no frame");
   return std::move(frame.cloud);

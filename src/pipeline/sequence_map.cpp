@@ -41,18 +41,20 @@ SequenceMapResult SequenceMapPipeline::run(const std::string& input, const std::
   const auto started = std::chrono::steady_clock::now();
   SequenceMapParams opt = params_;
   const Format format = opt.format == Format::Auto ? detectFormat(input) : opt.format;
-  if (!isSequence(format)) throw InputError(input, 0, "not a 3D sequence (" + formatName(format) + ")");
+  if (!isSequenceInput(input, format, opt.topics))
+    throw InputError(input, 0, "not a 3D sequence (" + formatName(format) + ")");
   resolveResolution(opt.map, true);
   if (opt.benchmark_output && format != Format::DynamicMap)
     throw std::invalid_argument("--benchmark-output is for a DynamicMap sequence (pcd/NNNNNN.pcd)");
   const std::string benchmark_path = (std::filesystem::path(input) / kBenchmarkOutput).string();
   if (opt.benchmark_output) checkOutputPath(benchmark_path);
   const bool classify = opt.removal != Removal::OctoMap;
-  const ChosenBeams beams = chooseBeams(opt.sequence, firstFrame(input, format, opt.points_frame));
+  const ChosenBeams beams =
+      chooseBeams(opt.sequence, firstFrame(input, format, opt.points_frame, opt.topics));
   const SequenceClassifierParams& sequence = beams.params;
   const bool ray_cast_removal = opt.removal != Removal::Landscape;
   if (opt.removal == Removal::Combined && !opt.prob_miss_given) opt.map.map.prob_miss = kCombinedProbMiss;
-  FrameReader first_pass(input, format, {}, opt.points_frame);
+  FrameReader first_pass(input, format, opt.topics, opt.points_frame);
   StagedFolder out(out_folder);
   resolveMaxRange(opt.map, nullptr);
   OccupancyMapBuilder builder(opt.map.map);
@@ -116,7 +118,7 @@ SequenceMapResult SequenceMapPipeline::run(const std::string& input, const std::
     // second pass: keep the points whose cell ended occupied (the baseline) or, combined, as
     // keptByCombinedRemoval says (rays at grazing incidence erode a surface's cells, the
     // baseline's SA loss, but not the block around them)
-    FrameReader second_pass(input, format, {}, opt.points_frame);
+    FrameReader second_pass(input, format, opt.topics, opt.points_frame);
     Progress keep_progress("map: keep, frame", frames);
     std::size_t done = 0;
     while (second_pass.next(frame)) {

@@ -18,11 +18,12 @@ SequenceSlamResult SequenceSlamPipeline::run(const std::string& input, const std
   const auto started = std::chrono::steady_clock::now();
   SequenceSlamParams p = params_;
   const Format format = p.format == Format::Auto ? detectFormat(input) : p.format;
-  if (!isSequence(format)) throw InputError(input, 0, "not a 3D sequence (" + formatName(format) + ")");
+  if (!isSequenceInput(input, format, p.topics))
+    throw InputError(input, 0, "not a 3D sequence (" + formatName(format) + ")");
   resolveResolution(p.map, true);
-  FrameReader reader(input, format, {}, p.points_frame);
+  FrameReader reader(input, format, p.topics, p.points_frame);
   StagedFolder out(out_folder);
-  ChosenBeams beams = chooseBeams(p.sequence, firstFrame(input, format, p.points_frame));
+  ChosenBeams beams = chooseBeams(p.sequence, firstFrame(input, format, p.points_frame, p.topics));
   beams.params.classifier.align_window = true;  // VIEWPOINT is odometry here
   FrameStreamClassifier classifier(beams.params);
   Slam3D slam(p.slam);

@@ -127,9 +127,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       readLog(path, Format::Cmu);
     else if (target == "carmen" || target == "carmen-gz")
       readLog(path, Format::Carmen);
-    else if (target == "bag")
-      readLog(path, Format::RosBag);
-    else if (target == "dpslam")
+    else if (target == "bag") {
+      // as every subcommand opens one: scans (LaserScan) or clouds (PointCloud2), by its topics
+      landscape::FrameReader frames(path, Format::RosBag);
+      landscape::Frame frame;
+      while (frames.next(frame)) {
+      }
+    } else if (target == "dpslam")
       readLog(path, Format::Dpslam);
     else if (target == "pcd")
       landscape::loadCloud(path, Format::Pcd);

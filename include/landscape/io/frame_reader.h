@@ -33,9 +33,17 @@ std::vector<std::string> pointsFrameNames();
 /// Inverse of pointsFrameName(). \throws std::invalid_argument for an unknown name.
 PointsFrame parsePointsFrame(const std::string& name);
 
-/// \brief Streams frames from a laser log (one per scan), a single cloud (one frame) or a
-/// sequence folder (one per file, loaded when reached): DynamicMap (the pose in each PCD's
-/// VIEWPOINT; the points in the world frame, as the KTH DynamicMap benchmark writes them, unless
+/// Whether `path` is a 3D sequence: a sequence folder (isSequence), or a ROS 1 bag whose scans are
+/// sensor_msgs/PointCloud2 (the --scan-topic asked for is one, or the bag has no LaserScan).
+/// \throws InputError for an input that cannot be read.
+bool isSequenceInput(const std::string& path, Format format, const BagTopics& topics = {});
+
+class CloudBagReader;
+
+/// \brief Streams frames from a laser log (one per scan), a single cloud (one frame), a ROS 1 bag
+/// of sensor_msgs/PointCloud2 (one per message, sensor-frame points, the pose from its odometry
+/// and /tf_static) or a sequence folder (one per file, loaded when reached): DynamicMap (the pose in each
+/// PCD's VIEWPOINT; the points in the world frame, as the KTH DynamicMap benchmark writes them, unless
 /// `points` says Sensor), KITTI (`velodyne/*.bin`, the poses from `poses.txt`, moved into the LiDAR's frame
 /// by `calib.txt`'s Tr when there is one) or a cloud folder (`*.pcd` / `*.ply`, the poses from
 /// `trajectory.tum`, whose stamps become the frames' timestamps).
@@ -54,10 +62,10 @@ class FrameReader {
   PointsFrame pointsFrame() const { return points_; }
   /// Whether the frames carry real time stamps (a cloud folder's trajectory.tum, a KITTI
   /// sequence's times.txt, a laser log with times); else Frame::timestamp is the frame index.
-  bool hasStamps() const { return log_ ? log_->stats().has_timestamps : !stamps_.empty(); }
+  bool hasStamps() const { return log_ ? log_->stats().has_timestamps : bag_ != nullptr || !stamps_.empty(); }
   /// The underlying laser log reader, or nullptr for clouds.
   const LogReader* log() const { return log_.get(); }
-  /// Frames the input holds, when known before reading (clouds and folders), else 0.
+  /// Frames the input holds, when known before reading (clouds and folders), else 0 (logs, bags).
   std::size_t knownFrameCount() const { return files_.size(); }
   /// The last scan read (laser logs only).
   const Scan& lastScan() const { return scan_; }
@@ -67,6 +75,7 @@ class FrameReader {
   Format format_;
   PointsFrame points_ = PointsFrame::Sensor;
   std::unique_ptr<LogReader> log_;
+  std::unique_ptr<CloudBagReader> bag_;  ///< a bag of PointCloud2
   Scan scan_;
   std::vector<std::string> files_;
   std::vector<Eigen::Isometry3d> poses_;  ///< KITTI and cloud folders: each file's sensor pose

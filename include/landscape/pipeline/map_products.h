@@ -60,7 +60,7 @@ struct ChosenBeams {
 ChosenBeams chooseBeams(const SequenceFilterParams& filter, const Cloud& first_frame);
 
 /// The first frame of a sequence (for the LiDAR's detection). \throws InputError.
-Cloud firstFrame(const std::string& input, Format format, PointsFrame points);
+Cloud firstFrame(const std::string& input, Format format, PointsFrame points, const BagTopics& topics = {});
 
 /// What a mapping run gathered besides the tree: one point per map voxel (the first to reach
 /// it), so that memory grows with the mapped area, not with the log's length.

@@ -28,6 +28,7 @@ constexpr const char* kBenchmarkOutput = "landscape_output.pcd";
 
 struct SequenceMapParams {
   Format format = Format::Auto;
+  BagTopics topics;  ///< a ROS 1 bag of PointCloud2: the cloud and odometry topics
   PointsFrame points_frame = PointsFrame::Auto;
   /// the best on the simulated scenes and on the real KITTI frames (docs/results-3d.md)
   Removal removal = Removal::Combined;

@@ -16,6 +16,7 @@ namespace landscape {
 
 struct SequenceSlamParams {
   Format format = Format::Auto;
+  BagTopics topics;  ///< a ROS 1 bag of PointCloud2: the cloud and odometry topics
   PointsFrame points_frame = PointsFrame::Auto;
   bool filter = true;
   bool odometry_only = false;
