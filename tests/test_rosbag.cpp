@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "landscape/core/error.h"
+#include "landscape/core/trajectory.h"
 #include "landscape/io/frame_reader.h"
 #include "landscape/io/log_reader.h"
 #include "test_support.h"
@@ -314,6 +315,17 @@ TEST(RosBag, APointCloud2BagMadeFromASequenceMapsLikeTheSequence) {
   std::printf("map of the sequence: %.0f points kept, %.0f leaves; of its bag: %.0f, %.0f\n", kept1, leaves1,
               kept2, leaves2);
   EXPECT_NEAR(leaves2, leaves1, 0.002 * leaves1);
+  // `slam` too: the bag's trajectory is the sequence's (its stamps are the bag's)
+  ASSERT_EQ(landscape::test::runCli("slam " + sequence + " --no-png --out " + dir.file("s1")).exit_code, 0);
+  const auto slam_bag = landscape::test::runCli("slam " + bag + " --no-png --out " + dir.file("s2"));
+  ASSERT_EQ(slam_bag.exit_code, 0) << slam_bag.err;
+  const Trajectory3 t1 = readTum3(dir.file("s1/trajectory.tum")),
+                    t2 = readTum3(dir.file("s2/trajectory.tum"));
+  ASSERT_EQ(t1.size(), t2.size());
+  for (std::size_t i = 0; i < t1.size(); ++i) {
+    EXPECT_LT((t1[i].pose.translation() - t2[i].pose.translation()).norm(), 1e-3) << "frame " << i;
+    EXPECT_NEAR(t2[i].t, 50.0 + 0.1 * static_cast<double>(i), 1e-6);
+  }
   // a LaserScan reader refuses it with a reason
   EXPECT_THROW(openLog(bag), InputError);
 }
@@ -360,6 +372,70 @@ TEST(RosBag, APointCloud2ThatDoesNotFitItsBytesIsAnInputError) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::memcpy(nan_points.data.data(), &nan, 4);  // a no-return of an organised cloud
   EXPECT_EQ(read(nan_points), 9u);
+}
+
+namespace {
+
+struct RecordAt {
+  std::size_t header = 0, header_length = 0, data = 0;
+};
+
+std::uint32_t u32At(const std::string& bytes, std::size_t at) {
+  std::uint32_t v = 0;
+  std::memcpy(&v, bytes.data() + at, 4);
+  return v;
+}
+
+/// Where a bag's top-level records of operation `op` keep their header and data.
+std::vector<RecordAt> recordsOf(const std::string& bytes, char op) {
+  std::vector<RecordAt> found;
+  for (std::size_t at = 13; at + 8 <= bytes.size();) {
+    RecordAt r;
+    r.header = at + 4;
+    r.header_length = u32At(bytes, at);
+    r.data = r.header + r.header_length + 4;
+    if (bytes.substr(r.header, r.header_length).find(std::string("op=") + op) != std::string::npos)
+      found.push_back(r);
+    at = r.data + u32At(bytes, r.data - 4);
+  }
+  return found;
+}
+
+}  // namespace
+
+// tests/fuzz found both once the bag target started from whole bags (make_bag_seeds): a field of
+// a connection's header (an op 0x07 record's data), which rosbag_storage read 15 KB past its
+// buffer, and a compressed chunk's size field of 4 GiB, the buffer rosbag_storage allocates.
+TEST(RosBag, AConnectionHeaderOrAChunkSizeThatLiesIsAnInputError) {
+  TempDir dir;
+  writeBag(dir.file("ok.bag"), {"/scan"}, 4, true, 1.0f, rosbag::compression::LZ4);
+  std::ifstream in(dir.file("ok.bag"), std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  ASSERT_EQ(readScans(dir.file("ok.bag")).size(), 4u);
+  const auto expectError = [&](const std::string& bad, const std::string& problem) {
+    const std::string path = dir.write("bad.bag", bad);
+    try {
+      readScans(path);
+      ADD_FAILURE() << "read it; expected " << problem;
+    } catch (const InputError& e) {
+      EXPECT_NE(e.problem().find(problem), std::string::npos) << e.what();
+    }
+  };
+  const auto connections = recordsOf(bytes, '\x07');
+  ASSERT_FALSE(connections.empty());
+  std::string long_field = bytes;
+  const std::uint32_t first = u32At(bytes, connections.back().data) + 1000;
+  std::memcpy(long_field.data() + connections.back().data, &first, 4);
+  expectError(long_field, "runs past its header");
+  const auto chunks = recordsOf(bytes, '\x05');
+  ASSERT_EQ(chunks.size(), 1u);
+  std::string huge_chunk = bytes;
+  const std::size_t size_at =
+      bytes.find("size=", chunks[0].header) + 5;  // the chunk header's uncompressed size
+  ASSERT_LT(size_at, chunks[0].data);
+  const std::uint32_t four_gib = 0xffffffffu;
+  std::memcpy(huge_chunk.data() + size_at, &four_gib, 4);
+  expectError(huge_chunk, "size field");
 }
 
 TEST(RosBag, BadBagsAreOneInputErrorNamingTheFile) {

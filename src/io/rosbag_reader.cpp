@@ -52,6 +52,8 @@ std::string join(const std::vector<std::string>& names) {
 /// Bytes of a record header that rosbag_storage would be asked to buffer (real ones hold a few
 /// fields of at most some hundred bytes).
 constexpr std::uint64_t kMaxRecordHeader = 1 << 20;
+/// Bytes a chunk may unpack to (rosbag records 768 KiB chunks unless told otherwise).
+constexpr std::uint32_t kMaxChunk = 1u << 30;
 /// The magic line that opens a rosbag 2.0 file.
 constexpr std::string_view kBagMagic = "#ROSBAG V2.0\n";
 
@@ -131,9 +133,30 @@ void checkBagRecords(const std::string& path, std::istream& in, std::uint64_t be
         if (key == name) return value;
       return std::string();
     };
-    // a chunk (op 0x05) stored uncompressed holds records rosbag parses the same way
-    if (field("op") == std::string(1, '\x05') && field("compression") == "none")
-      checkBagRecords(path, in, at, at + data_length);
+    // a chunk (op 0x05) stored uncompressed holds records rosbag parses the same way; a compressed
+    // one gets the buffer its size field asks for (tests/fuzz: 4 GiB), so that is bounded
+    if (field("op") == std::string(1, '\x05')) {
+      const std::string size = field("size");
+      if (size.size() != 4 || readU32(size.data()) > kMaxChunk)
+        throw InputError(path, 0,
+                         "bag record at byte " + std::to_string(record) +
+                             ": a chunk whose size field is not " + "a size of at most " +
+                             std::to_string(kMaxChunk >> 20) + " MiB");
+      if (field("compression") == "none") checkBagRecords(path, in, at, at + data_length);
+    }
+    // a connection's data (op 0x07) is a header too: topic, type, md5sum, message definition
+    // (tests/fuzz: a field length in it read 15 KB past rosbag's buffer)
+    if (field("op") == std::string(1, '\x07')) {
+      if (data_length > kMaxRecordHeader)
+        throw InputError(path, 0,
+                         "bag record at byte " + std::to_string(record) + ": a connection header of " +
+                             std::to_string(data_length) + " bytes");
+      std::string data(data_length, '\0');
+      in.seekg(static_cast<std::streamoff>(at));
+      in.read(data.data(), static_cast<std::streamsize>(data_length));
+      if (!in) throw InputError(path, 0, "bag record at byte " + std::to_string(record) + ": cannot be read");
+      checkRecordHeader(path, record, data);
+    }
     at += data_length;
   }
 }
@@ -683,6 +706,8 @@ bool bagHoldsClouds(const std::string& path, const BagTopics& topics) {
     return !clouds.empty() && by_type[kLaserScanType].empty();
   } catch (const rosbag::BagException& e) {
     throw InputError(path, 0, std::string("not a readable ROS 1 bag: ") + e.what());
+  } catch (const ros::Exception& e) {
+    throw InputError(path, 0, std::string("a message cannot be read: ") + e.what());
   }
 }
 
