@@ -438,6 +438,39 @@ TEST(RosBag, AConnectionHeaderOrAChunkSizeThatLiesIsAnInputError) {
   expectError(huge_chunk, "size field");
 }
 
+// tests/fuzz found it (fuzz_bag, 210 runs): a bag header whose index_pos names a byte inside a
+// record. rosbag_storage seeks there and reads a connection record, taking the bytes it finds for
+// a header length (2.3 GB asked of malloc); a chunk info's chunk_pos is read the same way.
+TEST(RosBag, AnIndexOrChunkPositionWhereNoRecordStartsIsAnInputError) {
+  TempDir dir;
+  writeBag(dir.file("ok.bag"), {"/scan"}, 4, true, 1.0f, rosbag::compression::BZ2);
+  std::ifstream in(dir.file("ok.bag"), std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  ASSERT_EQ(readScans(dir.file("ok.bag")).size(), 4u);
+  const auto expectError = [&](const char op, const std::string& name) {
+    const auto records = recordsOf(bytes, op);
+    ASSERT_FALSE(records.empty());
+    const std::size_t field = bytes.find(name + "=", records.front().header) + name.size() + 1;
+    ASSERT_LT(field, records.front().data);
+    std::string bad = bytes;
+    std::uint64_t position = 0;
+    std::memcpy(&position, bytes.data() + field, 8);
+    position += 2;  // two bytes into the record it named
+    std::memcpy(bad.data() + field, &position, 8);
+    const std::string path = dir.write("bad.bag", bad);
+    try {
+      readScans(path);
+      ADD_FAILURE() << "read it with " << name << " moved";
+    } catch (const InputError& e) {
+      EXPECT_NE(e.problem().find("points to byte " + std::to_string(position) + ", where no record starts"),
+                std::string::npos)
+          << e.what();
+    }
+  };
+  expectError('\x03', "index_pos");
+  expectError('\x06', "chunk_pos");
+}
+
 TEST(RosBag, BadBagsAreOneInputErrorNamingTheFile) {
   TempDir dir;
   const std::string none = dir.file("none.bag");

@@ -17,6 +17,8 @@
 #include <iostream>
 #include <memory>
 #include <mutex>
+#include <optional>
+#include <set>
 #include <sstream>
 #include <string_view>
 #include <vector>
@@ -98,7 +100,23 @@ std::vector<std::pair<std::string, std::string>> checkRecordHeader(const std::st
 /// data length, data), checking every length against what is left and every header's fields,
 /// before rosbag_storage parses them; the records of an uncompressed chunk are walked too.
 /// \throws InputError naming the byte offset of the bad record.
-void checkBagRecords(const std::string& path, std::istream& in, std::uint64_t begin, std::uint64_t end) {
+/// Where the top-level records start, and where the records that point into the file point to:
+/// the bag header's index_pos (op 0x03) and each chunk info's chunk_pos (op 0x06), which
+/// rosbag_storage seeks to and reads as records.
+struct BagLayout {
+  std::set<std::uint64_t> starts;
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> pointers;  ///< (record, position it names)
+};
+
+/// Little-endian uint64 of a header field's value, or none when it is not 8 bytes.
+std::optional<std::uint64_t> fieldU64(const std::string& value) {
+  if (value.size() != 8) return std::nullopt;
+  return static_cast<std::uint64_t>(readU32(value.data())) |
+         static_cast<std::uint64_t>(readU32(value.data() + 4)) << 32;
+}
+
+void checkBagRecords(const std::string& path, std::istream& in, std::uint64_t begin, std::uint64_t end,
+                     BagLayout* layout = nullptr) {
   std::uint64_t at = begin;
   char word[4];
   std::string header;
@@ -108,6 +126,7 @@ void checkBagRecords(const std::string& path, std::istream& in, std::uint64_t be
         throw InputError(path, 0, "bag record at byte " + std::to_string(at) + ": " + what + " is cut off");
     };
     const std::uint64_t record = at;
+    if (layout) layout->starts.insert(record);
     need(4, "the header length");
     in.seekg(static_cast<std::streamoff>(at));
     in.read(word, 4);
@@ -133,6 +152,16 @@ void checkBagRecords(const std::string& path, std::istream& in, std::uint64_t be
         if (key == name) return value;
       return std::string();
     };
+    // the bag header and the chunk infos name positions rosbag seeks to and reads a record at
+    // (tests/fuzz: an index_pos into the middle of a record, read as a 2.3 GB header length)
+    const std::string op = field("op");
+    if (layout && (op == std::string(1, '\x03') || op == std::string(1, '\x06'))) {
+      const auto position = fieldU64(field(op == std::string(1, '\x03') ? "index_pos" : "chunk_pos"));
+      if (!position)
+        throw InputError(
+            path, 0, "bag record at byte " + std::to_string(record) + ": no 8-byte index_pos or chunk_pos");
+      layout->pointers.emplace_back(record, *position);
+    }
     // a chunk (op 0x05) stored uncompressed holds records rosbag parses the same way; a compressed
     // one gets the buffer its size field asks for (tests/fuzz: 4 GiB), so that is bounded
     if (field("op") == std::string(1, '\x05')) {
@@ -171,7 +200,13 @@ void checkBag(const std::string& path) {
   in.seekg(0);
   in.read(magic.data(), static_cast<std::streamsize>(magic.size()));
   if (!in || magic != kBagMagic) throw InputError(path, 1, "not a ROS 1 bag (no '#ROSBAG V2.0' line)");
-  checkBagRecords(path, in, kBagMagic.size(), size);
+  BagLayout layout;
+  checkBagRecords(path, in, kBagMagic.size(), size, &layout);
+  for (const auto& [record, position] : layout.pointers)
+    if (position != size && layout.starts.count(position) == 0)
+      throw InputError(path, 0,
+                       "bag record at byte " + std::to_string(record) + " points to byte " +
+                           std::to_string(position) + ", where no record starts");
 }
 
 /// rosbag::Bag makes a pluginlib loader for its encryption plugins whenever a Bag is made: it reads
