@@ -10,7 +10,8 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(LANDSCAPE_BUILD_TESTS "Build the tests" ON)
 option(LANDSCAPE_BUILD_BENCHMARKS "Build the benchmarks" ON)
-option(LANDSCAPE_FUZZ "Build only the libFuzzer targets: readers and pipeline (needs clang)" OFF)
+option(LANDSCAPE_FUZZ "Add the libFuzzer targets of the readers and the pipeline, the library with
+  their coverage instrumentation (needs clang and LANDSCAPE_SANITIZE)" OFF)
 option(LANDSCAPE_BUILD_PYTHON "Build the Python package (pybind11)" ON)
 option(LANDSCAPE_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 if(LANDSCAPE_SANITIZE)
@@ -38,10 +39,13 @@ include(cmake/rosbag.cmake)
 add_library(landscape_warnings INTERFACE)
 target_compile_options(landscape_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
-# ---- fuzzing build: the library with libFuzzer's coverage, and the fuzz targets only -----
+# ---- fuzzing: the sanitizers' build with libFuzzer's coverage (`make fuzz` builds only the
+# landscape_fuzz target: the fuzz targets and the modules they link) ---------------------------
 if(LANDSCAPE_FUZZ)
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-                      -fno-omit-frame-pointer)
+  if(NOT LANDSCAPE_SANITIZE OR NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "LANDSCAPE_FUZZ needs clang and LANDSCAPE_SANITIZE=ON (make fuzz does both)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 # ---- the library, one target per module -----------------------------------
@@ -145,9 +149,7 @@ foreach(m ${LANDSCAPE_MODULES})
 endforeach()
 
 if(LANDSCAPE_FUZZ)
-  set_target_properties(landscape_slam_sim PROPERTIES EXCLUDE_FROM_ALL ON)  # no fuzz target needs it
   add_subdirectory(tests/fuzz)
-  return()
 endif()
 
 # ---- command-line tool ------------------------------------------------------
@@ -167,6 +169,9 @@ add_executable(landscape
 target_link_libraries(landscape PRIVATE landscape_slam CLI11::CLI11
   nlohmann_json::nlohmann_json landscape_warnings)
 target_include_directories(landscape PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# Each subcommand's file includes CLI11 (header only) and the pipelines' headers: compiled as two
+# unity files the CLI takes about 0.6x the CPU time of eleven separate ones.
+set_target_properties(landscape PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
 
 # ---- install + export -------------------------------------------------------
 set(LANDSCAPE_MODULE_TARGETS "")
@@ -204,15 +209,17 @@ if(LANDSCAPE_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# The results tables of docs/results.md (scripts/results runs them).
-add_executable(results_3d tools/results_3d.cpp)
-target_link_libraries(results_3d PRIVATE landscape_slam landscape_warnings)
-add_executable(results_classifier tools/results_classifier.cpp)
-target_link_libraries(results_classifier PRIVATE landscape_slam landscape_warnings)
-add_executable(results_registration tools/results_registration.cpp)
-target_link_libraries(results_registration PRIVATE landscape_slam landscape_warnings)
-target_compile_definitions(results_registration PRIVATE LANDSCAPE_SHARED_DATA="${LANDSCAPE_SHARED_DATA}")
-foreach(t results_3d results_classifier results_registration)
-  target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  target_link_libraries(${t} PRIVATE CLI11::CLI11)
-endforeach()
+# The results tables of docs/results.md (scripts/results runs them), built with the benchmarks.
+if(LANDSCAPE_BUILD_BENCHMARKS)
+  add_executable(results_3d tools/results_3d.cpp)
+  target_link_libraries(results_3d PRIVATE landscape_slam landscape_warnings)
+  add_executable(results_classifier tools/results_classifier.cpp)
+  target_link_libraries(results_classifier PRIVATE landscape_slam landscape_warnings)
+  add_executable(results_registration tools/results_registration.cpp)
+  target_link_libraries(results_registration PRIVATE landscape_slam landscape_warnings)
+  target_compile_definitions(results_registration PRIVATE LANDSCAPE_SHARED_DATA="${LANDSCAPE_SHARED_DATA}")
+  foreach(t results_3d results_classifier results_registration)
+    target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+    target_link_libraries(${t} PRIVATE CLI11::CLI11)
+  endforeach()
+endif()

@@ -14,8 +14,11 @@ all: build
 deps:
 	scripts/install-deps
 
+# lld links the test programs, each of which links the whole library, in a quarter of the time of
+# the default linker (test_slam: 0.9 s against 3.7 s).
+LINKER_FLAGS ?= -DCMAKE_EXE_LINKER_FLAGS=-fuse-ld=lld -DCMAKE_SHARED_LINKER_FLAGS=-fuse-ld=lld
 configure: deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE)
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) $(LINKER_FLAGS)
 
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
@@ -23,31 +26,59 @@ build: configure
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
-# The whole gtest suite under ASan + UBSan (separate build folder, no benchmarks, no Python
-# package: an instrumented extension needs the ASan runtime preloaded into python; the downstream
-# packaging test runs in `make test`). Any report fails the run. -O1 with line tables only (-g1):
-# what the sanitizers' reports need, and about 0.6x the compile time of -O2 -g (cloud_io.cpp:
-# 54 s against 86 s), which CI's time limit needs.
+# The gtest suite under ASan + UBSan (separate build folder, no benchmarks, no Python package: an
+# instrumented extension needs the ASan runtime preloaded into python; the downstream packaging
+# test runs in `make test`). Any report fails the run. -O1 with line tables only (-g1): what the
+# sanitizers' reports need, and about 0.6x the compile time of -O2 -g (cloud_io.cpp: 54 s against
+# 86 s), which CI's time limit needs. gcc: clang's build with libFuzzer's coverage as well (one
+# build for both) ran the CLI tests 3.5x slower (the comparison callbacks), more than it saved.
 SANITIZE_BUILD ?= build-sanitize
 SANITIZE_FLAGS ?= -O1 -g1 -DNDEBUG
+# Every test runs under the sanitizers but the downstream packaging test and these end-to-end
+# runs of long inputs (33-100 s each there, 1190 of the suite's 1700 CPU seconds): the classify
+# and slam pipeline they drive on 2D logs is what the pipeline fuzz target runs under the same
+# sanitizers (the bag reader has its own), and the 3D path keeps its real-data run (RealKitti).
+# `make test-sanitize SANITIZE_SKIP=downstream_find_package` runs them too (about 10 min more).
+space := $(empty) $(empty)
+SANITIZE_SKIP ?= downstream_find_package \
+  SlamCli\.WritesTrajectoryLabelsAndSummaryForTheSample SlamCli\.TheSameInputGivesByteIdenticalOutputs \
+  SlamCli\.Loop5ClosesItsLoopWithTheDefaultSearch SlamCli\.TheCorrelativeFrontEndTracksTheSampleToo \
+  SlamFrontEnd\.AnOdometryWrongForOneStepDoesNotBendACorner SlamFrontEnd\.OnASparseLogTheSpanAdmitsNoDrift \
+  CliTrajectories\.EveryTumTheProjectWritesIsReadByEvosRules \
+  CliMessages\.RepeatedWarningsAreCountedOctoMapIsQuietAndFoldersAreMade \
+  CliOutputs\.ABareFileNameIsWrittenInTheWorkingFolder \
+  CliProbeFindings\.AnOutFolderHoldsExactlyTheLastRunsProductsAndTheUsersFiles \
+  CliProbeFindings\.APipeNeedsItsFormatAndIsThenReadWhole \
+  Lidar3D\.TheFilterKeepsTheStaticPointsAndTheCombinationRemovesMoreThanTheOctoMapBaseline \
+  Lidar3D\.SlamOnASequenceCorrectsTheOdometryDrift SlamCli\.NoFilterSkipsTheClassifierAndReportsWhatTheFilterDid \
+  CliClassify\.LabelsEveryBeamOfTheBundledSampleWithSummaryAndPictures \
+  FrameStreamClassifier\.TheFreeSpaceEvidenceIsWhatFindsMostMovers \
+  RosBag\.APointCloud2BagMadeFromASequenceMapsLikeTheSequence
 test-sanitize: deps
-	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$(SANITIZE_FLAGS)" \
-	  "-DCMAKE_C_FLAGS_RELWITHDEBINFO=$(SANITIZE_FLAGS)" -DLANDSCAPE_SANITIZE=ON -DLANDSCAPE_BUILD_BENCHMARKS=OFF -DLANDSCAPE_BUILD_PYTHON=OFF
+	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo $(LINKER_FLAGS) \
+	  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$(SANITIZE_FLAGS)" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=$(SANITIZE_FLAGS)" \
+	  -DLANDSCAPE_SANITIZE=ON -DLANDSCAPE_BUILD_BENCHMARKS=OFF -DLANDSCAPE_BUILD_PYTHON=OFF
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
 	cd $(SANITIZE_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_odr_violation=0 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
-	  ctest --output-on-failure -j $(JOBS) -E downstream_find_package
+	  ctest --output-on-failure -j $(JOBS) -E '^($(subst $(space),|,$(strip $(SANITIZE_SKIP))))$$'
 
-# libFuzzer targets of every reader and of the classify/slam pipeline (clang, the library built
-# with the sanitizers' flags), each run FUZZ_SECONDS on seeds from the shared data.
+# libFuzzer targets of every reader and of the classify/slam pipeline (clang; the library built
+# with the sanitizers and libFuzzer's coverage, and only what the targets link). Each target runs
+# FUZZ_SECONDS on seeds from the shared data (exploration), or, with FUZZ_RUNS, exactly that many
+# inputs from a fixed seed (the pipeline FUZZ_PIPELINE_RUNS: 20-50 inputs/s against hundreds for
+# a reader).
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
 FUZZ_RUNS ?=
+FUZZ_PIPELINE_RUNS ?= $(FUZZ_RUNS)
 fuzz: deps
-	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLANDSCAPE_FUZZ=ON \
-	  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$(SANITIZE_FLAGS)" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=$(SANITIZE_FLAGS)"
-	cmake --build $(FUZZ_BUILD) -j $(JOBS)
-	scripts/fuzz $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_RUNS)
+	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo $(LINKER_FLAGS) \
+	  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$(SANITIZE_FLAGS)" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=$(SANITIZE_FLAGS)" \
+	  -DLANDSCAPE_SANITIZE=ON -DLANDSCAPE_FUZZ=ON -DLANDSCAPE_BUILD_TESTS=OFF -DLANDSCAPE_BUILD_BENCHMARKS=OFF \
+	  -DLANDSCAPE_BUILD_PYTHON=OFF
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target landscape_fuzz
+	FUZZ_PIPELINE_RUNS=$(FUZZ_PIPELINE_RUNS) scripts/fuzz $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_RUNS)
 
 # Issue #21's hostile inputs against the CLI: exit code, time, peak memory, leftovers, one row each.
 hostile-inputs: build

@@ -6,10 +6,17 @@ set(LANDSCAPE_TEST_DEFINITIONS
   LANDSCAPE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   LANDSCAPE_CLI="$<TARGET_FILE:landscape>")
 
+# The helpers every test uses, compiled once.
+add_library(landscape_test_support STATIC test_support.cpp)
+target_link_libraries(landscape_test_support PUBLIC GTest::gtest PRIVATE landscape_warnings)
+target_compile_definitions(landscape_test_support PRIVATE ${LANDSCAPE_TEST_DEFINITIONS})
+target_compile_features(landscape_test_support PUBLIC cxx_std_17)
+
 # One gtest executable per file.
 function(landscape_test name)
-  add_executable(${name} ${name}.cpp test_support.cpp)
-  target_link_libraries(${name} PRIVATE landscape_slam GTest::gtest GTest::gtest_main landscape_warnings)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE landscape_slam landscape_test_support GTest::gtest GTest::gtest_main
+                                        landscape_warnings)
   target_compile_definitions(${name} PRIVATE ${LANDSCAPE_TEST_DEFINITIONS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   add_dependencies(${name} landscape)

@@ -1,4 +1,5 @@
-// libFuzzer target for one reader, chosen at compile time by LANDSCAPE_FUZZ_TARGET:
+// libFuzzer target for one reader, chosen by the name it runs under, fuzz_<reader> (one binary,
+// linked once, and a link of that name for each reader: tests/fuzz/CMakeLists.txt):
 //   cmu carmen carmen-gz dpslam bag pcd ply csv kitti map
 //   labels tum relations wean kitti-label sequence detect
 // (carmen-gz: the input is a gzip stream the CARMEN reader decompresses; bag: a ROS 1 bag;
@@ -10,6 +11,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -96,9 +98,25 @@ void readDetected(const std::string& path) {
 
 }  // namespace
 
+// The reader this process fuzzes: its name without "fuzz_" (set once, before the first input).
+std::string target;
+
+extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
+  const std::string name = *argc > 0 ? std::filesystem::path((*argv)[0]).filename().string() : "";
+  static const std::vector<std::string> readers = {
+      "cmu", "carmen", "carmen-gz", "dpslam",    "bag",  "pcd",         "ply",      "csv",   "kitti",
+      "map", "labels", "tum",       "relations", "wean", "kitti-label", "sequence", "detect"};
+  for (const std::string& reader : readers)
+    if (name == "fuzz_" + reader) target = reader;
+  if (target.empty()) {
+    std::fprintf(stderr, "fuzz_reader: run it as fuzz_<reader> (a link), one of cmu carmen ... detect\n");
+    std::exit(2);
+  }
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using landscape::Format;
-  const std::string target = LANDSCAPE_FUZZ_TARGET;
   try {
     if (target == "sequence") {
       readSequence(data, size);
