@@ -471,6 +471,37 @@ TEST(RosBag, AnIndexOrChunkPositionWhereNoRecordStartsIsAnInputError) {
   expectError('\x06', "chunk_pos");
 }
 
+// tests/fuzz found it (fuzz_bag, 8373 and 14781 runs): an index record's entry naming a byte
+// inside a message record of its lz4 chunk. rosbag_storage reads a header there from the
+// decompressed chunk and trusts the length it finds (ASan: SEGV in readHeaderFromBuffer); the
+// chunks are now decompressed and walked, and every index entry checked against their records.
+TEST(RosBag, AnIndexEntryWhereNoRecordOfItsChunkStartsIsAnInputError) {
+  TempDir dir;
+  for (const auto compression :
+       {rosbag::compression::LZ4, rosbag::compression::BZ2, rosbag::compression::Uncompressed}) {
+    writeBag(dir.file("ok.bag"), {"/scan"}, 4, true, 1.0f, compression);
+    std::ifstream in(dir.file("ok.bag"), std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    ASSERT_EQ(readScans(dir.file("ok.bag")).size(), 4u);
+    const auto indexes = recordsOf(bytes, '\x04');
+    ASSERT_FALSE(indexes.empty());
+    std::string bad = bytes;
+    const std::size_t offset_at = indexes.front().data + 8;  // the first entry's offset
+    const std::uint32_t moved = u32At(bytes, offset_at) + 2;
+    std::memcpy(bad.data() + offset_at, &moved, 4);
+    const std::string path = dir.write("bad.bag", bad);
+    try {
+      readScans(path);
+      ADD_FAILURE() << "read it with an index entry moved";
+    } catch (const InputError& e) {
+      EXPECT_NE(
+          e.problem().find("names byte " + std::to_string(moved) + " of its chunk, where no record starts"),
+          std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 TEST(RosBag, BadBagsAreOneInputErrorNamingTheFile) {
   TempDir dir;
   const std::string none = dir.file("none.bag");

@@ -2,9 +2,11 @@
 // Debian's rosbag_storage (bz2 and lz4 chunks are its own business).
 #include "io/rosbag_reader.h"
 
+#include <bzlib.h>
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
+#include <roslz4/lz4s.h>
 #include <sensor_msgs/LaserScan.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <tf2_msgs/TFMessage.h>
@@ -115,8 +117,41 @@ std::optional<std::uint64_t> fieldU64(const std::string& value) {
          static_cast<std::uint64_t>(readU32(value.data() + 4)) << 32;
 }
 
+/// The uncompressed bytes of a chunk's `data` (bz2 or lz4, as rosbag_storage writes them), which
+/// must come to `size` bytes. \throws InputError.
+std::string decompressChunk(const std::string& path, std::uint64_t record, const std::string& compression,
+                            std::string data, std::uint32_t size) {
+  std::string out(size, '\0');
+  unsigned int length = size;
+  int rc = -1;
+  if (compression == "bz2")
+    rc = BZ2_bzBuffToBuffDecompress(out.data(), &length, data.data(), static_cast<unsigned int>(data.size()),
+                                    0, 0) == BZ_OK
+             ? 0
+             : -1;
+  else if (compression == "lz4")
+    rc = roslz4_buffToBuffDecompress(data.data(), static_cast<unsigned int>(data.size()), out.data(),
+                                     &length) == ROSLZ4_OK
+             ? 0
+             : -1;
+  else
+    throw InputError(path, 0,
+                     "bag record at byte " + std::to_string(record) + ": a chunk compressed as '" +
+                         compression + "' (none, bz2 and lz4 are read)");
+  if (rc != 0 || length != size)
+    throw InputError(path, 0,
+                     "bag record at byte " + std::to_string(record) + ": a " + compression +
+                         " chunk that does not decompress to the " + std::to_string(size) +
+                         " bytes it names");
+  return out;
+}
+
+/// `starts`: where the walked records start, relative to `begin` (a chunk's records, which its
+/// index records point to).
 void checkBagRecords(const std::string& path, std::istream& in, std::uint64_t begin, std::uint64_t end,
-                     BagLayout* layout = nullptr) {
+                     BagLayout* layout = nullptr, std::set<std::uint64_t>* starts = nullptr) {
+  std::set<std::uint64_t> chunk_records;  // the last chunk's, relative to its data
+  bool chunk_seen = false;
   std::uint64_t at = begin;
   char word[4];
   std::string header;
@@ -127,6 +162,7 @@ void checkBagRecords(const std::string& path, std::istream& in, std::uint64_t be
     };
     const std::uint64_t record = at;
     if (layout) layout->starts.insert(record);
+    if (starts) starts->insert(record - begin);
     need(4, "the header length");
     in.seekg(static_cast<std::streamoff>(at));
     in.read(word, 4);
@@ -171,7 +207,43 @@ void checkBagRecords(const std::string& path, std::istream& in, std::uint64_t be
                          "bag record at byte " + std::to_string(record) +
                              ": a chunk whose size field is not " + "a size of at most " +
                              std::to_string(kMaxChunk >> 20) + " MiB");
-      if (field("compression") == "none") checkBagRecords(path, in, at, at + data_length);
+      // and its records are walked, decompressed when they are: rosbag_storage reads a message at
+      // the offset an index record gives, trusting the header length it finds there (tests/fuzz:
+      // an offset into the middle of a record of an lz4 chunk, a SEGV)
+      chunk_records.clear();
+      chunk_seen = true;
+      const std::string compression = field("compression");
+      if (compression == "none") {
+        checkBagRecords(path, in, at, at + data_length, nullptr, &chunk_records);
+      } else {
+        std::string data(data_length, '\0');
+        in.seekg(static_cast<std::streamoff>(at));
+        in.read(data.data(), static_cast<std::streamsize>(data_length));
+        if (!in)
+          throw InputError(path, 0, "bag record at byte " + std::to_string(record) + ": cannot be read");
+        std::istringstream chunk(
+            decompressChunk(path, record, compression, std::move(data), readU32(size.data())));
+        checkBagRecords(path, chunk, 0, readU32(size.data()), nullptr, &chunk_records);
+      }
+    }
+    // an index record (op 0x04) follows its chunk: count entries of time (8 bytes) and offset
+    if (field("op") == std::string(1, '\x04')) {
+      const std::string count = field("count");
+      if (count.size() != 4 || static_cast<std::uint64_t>(readU32(count.data())) * 12 != data_length)
+        throw InputError(
+            path, 0,
+            "bag record at byte " + std::to_string(record) + ": an index whose count is not its size");
+      std::string data(data_length, '\0');
+      in.seekg(static_cast<std::streamoff>(at));
+      in.read(data.data(), static_cast<std::streamsize>(data_length));
+      if (!in) throw InputError(path, 0, "bag record at byte " + std::to_string(record) + ": cannot be read");
+      for (std::size_t e = 0; e + 12 <= data.size(); e += 12) {
+        const std::uint32_t offset = readU32(data.data() + e + 8);
+        if (!chunk_seen || chunk_records.count(offset) == 0)
+          throw InputError(path, 0,
+                           "bag record at byte " + std::to_string(record) + ": an index entry names byte " +
+                               std::to_string(offset) + " of its chunk, where no record starts");
+      }
     }
     // a connection's data (op 0x07) is a header too: topic, type, md5sum, message definition
     // (tests/fuzz: a field length in it read 15 KB past rosbag's buffer)
