@@ -401,6 +401,13 @@ std::vector<RecordAt> recordsOf(const std::string& bytes, char op) {
   return found;
 }
 
+/// The bytes of a good 4-scan bag written to `path` with `compression`.
+std::string goodBag(const std::string& path, rosbag::CompressionType compression) {
+  writeBag(path, {"/scan"}, 4, true, 1.0f, compression);
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
 }  // namespace
 
 // tests/fuzz found both once the bag target started from whole bags (make_bag_seeds): a field of
@@ -408,9 +415,7 @@ std::vector<RecordAt> recordsOf(const std::string& bytes, char op) {
 // buffer, and a compressed chunk's size field of 4 GiB, the buffer rosbag_storage allocates.
 TEST(RosBag, AConnectionHeaderOrAChunkSizeThatLiesIsAnInputError) {
   TempDir dir;
-  writeBag(dir.file("ok.bag"), {"/scan"}, 4, true, 1.0f, rosbag::compression::LZ4);
-  std::ifstream in(dir.file("ok.bag"), std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  const std::string bytes = goodBag(dir.file("ok.bag"), rosbag::compression::LZ4);
   ASSERT_EQ(readScans(dir.file("ok.bag")).size(), 4u);
   const auto expectError = [&](const std::string& bad, const std::string& problem) {
     const std::string path = dir.write("bad.bag", bad);
@@ -443,9 +448,7 @@ TEST(RosBag, AConnectionHeaderOrAChunkSizeThatLiesIsAnInputError) {
 // a header length (2.3 GB asked of malloc); a chunk info's chunk_pos is read the same way.
 TEST(RosBag, AnIndexOrChunkPositionWhereNoRecordStartsIsAnInputError) {
   TempDir dir;
-  writeBag(dir.file("ok.bag"), {"/scan"}, 4, true, 1.0f, rosbag::compression::BZ2);
-  std::ifstream in(dir.file("ok.bag"), std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  const std::string bytes = goodBag(dir.file("ok.bag"), rosbag::compression::BZ2);
   ASSERT_EQ(readScans(dir.file("ok.bag")).size(), 4u);
   const auto expectError = [&](const char op, const std::string& name) {
     const auto records = recordsOf(bytes, op);
@@ -479,9 +482,7 @@ TEST(RosBag, AnIndexEntryWhereNoRecordOfItsChunkStartsIsAnInputError) {
   TempDir dir;
   for (const auto compression :
        {rosbag::compression::LZ4, rosbag::compression::BZ2, rosbag::compression::Uncompressed}) {
-    writeBag(dir.file("ok.bag"), {"/scan"}, 4, true, 1.0f, compression);
-    std::ifstream in(dir.file("ok.bag"), std::ios::binary);
-    const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    const std::string bytes = goodBag(dir.file("ok.bag"), compression);
     ASSERT_EQ(readScans(dir.file("ok.bag")).size(), 4u);
     const auto indexes = recordsOf(bytes, '\x04');
     ASSERT_FALSE(indexes.empty());
