@@ -188,6 +188,13 @@ void checkBagRecords(const std::string& path, std::istream& in, std::uint64_t be
         if (key == name) return value;
       return std::string();
     };
+    const auto readData = [&] {  // the record's data, which the walk has bounded by `end`
+      std::string data(data_length, '\0');
+      in.seekg(static_cast<std::streamoff>(at));
+      in.read(data.data(), static_cast<std::streamsize>(data_length));
+      if (!in) throw InputError(path, 0, "bag record at byte " + std::to_string(record) + ": cannot be read");
+      return data;
+    };
     // the bag header and the chunk infos name positions rosbag seeks to and reads a record at
     // (tests/fuzz: an index_pos into the middle of a record, read as a 2.3 GB header length)
     const std::string op = field("op");
@@ -216,11 +223,7 @@ void checkBagRecords(const std::string& path, std::istream& in, std::uint64_t be
       if (compression == "none") {
         checkBagRecords(path, in, at, at + data_length, nullptr, &chunk_records);
       } else {
-        std::string data(data_length, '\0');
-        in.seekg(static_cast<std::streamoff>(at));
-        in.read(data.data(), static_cast<std::streamsize>(data_length));
-        if (!in)
-          throw InputError(path, 0, "bag record at byte " + std::to_string(record) + ": cannot be read");
+        std::string data = readData();
         std::istringstream chunk(
             decompressChunk(path, record, compression, std::move(data), readU32(size.data())));
         checkBagRecords(path, chunk, 0, readU32(size.data()), nullptr, &chunk_records);
@@ -233,10 +236,7 @@ void checkBagRecords(const std::string& path, std::istream& in, std::uint64_t be
         throw InputError(
             path, 0,
             "bag record at byte " + std::to_string(record) + ": an index whose count is not its size");
-      std::string data(data_length, '\0');
-      in.seekg(static_cast<std::streamoff>(at));
-      in.read(data.data(), static_cast<std::streamsize>(data_length));
-      if (!in) throw InputError(path, 0, "bag record at byte " + std::to_string(record) + ": cannot be read");
+      std::string data = readData();
       for (std::size_t e = 0; e + 12 <= data.size(); e += 12) {
         const std::uint32_t offset = readU32(data.data() + e + 8);
         if (!chunk_seen || chunk_records.count(offset) == 0)
@@ -252,10 +252,7 @@ void checkBagRecords(const std::string& path, std::istream& in, std::uint64_t be
         throw InputError(path, 0,
                          "bag record at byte " + std::to_string(record) + ": a connection header of " +
                              std::to_string(data_length) + " bytes");
-      std::string data(data_length, '\0');
-      in.seekg(static_cast<std::streamoff>(at));
-      in.read(data.data(), static_cast<std::streamsize>(data_length));
-      if (!in) throw InputError(path, 0, "bag record at byte " + std::to_string(record) + ": cannot be read");
+      std::string data = readData();
       checkRecordHeader(path, record, data);
     }
     at += data_length;
