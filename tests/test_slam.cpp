@@ -467,7 +467,7 @@ TEST(SlamFrontEnd, OnASparseLogTheSpanAdmitsNoDrift) {
   // orebro (carmen-corrected, 1 m a scan) with medium odometry drift: five scans are 5 m of path,
   // whose drift the span must not admit (it did: ATE 0.21 -> 0.64 m). The front end alone, without
   // the filter, so that a change of labels does not move the case (seed 2: 0.69 m with the span
-  // unbounded, 0.19 m with the default)
+  // unbounded, 0.19 m with the default, both without the support check)
   landscape::test::TempDir dir;
   const std::string log = landscape::test::sharedData("carmen-corrected/orebro-corrected.log.gz");
   ASSERT_EQ(landscape::test::runCli("slam " + log + " --odometry-only --no-png --out " + dir.file("truth"))
@@ -486,6 +486,46 @@ TEST(SlamFrontEnd, OnASparseLogTheSpanAdmitsNoDrift) {
     for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i].t = truth[i].t = static_cast<double>(i);
     return evaluateTrajectory(predicted, truth, true).ate_rmse;
   };
-  EXPECT_GT(ate("--motion-check-span-path 100"), 0.4);
+  // the span alone: the support check (min_share) also keeps this run from breaking (0.13 m)
+  EXPECT_GT(ate("--motion-check-min-share 0 --motion-check-span-path 100"), 0.4);
+  EXPECT_LT(ate("--motion-check-min-share 0"), 0.25);
   EXPECT_LT(ate(""), 0.25);
+}
+
+TEST(SlamFrontEnd, AMatchTheSubmapBarelySupportsDoesNotOverruleTheOdometry) {
+  // orebro with medium drift, seed 3, scan 213: the robot drives 2 m into ground the submap barely
+  // covers. The match turns 9 deg too far with 16 % of its points within 5 cm of the submap, and
+  // the 3-sigma odometry bound (12.7 deg over 2 m) let it through; the odometry was 0.25 deg off.
+  // With the filter, as `slam` runs by default (it had ATE 0.56 m against 0.13 m without it)
+  landscape::test::TempDir dir;
+  const std::string log = landscape::test::sharedData("carmen-corrected/orebro-corrected.log.gz");
+  ASSERT_EQ(landscape::test::runCli("slam " + log + " --odometry-only --no-png --out " + dir.file("truth"))
+                .exit_code,
+            0);
+  const auto noisy = landscape::test::runCli(
+      "simulate noise " + log + " --odometry-noise medium --seed 3 --out " + dir.file("noisy.log"));
+  ASSERT_EQ(noisy.exit_code, 0) << noisy.err;
+  const Trajectory truth = readTum(dir.file("truth/trajectory.tum"));
+  struct Run {
+    double ate, turn_error_213;  // m; rad, of the step 212 -> 213
+  };
+  auto run = [&](const std::string& options) {
+    const auto r = landscape::test::runCli("slam " + dir.file("noisy.log") + " --no-png " + options +
+                                           " --out " + dir.file("run"));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    Trajectory predicted = readTum(dir.file("run/trajectory.tum")), expected = truth;
+    EXPECT_EQ(predicted.size(), expected.size());
+    if (predicted.size() != expected.size() || predicted.size() < 214) return Run{1e9, 1e9};
+    const double turn = between(predicted[212].pose, predicted[213].pose).theta -
+                        between(expected[212].pose, expected[213].pose).theta;
+    for (std::size_t i = 0; i < predicted.size(); ++i)
+      predicted[i].t = expected[i].t = static_cast<double>(i);
+    return Run{evaluateTrajectory(predicted, expected, true).ate_rmse, std::abs(normalizeAngle(turn))};
+  };
+  const Run unchecked = run("--motion-check-min-share 0");
+  EXPECT_GT(unchecked.turn_error_213, 5 * M_PI / 180);
+  EXPECT_GT(unchecked.ate, 0.4);
+  const Run checked = run("");
+  EXPECT_LT(checked.turn_error_213, 1 * M_PI / 180);
+  EXPECT_LT(checked.ate, 0.2);
 }

@@ -177,6 +177,11 @@ void addSlamCommand(CLI::App& app) {
          "--motion-check-margin", opt->slam.motion_check.margin,
          "... unless the match explains this much larger a share of the scan than the odometry (< 0: never)")
       ->capture_default_str();
+  cmd->add_option(
+         "--motion-check-min-share", opt->slam.motion_check.min_share,
+         "... and a match it agrees with needs this share of the scan within 5 cm of the submap (0: off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--motion-check-span", opt->slam.motion_check.span,
                   "the motion check compares with the odometry over this many scans back (1: one step) ...")
       ->capture_default_str()

@@ -153,9 +153,14 @@ void Slam2D::add(const ClassifiedScan& c) {
   if (points.size() >= 20) {
     const RegistrationResult r = matchScan(points, compose(predicted, mount));
     const Pose2D robot = compose(planar(r.T_target_source), inverse(mount));
-    matched = r.inlier_ratio >= params_.front_end.min_inlier_ratio &&
-              (agreesWithOdometry(robot, c.scan.odometry) ||
-               explainsBetter(points, r.T_target_source, compose(predicted, mount)));
+    // kept when the odometry agrees and the submap supports it, or when it explains clearly more
+    // of the scan than the prediction does
+    if (r.inlier_ratio >= params_.front_end.min_inlier_ratio) {
+      const bool agrees = agreesWithOdometry(robot, c.scan.odometry);
+      summary_.motion_checks_failed += agrees ? 0 : 1;
+      matched = (agrees && supported(points, r.T_target_source)) ||
+                explainsBetter(points, r.T_target_source, compose(predicted, mount));
+    }
     if (matched) {
       estimate_ = robot;
       match_fitness_.push_back(r.residual_fitness);
@@ -220,15 +225,27 @@ bool Slam2D::agreesWithOdometry(const Pose2D& robot, const Pose2D& odometry) con
   return agrees(recent_.back()) || (first != recent_.end() && agrees(*first));
 }
 
+const IndexedScan& Slam2D::submapIndex() {
+  if (!submap_index_) submap_index_ = std::make_unique<IndexedScan>(submap(), Eigen::Isometry3d::Identity());
+  return *submap_index_;
+}
+
+bool Slam2D::supported(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& match) {
+  if (params_.motion_check.min_share <= 0) return true;
+  const double share = overlapShare(points, submapIndex(), match, params_.motion_check.distance,
+                                    std::numeric_limits<double>::infinity());
+  const bool enough = share >= params_.motion_check.min_share;
+  summary_.matches_unsupported += enough ? 0 : 1;
+  return enough;
+}
+
 bool Slam2D::explainsBetter(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& match,
                             const Pose2D& predicted_sensor) {
   if (params_.motion_check.margin < 0) return false;
-  if (!submap_index_) submap_index_ = std::make_unique<IndexedScan>(submap(), Eigen::Isometry3d::Identity());
   const double inf = std::numeric_limits<double>::infinity();
-  const double at_match = overlapShare(points, *submap_index_, match, params_.motion_check.distance, inf);
+  const double at_match = overlapShare(points, submapIndex(), match, params_.motion_check.distance, inf);
   const double at_prediction =
-      overlapShare(points, *submap_index_, iso(predicted_sensor), params_.motion_check.distance, inf);
-  ++summary_.motion_checks_failed;
+      overlapShare(points, submapIndex(), iso(predicted_sensor), params_.motion_check.distance, inf);
   const bool better = at_match >= at_prediction + params_.motion_check.margin;
   summary_.motion_checks_overruled += better ? 1 : 0;
   return better;

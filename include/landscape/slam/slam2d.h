@@ -62,6 +62,12 @@ struct MotionCheckParams {
   /// (in a corridor, where a match can slide, both explain about as much and odometry wins).
   double margin = 0.2;
   double distance = 0.05;  ///< m
+  /// A match that places less than this share of the scan's points within distance of the submap
+  /// has too little support to trust even where the odometry agrees: it is doubted like one the
+  /// check fails, so kept only when it explains the scan clearly better (margin) than the
+  /// prediction. Sparse logs entering new ground (orebro, 2 m steps, scan 213: 16 % at the match,
+  /// a 9 deg error that the 3-sigma bound let through; the odometry was 0.25 deg off). 0: off.
+  double min_share = 0.2;
 };
 
 /// \brief Loop closures: candidates, their correlative search and registration, their checks.
@@ -135,9 +141,10 @@ struct LoopClosureRecord {
 
 struct SlamSummary {
   std::size_t scans = 0, keyframes = 0, matches_rejected = 0;
-  /// Scan matches the odometry disagreed with, and those of them kept because they explained
-  /// the scan clearly better (SlamParams::motion_check_margin).
-  std::size_t motion_checks_failed = 0, motion_checks_overruled = 0;
+  /// Scan matches the odometry disagreed with; those it agreed with but the submap supported too
+  /// little (MotionCheckParams::min_share); and those of both kept because they explained the
+  /// scan clearly better than the prediction (MotionCheckParams::margin).
+  std::size_t motion_checks_failed = 0, matches_unsupported = 0, motion_checks_overruled = 0;
   std::size_t loops_accepted = 0, loops_rejected = 0, loops_inconsistent = 0;
   std::size_t optimisations = 0;  ///< of the whole graph while closing loops (finish() adds one)
   double classify_ms = 0, match_ms = 0, loop_ms = 0, optimise_ms = 0;
@@ -192,6 +199,10 @@ class Slam2D {
   OdometrySigma odometrySigma(const Pose2D& motion) const;
   /// Whether a match placing the robot at `robot` agrees with the odometry (see motion_check_span).
   bool agreesWithOdometry(const Pose2D& robot, const Pose2D& odometry) const;
+  /// The submap behind a KD-tree (built on first use after the submap changed).
+  const IndexedScan& submapIndex();
+  /// Whether at least min_share of the scan's points lie within distance of the submap at `match`.
+  bool supported(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& match);
   /// Whether the scan fits the submap clearly better at the match than at the odometry's prediction.
   bool explainsBetter(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& match,
                       const Pose2D& predicted_sensor);
