@@ -44,7 +44,7 @@ SANITIZE_SKIP ?= downstream_find_package \
   SlamCli\.WritesTrajectoryLabelsAndSummaryForTheSample SlamCli\.TheSameInputGivesByteIdenticalOutputs \
   SlamCli\.Loop5ClosesItsLoopWithTheDefaultSearch SlamCli\.TheCorrelativeFrontEndTracksTheSampleToo \
   SlamFrontEnd\.AnOdometryWrongForOneStepDoesNotBendACorner SlamFrontEnd\.OnASparseLogTheSpanAdmitsNoDrift \
-  SlamFrontEnd\.AMatchTheSubmapBarelySupportsDoesNotOverruleTheOdometry \
+  SlamFrontEnd\.AMatchTheSubmapBarelySupportsDoesNotOverruleTheOdometry SlamLoops\.ALongPathWithoutAClosureWidensTheLoopSearch \
   CliTrajectories\.EveryTumTheProjectWritesIsReadByEvosRules \
   CliMessages\.RepeatedWarningsAreCountedOctoMapIsQuietAndFoldersAreMade \
   CliOutputs\.ABareFileNameIsWrittenInTheWorkingFolder \

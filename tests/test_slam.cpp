@@ -492,6 +492,33 @@ TEST(SlamFrontEnd, OnASparseLogTheSpanAdmitsNoDrift) {
   EXPECT_LT(ate(""), 0.25);
 }
 
+TEST(SlamLoops, ALongPathWithoutAClosureWidensTheLoopSearch) {
+  // freiburg-campus with medium drift, seed 3: the first loop closes at scan 710 after 700 m of
+  // path, when the drift is past the 4 m cap of the search window; no closure was found there or
+  // after it (ATE 4.5 m). Widening the cap by the drift of the path since the last closure finds it
+  landscape::test::TempDir dir;
+  const std::string log = landscape::test::sharedData("carmen-corrected/freiburg-campus-corrected.log.gz");
+  ASSERT_EQ(landscape::test::runCli("slam " + log + " --odometry-only --no-png --out " + dir.file("truth"))
+                .exit_code,
+            0);
+  const auto noisy = landscape::test::runCli(
+      "simulate noise " + log + " --odometry-noise medium --seed 3 --out " + dir.file("noisy.log"));
+  ASSERT_EQ(noisy.exit_code, 0) << noisy.err;
+  const Trajectory truth = readTum(dir.file("truth/trajectory.tum"));
+  auto ate = [&](const std::string& options) {
+    const auto r = landscape::test::runCli("slam " + dir.file("noisy.log") + " --no-png " + options +
+                                           " --out " + dir.file("run"));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    Trajectory predicted = readTum(dir.file("run/trajectory.tum")), expected = truth;
+    EXPECT_EQ(predicted.size(), expected.size());
+    for (std::size_t i = 0; i < predicted.size(); ++i)
+      predicted[i].t = expected[i].t = static_cast<double>(i);
+    return evaluateTrajectory(predicted, expected, true).ate_rmse;
+  };
+  EXPECT_GT(ate("--loop-max-open-window 4"), 1.0);
+  EXPECT_LT(ate(""), 0.4);
+}
+
 TEST(SlamFrontEnd, AMatchTheSubmapBarelySupportsDoesNotOverruleTheOdometry) {
   // orebro with medium drift, seed 3, scan 213: the robot drives 2 m into ground the submap barely
   // covers. The match turns 9 deg too far with 16 % of its points within 5 cm of the submap, and

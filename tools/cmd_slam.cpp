@@ -147,6 +147,15 @@ void addSlamCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--loop-fitness-factor", opt->slam.loop.fitness_factor, "see --loop-max-fitness")
       ->capture_default_str();
+  cmd->add_option("--loop-max-window", opt->slam.loop.max_window,
+                  "m: the loop search window (+- loop drift of the path between) is at most this, plus "
+                  "loop drift of the path since the last closure ...")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--loop-max-open-window", opt->slam.loop.max_open_window,
+                  "... and never more than this (m)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--loop-drift", opt->slam.loop.drift, "share of the path a loop may have drifted")
       ->capture_default_str();
   cmd->add_option("--loop-optimise-chi2", opt->slam.loop.optimise_chi2,

@@ -277,6 +277,11 @@ double Slam2D::driftPath(std::size_t k, std::size_t j) const {
   return keyframes_[k].path - keyframes_[j].path;
 }
 
+double Slam2D::maxLoopWindow(std::size_t k) const {
+  return std::min(params_.loop.max_open_window,
+                  params_.loop.max_window + params_.loop.drift * (keyframes_[k].path - closed_path_));
+}
+
 std::vector<std::size_t> Slam2D::loopCandidates(std::size_t k) const {
   const Keyframe& kf = keyframes_[k];
   const Pose2D here = graph_.poses()[static_cast<std::size_t>(kf.node)];
@@ -320,8 +325,7 @@ bool Slam2D::tryLoop(std::size_t k, std::size_t candidate) {
   cs.resolution = params_.loop.resolution;
   cs.sigma = params_.loop.resolution;
   cs.max_range = params_.loop.max_range;
-  cs.linear_window =
-      std::min(params_.loop.max_window, params_.loop.max_correction + params_.loop.drift * path);
+  cs.linear_window = std::min(maxLoopWindow(k), params_.loop.max_correction + params_.loop.drift * path);
   cs.angular_window = std::min(params_.loop.max_angular_window,
                                params_.loop.angular_window + params_.loop.angular_drift * path);
   cs.min_score = params_.loop.min_score;
@@ -380,6 +384,7 @@ void Slam2D::closeLoops(std::size_t k) {
     agreed = agreed && graph_.chi2(e) <= params_.loop.optimise_chi2;
   if (agreed) {
     summary_.loops_accepted += added;
+    closed_path_ = keyframes_[k].path;
     return;
   }
   // consistency with the other constraints: optimise, then drop the new closures the graph
@@ -392,6 +397,7 @@ void Slam2D::closeLoops(std::size_t k) {
   for (std::size_t e = first_new; e < graph_.edges().size(); ++e) {
     if (graph_.chi2(e) <= params_.loop.max_chi2) {
       ++summary_.loops_accepted;
+      closed_path_ = keyframes_[k].path;
       continue;
     }
     graph_.disableEdge(e);

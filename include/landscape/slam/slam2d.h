@@ -88,7 +88,12 @@ struct LoopClosureParams {
   double min_overlap = 0.5;
   double overlap_distance = 0.1;  ///< m
   double max_correction = 0.3;  ///< m: the loop search window is +- this, plus drift of the path between ...
-  double max_window = 4.0;      ///< ... but at most this
+  /// ... but at most this, plus drift of the path since the last accepted closure, ...
+  double max_window = 4.0;
+  /// ... and never more than this. Sparse logs whose first loop comes after a long path drift past
+  /// 4 m before it (freiburg-campus, 700 m: 4.2 m; missed at 4 m on one seed of three, ATE 4.5 m
+  /// against 0.3 m); logs that close loops every few metres keep the 4 m cap and its cost.
+  double max_open_window = 8.0;
   double angular_window = 0.2;  ///< rad: the search covers +- this, plus angular_drift per m of path ...
   double angular_drift = 0.005;
   double max_angular_window = 0.8;  ///< ... but at most this
@@ -189,6 +194,9 @@ class Slam2D {
   /// Path (m) over which keyframe k may have drifted from keyframe j: since j, or since the last
   /// accepted closure if that is more recent.
   double driftPath(std::size_t k, std::size_t j) const;
+  /// The cap on keyframe k's loop search window: max_window, plus drift of the path since the
+  /// last accepted closure, at most max_open_window.
+  double maxLoopWindow(std::size_t k) const;
   double maxLoopFitness();
   /// loop_min_overlap's share of `points` (sensor frame) moved by T onto `map`.
   double overlap(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& map,
@@ -219,6 +227,7 @@ class Slam2D {
   bool submap_stale_ = true;
   Pose2D last_odometry_, estimate_, last_keyframe_estimate_;
   double path_ = 0.0;
+  double closed_path_ = 0.0;           // path_ at the keyframe of the last accepted loop closure
   std::vector<double> match_fitness_;  // of the accepted scan matches
   struct Recent {
     Pose2D odometry, estimate;
