@@ -438,6 +438,44 @@ SlamParams oneStepMotionCheck() {
   return p;
 }
 
+/// A carmen-corrected log with medium odometry drift added (`simulate noise`), and `slam` runs on
+/// it scored against the corrected poses, pose i against pose i.
+class NoisyCarmenLog {
+ public:
+  NoisyCarmenLog(const std::string& name, int seed) {
+    const std::string log = landscape::test::sharedData("carmen-corrected/" + name + "-corrected.log.gz");
+    const auto truth =
+        landscape::test::runCli("slam " + log + " --odometry-only --no-png --out " + dir_.file("truth"));
+    EXPECT_EQ(truth.exit_code, 0) << truth.err;
+    truth_ = readTum(dir_.file("truth/trajectory.tum"));
+    const auto noisy = landscape::test::runCli("simulate noise " + log + " --odometry-noise medium --seed " +
+                                               std::to_string(seed) + " --out " + dir_.file("noisy.log"));
+    EXPECT_EQ(noisy.exit_code, 0) << noisy.err;
+  }
+  const Trajectory& truth() const { return truth_; }
+  /// `slam` with `options` on the noisy log; its trajectory (one pose per scan, as the truth).
+  Trajectory slam(const std::string& options) {
+    const auto r = landscape::test::runCli("slam " + dir_.file("noisy.log") + " --no-png " + options +
+                                           " --out " + dir_.file("run"));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    Trajectory t = readTum(dir_.file("run/trajectory.tum"));
+    EXPECT_EQ(t.size(), truth_.size());
+    return t;
+  }
+  /// ATE (m, after an SE(2) alignment) of a trajectory of this log, pose i against pose i.
+  double ate(Trajectory predicted) const {
+    if (predicted.size() != truth_.size()) return 1e9;
+    Trajectory expected = truth_;
+    for (std::size_t i = 0; i < predicted.size(); ++i)
+      predicted[i].t = expected[i].t = static_cast<double>(i);
+    return evaluateTrajectory(predicted, expected, true).ate_rmse;
+  }
+
+ private:
+  landscape::test::TempDir dir_;
+  Trajectory truth_;
+};
+
 }  // namespace
 
 TEST(SlamFrontEnd, AnOdometryWrongForOneStepDoesNotBendACorner) {
@@ -468,24 +506,8 @@ TEST(SlamFrontEnd, OnASparseLogTheSpanAdmitsNoDrift) {
   // whose drift the span must not admit (it did: ATE 0.21 -> 0.64 m). The front end alone, without
   // the filter, so that a change of labels does not move the case (seed 2: 0.69 m with the span
   // unbounded, 0.19 m with the default, both without the support check)
-  landscape::test::TempDir dir;
-  const std::string log = landscape::test::sharedData("carmen-corrected/orebro-corrected.log.gz");
-  ASSERT_EQ(landscape::test::runCli("slam " + log + " --odometry-only --no-png --out " + dir.file("truth"))
-                .exit_code,
-            0);
-  const auto noisy = landscape::test::runCli(
-      "simulate noise " + log + " --odometry-noise medium --seed 2 --out " + dir.file("noisy.log"));
-  ASSERT_EQ(noisy.exit_code, 0) << noisy.err;
-  auto ate = [&](const std::string& options) {
-    const auto r = landscape::test::runCli("slam " + dir.file("noisy.log") + " --no-png --no-filter " +
-                                           options + " --out " + dir.file("run"));
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    Trajectory predicted = readTum(dir.file("run/trajectory.tum")),
-               truth = readTum(dir.file("truth/trajectory.tum"));
-    EXPECT_EQ(predicted.size(), truth.size());
-    for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i].t = truth[i].t = static_cast<double>(i);
-    return evaluateTrajectory(predicted, truth, true).ate_rmse;
-  };
+  NoisyCarmenLog orebro("orebro", 2);
+  auto ate = [&](const std::string& options) { return orebro.ate(orebro.slam("--no-filter " + options)); };
   // the span alone: the support check (min_share) also keeps this run from breaking (0.13 m)
   EXPECT_GT(ate("--motion-check-min-share 0 --motion-check-span-path 100"), 0.4);
   EXPECT_LT(ate("--motion-check-min-share 0"), 0.25);
@@ -496,25 +518,8 @@ TEST(SlamLoops, ALongPathWithoutAClosureWidensTheLoopSearch) {
   // freiburg-campus with medium drift, seed 3: the first loop closes at scan 710 after 700 m of
   // path, when the drift is past the 4 m cap of the search window; no closure was found there or
   // after it (ATE 4.5 m). Widening the cap by the drift of the path since the last closure finds it
-  landscape::test::TempDir dir;
-  const std::string log = landscape::test::sharedData("carmen-corrected/freiburg-campus-corrected.log.gz");
-  ASSERT_EQ(landscape::test::runCli("slam " + log + " --odometry-only --no-png --out " + dir.file("truth"))
-                .exit_code,
-            0);
-  const auto noisy = landscape::test::runCli(
-      "simulate noise " + log + " --odometry-noise medium --seed 3 --out " + dir.file("noisy.log"));
-  ASSERT_EQ(noisy.exit_code, 0) << noisy.err;
-  const Trajectory truth = readTum(dir.file("truth/trajectory.tum"));
-  auto ate = [&](const std::string& options) {
-    const auto r = landscape::test::runCli("slam " + dir.file("noisy.log") + " --no-png " + options +
-                                           " --out " + dir.file("run"));
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    Trajectory predicted = readTum(dir.file("run/trajectory.tum")), expected = truth;
-    EXPECT_EQ(predicted.size(), expected.size());
-    for (std::size_t i = 0; i < predicted.size(); ++i)
-      predicted[i].t = expected[i].t = static_cast<double>(i);
-    return evaluateTrajectory(predicted, expected, true).ate_rmse;
-  };
+  NoisyCarmenLog campus("freiburg-campus", 3);
+  auto ate = [&](const std::string& options) { return campus.ate(campus.slam(options)); };
   EXPECT_GT(ate("--loop-max-open-window 4"), 1.0);
   EXPECT_LT(ate(""), 0.4);
 }
@@ -524,30 +529,16 @@ TEST(SlamFrontEnd, AMatchTheSubmapBarelySupportsDoesNotOverruleTheOdometry) {
   // covers. The match turns 9 deg too far with 16 % of its points within 5 cm of the submap, and
   // the 3-sigma odometry bound (12.7 deg over 2 m) let it through; the odometry was 0.25 deg off.
   // With the filter, as `slam` runs by default (it had ATE 0.56 m against 0.13 m without it)
-  landscape::test::TempDir dir;
-  const std::string log = landscape::test::sharedData("carmen-corrected/orebro-corrected.log.gz");
-  ASSERT_EQ(landscape::test::runCli("slam " + log + " --odometry-only --no-png --out " + dir.file("truth"))
-                .exit_code,
-            0);
-  const auto noisy = landscape::test::runCli(
-      "simulate noise " + log + " --odometry-noise medium --seed 3 --out " + dir.file("noisy.log"));
-  ASSERT_EQ(noisy.exit_code, 0) << noisy.err;
-  const Trajectory truth = readTum(dir.file("truth/trajectory.tum"));
+  NoisyCarmenLog orebro("orebro", 3);
   struct Run {
     double ate, turn_error_213;  // m; rad, of the step 212 -> 213
   };
   auto run = [&](const std::string& options) {
-    const auto r = landscape::test::runCli("slam " + dir.file("noisy.log") + " --no-png " + options +
-                                           " --out " + dir.file("run"));
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    Trajectory predicted = readTum(dir.file("run/trajectory.tum")), expected = truth;
-    EXPECT_EQ(predicted.size(), expected.size());
-    if (predicted.size() != expected.size() || predicted.size() < 214) return Run{1e9, 1e9};
-    const double turn = between(predicted[212].pose, predicted[213].pose).theta -
-                        between(expected[212].pose, expected[213].pose).theta;
-    for (std::size_t i = 0; i < predicted.size(); ++i)
-      predicted[i].t = expected[i].t = static_cast<double>(i);
-    return Run{evaluateTrajectory(predicted, expected, true).ate_rmse, std::abs(normalizeAngle(turn))};
+    const Trajectory t = orebro.slam(options);
+    if (t.size() < 214) return Run{1e9, 1e9};
+    const double turn = between(t[212].pose, t[213].pose).theta -
+                        between(orebro.truth()[212].pose, orebro.truth()[213].pose).theta;
+    return Run{orebro.ate(t), std::abs(normalizeAngle(turn))};
   };
   const Run unchecked = run("--motion-check-min-share 0");
   EXPECT_GT(unchecked.turn_error_213, 5 * M_PI / 180);
