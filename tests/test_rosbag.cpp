@@ -443,6 +443,32 @@ TEST(RosBag, AConnectionHeaderOrAChunkSizeThatLiesIsAnInputError) {
   expectError(huge_chunk, "size field");
 }
 
+// tests/fuzz found it (fuzz_detect, 2816 runs): a LaserScan whose ranges length field claims
+// 1.3e9 floats in a message of 24 more bytes. rosbag's deserializer resizes the vector before it
+// checks the bytes (5.2 GB asked of malloc); every message is now walked first.
+TEST(RosBag, AMessageArrayLongerThanItsMessageIsAnInputError) {
+  TempDir dir;
+  const std::string bytes = goodBag(dir.file("ok.bag"), rosbag::compression::Uncompressed);
+  ASSERT_EQ(readScans(dir.file("ok.bag")).size(), 4u);
+  // the serialized ranges: their count, 5, then 1.0f and 0.05f (writeBag)
+  std::string ranges("\x05\x00\x00\x00", 4);
+  const float first[2] = {1.0f, 0.05f};
+  ranges.append(reinterpret_cast<const char*>(first), sizeof first);
+  const std::size_t at = bytes.find(ranges);
+  ASSERT_NE(at, std::string::npos);
+  std::string bad = bytes;
+  const std::uint32_t claimed = 1300000000u;
+  std::memcpy(bad.data() + at, &claimed, 4);
+  const std::string path = dir.write("bad.bag", bad);
+  try {
+    readScans(path);
+    ADD_FAILURE() << "read a scan of 1.3e9 ranges";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), path);
+    EXPECT_NE(e.problem().find("runs past its"), std::string::npos) << e.what();
+  }
+}
+
 // tests/fuzz found it (fuzz_bag, 210 runs): a bag header whose index_pos names a byte inside a
 // record. rosbag_storage seeks there and reads a connection record, taking the bytes it finds for
 // a header length (2.3 GB asked of malloc); a chunk info's chunk_pos is read the same way.

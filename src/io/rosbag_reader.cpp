@@ -58,6 +58,85 @@ std::string join(const std::vector<std::string>& names) {
 constexpr std::uint64_t kMaxRecordHeader = 1 << 20;
 /// Bytes a chunk may unpack to (rosbag records 768 KiB chunks unless told otherwise).
 constexpr std::uint32_t kMaxChunk = 1u << 30;
+/// \brief Walks a message's serialized bytes (ROS 1 serialization: little-endian, each string and
+/// variable-length array prefixed by its uint32 length) and checks that every length fits in
+/// the bytes that follow. rosbag's deserializer resizes a vector to its length field before it
+/// checks the data (a LaserScan claiming 1.3e9 ranges asked for 5.2 GB; found by fuzzing).
+class SerializedLayout {
+ public:
+  SerializedLayout(const std::uint8_t* data, std::size_t size) : data_(data), left_(size) {}
+  void skip(std::uint64_t bytes) {
+    if (bytes > left_)
+      throw ros::serialization::StreamOverrunException("a message's field runs past its " +
+                                                       std::to_string(left_) + " remaining bytes");
+    data_ += bytes;
+    left_ -= bytes;
+  }
+  std::uint32_t count() {
+    const std::uint8_t* at = data_;
+    skip(4);
+    return static_cast<std::uint32_t>(at[0]) | static_cast<std::uint32_t>(at[1]) << 8 |
+           static_cast<std::uint32_t>(at[2]) << 16 | static_cast<std::uint32_t>(at[3]) << 24;
+  }
+  /// A string or an array of `element` bytes per element.
+  void array(std::uint64_t element) { skip(element * count()); }
+  void header() {
+    skip(12);  // seq, stamp
+    array(1);  // frame_id
+  }
+
+ private:
+  const std::uint8_t* data_;
+  std::size_t left_;
+};
+
+void checkLayout(SerializedLayout& l, const sensor_msgs::LaserScan*) {
+  l.header();
+  l.skip(7 * 4);  // angle_min ... range_max
+  l.array(4);     // ranges
+  l.array(4);     // intensities
+}
+void checkLayout(SerializedLayout& l, const nav_msgs::Odometry*) {
+  l.header();
+  l.array(1);            // child_frame_id
+  l.skip((7 + 36) * 8);  // pose with covariance
+  l.skip((6 + 36) * 8);  // twist with covariance
+}
+void checkLayout(SerializedLayout& l, const tf2_msgs::TFMessage*) {
+  for (std::uint32_t n = l.count(), i = 0; i < n; ++i) {
+    l.header();
+    l.array(1);     // child_frame_id
+    l.skip(7 * 8);  // translation, rotation
+  }
+}
+void checkLayout(SerializedLayout& l, const sensor_msgs::PointCloud2*) {
+  l.header();
+  l.skip(8);  // height, width
+  for (std::uint32_t n = l.count(), i = 0; i < n; ++i) {
+    l.array(1);  // name
+    l.skip(9);   // offset, datatype, count
+  }
+  l.skip(9);   // is_bigendian, point_step, row_step
+  l.array(1);  // data
+  l.skip(1);   // is_dense
+}
+
+/// m.instantiate<M>() once the message's lengths are known to fit its bytes (SerializedLayout);
+/// null when the message is not an M. \throws ros::serialization::StreamOverrunException.
+template <class M>
+boost::shared_ptr<M> instantiateChecked(const rosbag::MessageInstance& m) {
+  if (!m.isType<M>()) return nullptr;
+  std::vector<std::uint8_t> bytes(m.size());
+  ros::serialization::OStream out(bytes.data(), static_cast<std::uint32_t>(bytes.size()));
+  m.write(out);
+  SerializedLayout layout(bytes.data(), bytes.size());
+  checkLayout(layout, static_cast<const M*>(nullptr));
+  auto msg = boost::make_shared<M>();
+  ros::serialization::IStream in(bytes.data(), static_cast<std::uint32_t>(bytes.size()));
+  ros::serialization::deserialize(in, *msg);
+  return msg;
+}
+
 /// The magic line that opens a rosbag 2.0 file.
 constexpr std::string_view kBagMagic = "#ROSBAG V2.0\n";
 
@@ -380,7 +459,7 @@ class RosBagReader final : public LogReader {
         checkInterrupt();
         const rosbag::MessageInstance& m = *it_;  // valid until the iterator moves on
         ++message_;
-        const auto msg = m.instantiate<sensor_msgs::LaserScan>();
+        const auto msg = instantiateChecked<sensor_msgs::LaserScan>(m);
         const double received = m.getTime().toSec();
         ++it_;
         if (!msg) continue;
@@ -428,7 +507,7 @@ class RosBagReader final : public LogReader {
     {
       rosbag::View first(*bag_, rosbag::TopicQuery(scan_topic_));
       for (const rosbag::MessageInstance& m : first) {
-        if (const auto s = m.instantiate<sensor_msgs::LaserScan>()) laser_frame = s->header.frame_id;
+        if (const auto s = instantiateChecked<sensor_msgs::LaserScan>(m)) laser_frame = s->header.frame_id;
         break;
       }
     }
@@ -438,13 +517,13 @@ class RosBagReader final : public LogReader {
     std::vector<std::pair<double, geometry_msgs::TransformStamped>> tf;
     rosbag::View view(*bag_, rosbag::TopicQuery(topics));
     for (const rosbag::MessageInstance& m : view) {
-      if (const auto o = m.instantiate<nav_msgs::Odometry>()) {
+      if (const auto o = instantiateChecked<nav_msgs::Odometry>(m)) {
         const auto& p = o->pose.pose;
         odometry_.push_back(
             {stampOf(o->header.stamp, m.getTime()), {p.position.x, p.position.y, yawOf(p.orientation)}});
         base_frame_ = o->child_frame_id;
         ++stats_.odometry_records;
-      } else if (const auto t = m.instantiate<tf2_msgs::TFMessage>()) {
+      } else if (const auto t = instantiateChecked<tf2_msgs::TFMessage>(m)) {
         for (const auto& tr : t->transforms) {
           parent_of[tr.child_frame_id] = {tr.header.frame_id, planarPose(tr.transform)};
           if (odom_topic_.empty()) tf.emplace_back(stampOf(tr.header.stamp, m.getTime()), tr);
@@ -630,7 +709,7 @@ class CloudBag {
         checkInterrupt();
         const rosbag::MessageInstance& m = *it_;
         ++message_;
-        const auto msg = m.instantiate<sensor_msgs::PointCloud2>();
+        const auto msg = instantiateChecked<sensor_msgs::PointCloud2>(m);
         const ros::Time received = m.getTime();
         ++it_;
         if (!msg) continue;
@@ -656,7 +735,7 @@ class CloudBag {
     {
       rosbag::View first(*bag_, rosbag::TopicQuery(cloud_topic_));
       for (const rosbag::MessageInstance& m : first) {
-        if (const auto c = m.instantiate<sensor_msgs::PointCloud2>()) sensor_frame = c->header.frame_id;
+        if (const auto c = instantiateChecked<sensor_msgs::PointCloud2>(m)) sensor_frame = c->header.frame_id;
         break;
       }
     }
@@ -667,13 +746,13 @@ class CloudBag {
     rosbag::View view(*bag_, rosbag::TopicQuery(topics));
     for (const rosbag::MessageInstance& m : view) {
       const auto when = [&](const ros::Time& t) { return t.isZero() ? m.getTime().toSec() : t.toSec(); };
-      if (const auto o = m.instantiate<nav_msgs::Odometry>()) {
+      if (const auto o = instantiateChecked<nav_msgs::Odometry>(m)) {
         const auto& p = o->pose.pose;
         geometry_msgs::Vector3 t;
         t.x = p.position.x, t.y = p.position.y, t.z = p.position.z;
         odometry_.emplace_back(when(o->header.stamp), isometryOf(t, p.orientation));
         base_frame_ = o->child_frame_id;
-      } else if (const auto msg = m.instantiate<tf2_msgs::TFMessage>()) {
+      } else if (const auto msg = instantiateChecked<tf2_msgs::TFMessage>(m)) {
         for (const auto& tr : msg->transforms) {
           parent_of[tr.child_frame_id] = {tr.header.frame_id,
                                           isometryOf(tr.transform.translation, tr.transform.rotation)};
