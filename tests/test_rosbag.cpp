@@ -408,6 +408,19 @@ std::string goodBag(const std::string& path, rosbag::CompressionType compression
   return std::string((std::istreambuf_iterator<char>(in)), {});
 }
 
+/// `bad` (a bag's bytes) written as bad.bag in `dir` is one InputError naming that file, whose
+/// problem contains `problem`.
+void expectBagError(TempDir& dir, const std::string& bad, const std::string& problem) {
+  const std::string path = dir.write("bad.bag", bad);
+  try {
+    readScans(path);
+    ADD_FAILURE() << "read it; expected " << problem;
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), path);
+    EXPECT_NE(e.problem().find(problem), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 
 // tests/fuzz found both once the bag target started from whole bags (make_bag_seeds): a field of
@@ -418,13 +431,7 @@ TEST(RosBag, AConnectionHeaderOrAChunkSizeThatLiesIsAnInputError) {
   const std::string bytes = goodBag(dir.file("ok.bag"), rosbag::compression::LZ4);
   ASSERT_EQ(readScans(dir.file("ok.bag")).size(), 4u);
   const auto expectError = [&](const std::string& bad, const std::string& problem) {
-    const std::string path = dir.write("bad.bag", bad);
-    try {
-      readScans(path);
-      ADD_FAILURE() << "read it; expected " << problem;
-    } catch (const InputError& e) {
-      EXPECT_NE(e.problem().find(problem), std::string::npos) << e.what();
-    }
+    expectBagError(dir, bad, problem);
   };
   const auto connections = recordsOf(bytes, '\x07');
   ASSERT_FALSE(connections.empty());
@@ -459,14 +466,7 @@ TEST(RosBag, AMessageArrayLongerThanItsMessageIsAnInputError) {
   std::string bad = bytes;
   const std::uint32_t claimed = 1300000000u;
   std::memcpy(bad.data() + at, &claimed, 4);
-  const std::string path = dir.write("bad.bag", bad);
-  try {
-    readScans(path);
-    ADD_FAILURE() << "read a scan of 1.3e9 ranges";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.file(), path);
-    EXPECT_NE(e.problem().find("runs past its"), std::string::npos) << e.what();
-  }
+  expectBagError(dir, bad, "runs past its");
 }
 
 // tests/fuzz found it (fuzz_bag, 210 runs): a bag header whose index_pos names a byte inside a
@@ -486,15 +486,7 @@ TEST(RosBag, AnIndexOrChunkPositionWhereNoRecordStartsIsAnInputError) {
     std::memcpy(&position, bytes.data() + field, 8);
     position += 2;  // two bytes into the record it named
     std::memcpy(bad.data() + field, &position, 8);
-    const std::string path = dir.write("bad.bag", bad);
-    try {
-      readScans(path);
-      ADD_FAILURE() << "read it with " << name << " moved";
-    } catch (const InputError& e) {
-      EXPECT_NE(e.problem().find("points to byte " + std::to_string(position) + ", where no record starts"),
-                std::string::npos)
-          << e.what();
-    }
+    expectBagError(dir, bad, "points to byte " + std::to_string(position) + ", where no record starts");
   };
   expectError('\x03', "index_pos");
   expectError('\x06', "chunk_pos");
@@ -516,16 +508,7 @@ TEST(RosBag, AnIndexEntryWhereNoRecordOfItsChunkStartsIsAnInputError) {
     const std::size_t offset_at = indexes.front().data + 8;  // the first entry's offset
     const std::uint32_t moved = u32At(bytes, offset_at) + 2;
     std::memcpy(bad.data() + offset_at, &moved, 4);
-    const std::string path = dir.write("bad.bag", bad);
-    try {
-      readScans(path);
-      ADD_FAILURE() << "read it with an index entry moved";
-    } catch (const InputError& e) {
-      EXPECT_NE(
-          e.problem().find("names byte " + std::to_string(moved) + " of its chunk, where no record starts"),
-          std::string::npos)
-          << e.what();
-    }
+    expectBagError(dir, bad, "names byte " + std::to_string(moved) + " of its chunk, where no record starts");
   }
 }
 

@@ -58,6 +58,16 @@ std::string join(const std::vector<std::string>& names) {
 constexpr std::uint64_t kMaxRecordHeader = 1 << 20;
 /// Bytes a chunk may unpack to (rosbag records 768 KiB chunks unless told otherwise).
 constexpr std::uint32_t kMaxChunk = 1u << 30;
+/// The magic line that opens a rosbag 2.0 file.
+constexpr std::string_view kBagMagic = "#ROSBAG V2.0\n";
+
+/// Little-endian uint32 at `p`.
+std::uint32_t readU32(const char* p) {
+  const auto* b = reinterpret_cast<const unsigned char*>(p);
+  return static_cast<std::uint32_t>(b[0]) | static_cast<std::uint32_t>(b[1]) << 8 |
+         static_cast<std::uint32_t>(b[2]) << 16 | static_cast<std::uint32_t>(b[3]) << 24;
+}
+
 /// \brief Walks a message's serialized bytes (ROS 1 serialization: little-endian, each string and
 /// variable-length array prefixed by its uint32 length) and checks that every length fits in
 /// the bytes that follow. rosbag's deserializer resizes a vector to its length field before it
@@ -75,8 +85,7 @@ class SerializedLayout {
   std::uint32_t count() {
     const std::uint8_t* at = data_;
     skip(4);
-    return static_cast<std::uint32_t>(at[0]) | static_cast<std::uint32_t>(at[1]) << 8 |
-           static_cast<std::uint32_t>(at[2]) << 16 | static_cast<std::uint32_t>(at[3]) << 24;
+    return readU32(reinterpret_cast<const char*>(at));
   }
   /// A string or an array of `element` bytes per element.
   void array(std::uint64_t element) { skip(element * count()); }
@@ -135,16 +144,6 @@ boost::shared_ptr<M> instantiateChecked(const rosbag::MessageInstance& m) {
   ros::serialization::IStream in(bytes.data(), static_cast<std::uint32_t>(bytes.size()));
   ros::serialization::deserialize(in, *msg);
   return msg;
-}
-
-/// The magic line that opens a rosbag 2.0 file.
-constexpr std::string_view kBagMagic = "#ROSBAG V2.0\n";
-
-/// Little-endian uint32 at `p`.
-std::uint32_t readU32(const char* p) {
-  const auto* b = reinterpret_cast<const unsigned char*>(p);
-  return static_cast<std::uint32_t>(b[0]) | static_cast<std::uint32_t>(b[1]) << 8 |
-         static_cast<std::uint32_t>(b[2]) << 16 | static_cast<std::uint32_t>(b[3]) << 24;
 }
 
 /// \brief Checks one record header (a run of fields, each a uint32 length then "name=value") and

@@ -230,11 +230,14 @@ const IndexedScan& Slam2D::submapIndex() {
   return *submap_index_;
 }
 
+double Slam2D::submapShare(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& T) {
+  return overlapShare(points, submapIndex(), T, params_.motion_check.distance,
+                      std::numeric_limits<double>::infinity());
+}
+
 bool Slam2D::supported(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& match) {
   if (params_.motion_check.min_share <= 0) return true;
-  const double share = overlapShare(points, submapIndex(), match, params_.motion_check.distance,
-                                    std::numeric_limits<double>::infinity());
-  const bool enough = share >= params_.motion_check.min_share;
+  const bool enough = submapShare(points, match) >= params_.motion_check.min_share;
   summary_.matches_unsupported += enough ? 0 : 1;
   return enough;
 }
@@ -242,11 +245,8 @@ bool Slam2D::supported(const std::vector<Eigen::Vector3f>& points, const Eigen::
 bool Slam2D::explainsBetter(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& match,
                             const Pose2D& predicted_sensor) {
   if (params_.motion_check.margin < 0) return false;
-  const double inf = std::numeric_limits<double>::infinity();
-  const double at_match = overlapShare(points, submapIndex(), match, params_.motion_check.distance, inf);
-  const double at_prediction =
-      overlapShare(points, submapIndex(), iso(predicted_sensor), params_.motion_check.distance, inf);
-  const bool better = at_match >= at_prediction + params_.motion_check.margin;
+  const bool better =
+      submapShare(points, match) >= submapShare(points, iso(predicted_sensor)) + params_.motion_check.margin;
   summary_.motion_checks_overruled += better ? 1 : 0;
   return better;
 }

@@ -209,6 +209,9 @@ class Slam2D {
   bool agreesWithOdometry(const Pose2D& robot, const Pose2D& odometry) const;
   /// The submap behind a KD-tree (built on first use after the submap changed).
   const IndexedScan& submapIndex();
+  /// Share of the scan's points (sensor frame) that lie within motion_check.distance of the submap
+  /// when moved by T.
+  double submapShare(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& T);
   /// Whether at least min_share of the scan's points lie within distance of the submap at `match`.
   bool supported(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& match);
   /// Whether the scan fits the submap clearly better at the match than at the odometry's prediction.
