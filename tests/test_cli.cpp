@@ -434,6 +434,10 @@ TEST(CliTrajectories, EveryTumTheProjectWritesIsReadByEvosRules) {
                              " --odometry-only --no-filter --no-png --scan-rate 4 --out " + dir.file("o4"));
   EXPECT_NE(orebro.err.find("no usable timestamps"), std::string::npos) << orebro.err;
   EXPECT_EQ(readTum(dir.file("o4/trajectory.tum"))[4].t, 1.0);  // 4 scans a second
+  // the summary's duration is that of the stamps written (it was the log's last minus first stamp:
+  // 0 s on orebro, 2^32 s on infinite-corridor, whose stamps run from -208 to 4.29e9)
+  const auto o4 = nlohmann::json::parse(std::ifstream(dir.file("o4/summary.json")));
+  EXPECT_NEAR(o4["log_duration_s"].get<double>(), (o4["scans"].get<double>() - 1) / 4.0, 1e-9);
   const auto intel = nlohmann::json::parse(std::ifstream(dir.file("intel/summary.json")));
   EXPECT_EQ(intel["tum_stamps"]["reordered"], 631);
   // --trajectory-format kitti: also the KITTI poses layout, pose for pose

@@ -127,7 +127,6 @@ LogSlamResult LogSlamPipeline::run(const std::string& input, const std::string& 
   Slam2D slam(p.slam);
   Trajectory odometry;
   LogSlamResult r;
-  double first_t = 0, last_t = 0;
   Progress progress("slam: scan");
   RangeSurvey ranges;  // for an automatic max range
   auto on_scan = [&](const ClassifiedScan& c) {
@@ -142,8 +141,6 @@ LogSlamResult LogSlamPipeline::run(const std::string& input, const std::string& 
     }
     odometry.push_back({c.scan.timestamp, c.scan.odometry});
     if (!p.odometry_only) slam.add(c);
-    if (r.scans == 0) first_t = c.scan.timestamp;
-    last_t = c.scan.timestamp;
     progress.update(++r.scans);
   };
   if (!p.filter) {
@@ -186,7 +183,8 @@ LogSlamResult LogSlamPipeline::run(const std::string& input, const std::string& 
   r.map_ms = msSince(map_start);
   r.total_ms = msSince(started);
   r.slam = slam.summary();
-  r.log_duration = last_t - first_t;
+  // the span of the stamps written: a log's own when usable, else the invented i / rate
+  r.log_duration = tum.size() > 1 ? tum.back().t - tum.front().t : 0.0;
   r.summary_json = summaryJson(input, p, r).dump(2) + "\n";
   writeTextAtomic(out.stagedPath("summary.json"), r.summary_json);
   out.commit();

@@ -40,7 +40,7 @@ struct LogSlamResult {
   Trajectory trajectory;  ///< one pose per scan in log order, robot base, the first at the origin
   TumStamping stamping;   ///< how trajectory.tum was stamped
   std::size_t scans = 0, valid_beams = 0, dynamic_beams = 0, abstained_windows = 0;
-  double log_duration = 0.0;  ///< s, last minus first scan stamp
+  double log_duration = 0.0;  ///< s, last minus first stamp of trajectory.tum (i / scan_rate when invented)
   double classify_ms = 0.0, map_ms = 0.0, total_ms = 0.0;
   SlamSummary slam;
   MapOutputSummary map;
