@@ -119,6 +119,38 @@ TEST(OccupancyMap, BatchedInsertionOf3DFramesGivesOctoMapsLeaves) {
   EXPECT_GT(occupied, 1000u);
 }
 
+// The batched flush prunes each brick as it moves it into the tree (the unpruned tree and the
+// bricks together were a 3D run's peak memory); the tree must end pruned as OctoMap prunes it.
+// OcTree::prune stops at the first level with nothing to prune, which after the bricks' own
+// pruning is the lowest: it left 861 more leaves on a 30-frame street. Here a wall's dense rays
+// clear a wedge that one pass-through clamps free, so blocks above the bricks collapse too.
+TEST(OccupancyMap, TheBatchedMapIsPrunedAsOctoMapPrunesIt) {
+  std::vector<Eigen::Vector3f> wall;
+  for (float y = -6.0f; y <= 6.0f; y += 0.05f)
+    for (float z = -6.0f; z <= 6.0f; z += 0.05f) wall.emplace_back(12.0f, y, z);
+  auto build = [&](MapInsertion mode) {
+    MapParams settings;
+    settings.insertion = mode;
+    settings.resolution = 0.2;
+    settings.clamping_min = settings.prob_miss;  // one pass-through clamps
+    auto builder = std::make_unique<OccupancyMapBuilder>(settings);
+    builder->insert(wall, {}, Eigen::Vector3f::Zero());
+    builder->tree();
+    return builder;
+  };
+  const auto plain = build(MapInsertion::Plain), batched = build(MapInsertion::Batched);
+  const std::size_t leaves = plain->tree().getNumLeafNodes();
+  EXPECT_EQ(batched->tree().getNumLeafNodes(), leaves);
+  EXPECT_EQ(batched->tree().size(), plain->tree().size());
+  // the pruning reached above the bricks (8 leaves a side): some leaf spans 16 or more
+  std::size_t above_bricks = 0;
+  const unsigned depth = batched->tree().getTreeDepth();
+  for (auto it = batched->tree().begin_leafs(), end = batched->tree().end_leafs(); it != end; ++it)
+    above_bricks += it.getDepth() + 4 <= depth ? 1 : 0;
+  EXPECT_GT(above_bricks, 0u);
+  EXPECT_EQ(leafLogOdds(batched->tree()), leafLogOdds(plain->tree()));
+}
+
 TEST(OccupancyMap, AWallInFrontOfTheSensorIsOccupiedAndTheSpaceBeforeItFree) {
   MapParams settings;
   settings.resolution = 0.1;

@@ -138,6 +138,26 @@ void OccupancyMapBuilder::insert(const std::vector<Eigen::Vector3f>& hits,
   }
 }
 
+namespace {
+/// OctoMap's prune (OcTreeBaseImpl::pruneRecurs) for the `levels` levels below `node` only.
+void pruneBelow(octomap::OcTree& tree, octomap::OcTreeNode* node, unsigned levels) {
+  if (levels == 0 || !tree.nodeHasChildren(node)) return;
+  for (unsigned i = 0; i < 8; ++i)
+    if (tree.nodeChildExists(node, i)) pruneBelow(tree, tree.getNodeChild(node, i), levels - 1);
+  if (tree.isNodeCollapsible(node)) tree.pruneNode(node);
+}
+
+/// Every node whose eight children are equal leaves collapsed, bottom up, the root kept (as
+/// OcTreeBaseImpl::prune, which stops at the first level with nothing to prune: after the bricks'
+/// own pruning that is the lowest, and nothing above them would collapse).
+void pruneFully(octomap::OcTree& tree) {
+  octomap::OcTreeNode* root = tree.getRoot();
+  if (!root || !tree.nodeHasChildren(root)) return;
+  for (unsigned i = 0; i < 8; ++i)
+    if (tree.nodeChildExists(root, i)) pruneBelow(tree, tree.getNodeChild(root, i), tree.getTreeDepth() - 1);
+}
+}  // namespace
+
 OccupancyMapBuilder::Brick& OccupancyMapBuilder::findBrick(std::uint64_t packed) {
   const auto [index, added] = brick_index_.tryEmplace(packed, static_cast<std::uint32_t>(bricks_.size()));
   if (added) bricks_.emplace_back().key = packed;
@@ -214,7 +234,12 @@ void OccupancyMapBuilder::castScan(const std::vector<Eigen::Vector3f>& hits,
 void OccupancyMapBuilder::flush() {
   if (settings_.insertion == MapInsertion::Batched) {
     constexpr unsigned m = (1u << kBrickBits) - 1;
-    for (const Brick& b : bricks_) {
+    brick_index_.clear();
+    last_brick_ = nullptr;
+    // brick by brick, each pruned and freed once in the tree: the unpruned tree and the bricks
+    // together were the run's peak (street, 30 frames: 197 MB of nodes + 65 MB of bricks)
+    for (; !bricks_.empty(); bricks_.pop_front()) {
+      const Brick& b = bricks_.front();
       const unsigned x0 = (b.key & 0xFFFF) << kBrickBits, y0 = ((b.key >> 16) & 0xFFFF) << kBrickBits,
                      z0 = ((b.key >> 32) & 0xFFFF) << kBrickBits;
       for (unsigned cell = 0; cell < kBrickCells; ++cell) {
@@ -224,13 +249,14 @@ void OccupancyMapBuilder::flush() {
                                      static_cast<octomap::key_type>(z0 | (cell >> (2 * kBrickBits))));
         tree_.setNodeValue(key, b.log_odds[cell], true);
       }
+      const octomap::OcTreeKey corner(static_cast<octomap::key_type>(x0), static_cast<octomap::key_type>(y0),
+                                      static_cast<octomap::key_type>(z0));
+      if (octomap::OcTreeNode* node = tree_.search(corner, tree_.getTreeDepth() - kBrickBits))
+        pruneBelow(tree_, node, kBrickBits);
     }
-    bricks_.clear();
-    brick_index_.clear();
-    last_brick_ = nullptr;
   }
   if (settings_.insertion != MapInsertion::Plain) tree_.updateInnerOccupancy();
-  tree_.prune();
+  pruneFully(tree_);
 }
 
 octomap::OcTree& OccupancyMapBuilder::tree() {
