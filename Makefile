@@ -45,6 +45,7 @@ SANITIZE_SKIP ?= downstream_find_package \
   SlamCli\.Loop5ClosesItsLoopWithTheDefaultSearch SlamCli\.TheCorrelativeFrontEndTracksTheSampleToo \
   SlamFrontEnd\.AnOdometryWrongForOneStepDoesNotBendACorner SlamFrontEnd\.OnASparseLogTheSpanAdmitsNoDrift \
   SlamFrontEnd\.AMatchTheSubmapBarelySupportsDoesNotOverruleTheOdometry SlamLoops\.ALongPathWithoutAClosureWidensTheLoopSearch \
+  SlamLoops\.ClosuresTheGraphAgreesWithWaitForOneOptimisation \
   CliTrajectories\.EveryTumTheProjectWritesIsReadByEvosRules \
   CliMessages\.RepeatedWarningsAreCountedOctoMapIsQuietAndFoldersAreMade \
   CliOutputs\.ABareFileNameIsWrittenInTheWorkingFolder \

@@ -453,6 +453,8 @@ class NoisyCarmenLog {
     EXPECT_EQ(noisy.exit_code, 0) << noisy.err;
   }
   const Trajectory& truth() const { return truth_; }
+  /// A file of the runs' folder (`run/summary.json`).
+  std::string file(const std::string& name) const { return dir_.file(name); }
   /// `slam` with `options` on the noisy log; its trajectory (one pose per scan, as the truth).
   Trajectory slam(const std::string& options) {
     const auto r = landscape::test::runCli("slam " + dir_.file("noisy.log") + " --no-png " + options +
@@ -522,6 +524,28 @@ TEST(SlamLoops, ALongPathWithoutAClosureWidensTheLoopSearch) {
   auto ate = [&](const std::string& options) { return campus.ate(campus.slam(options)); };
   EXPECT_GT(ate("--loop-max-open-window 4"), 1.0);
   EXPECT_LT(ate(""), 0.4);
+}
+
+TEST(SlamLoops, ClosuresTheGraphAgreesWithWaitForOneOptimisation) {
+  // intel-corrected with medium drift, seed 1, revisits its rooms: most closures agree with the
+  // graph, and optimising the whole graph for each made revisits quadratic in the log's length.
+  // They now wait until their summed chi2 passes --loop-optimise-chi2 (16).
+  NoisyCarmenLog intel("intel", 1);
+  struct Run {
+    double ate;
+    int optimisations, accepted;
+  };
+  auto run = [&](const std::string& options) {
+    const Trajectory t = intel.slam(options);
+    const auto summary = nlohmann::json::parse(std::ifstream(intel.file("run/summary.json")));
+    return Run{intel.ate(t), summary["loop_closures"]["optimisations"].get<int>(),
+               summary["loop_closures"]["accepted"].get<int>()};
+  };
+  const Run each = run("--loop-optimise-chi2 0"), batched = run("");
+  EXPECT_GT(each.accepted, 300);
+  EXPECT_LT(2 * batched.optimisations, each.optimisations);
+  EXPECT_LT(each.ate, 0.08);
+  EXPECT_LT(batched.ate, 0.08);
 }
 
 TEST(SlamFrontEnd, AMatchTheSubmapBarelySupportsDoesNotOverruleTheOdometry) {

@@ -158,8 +158,10 @@ void addSlamCommand(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--loop-drift", opt->slam.loop.drift, "share of the path a loop may have drifted")
       ->capture_default_str();
-  cmd->add_option("--loop-optimise-chi2", opt->slam.loop.optimise_chi2,
-                  "closures the graph already agrees with (chi2 at most this) are added without optimising")
+  cmd->add_option(
+         "--loop-optimise-chi2", opt->slam.loop.optimise_chi2,
+         "closures are added without optimising the graph until their summed chi2 passes this (0: each "
+         "optimised at once)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--odometry-sigma-translation", opt->slam.back_end.odometry_translation,

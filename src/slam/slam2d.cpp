@@ -379,14 +379,16 @@ void Slam2D::closeLoops(std::size_t k) {
   }
   summary_.loop_ms += msSince(t0);
   if (added == 0) return;
-  bool agreed = true;
-  for (std::size_t e = first_new; e < graph_.edges().size(); ++e)
-    agreed = agreed && graph_.chi2(e) <= params_.loop.optimise_chi2;
-  if (agreed) {
+  // closures the graph agrees with wait, until their summed chi2 passes optimise_chi2
+  double added_chi2 = 0.0;
+  for (std::size_t e = first_new; e < graph_.edges().size(); ++e) added_chi2 += graph_.chi2(e);
+  if (pending_chi2_ + added_chi2 <= params_.loop.optimise_chi2) {
+    pending_chi2_ += added_chi2;
     summary_.loops_accepted += added;
     closed_path_ = keyframes_[k].path;
     return;
   }
+  pending_chi2_ = 0.0;
   // consistency with the other constraints: optimise, then drop the new closures the graph
   // cannot agree with (chi2 beyond loop_max_chi2) and optimise again without them
   const auto t1 = Clock::now();

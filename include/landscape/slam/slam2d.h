@@ -106,13 +106,14 @@ struct LoopClosureParams {
   int candidates = 3;               ///< closures tried per keyframe (the nearest, spread along the path)
   int candidate_spacing = 10;       ///< keyframes between two candidates of one keyframe
   double max_chi2 = 16.0;           ///< a closure whose error after optimisation exceeds this is dropped
-  /// Closures that the graph already agrees with (chi2 at the current poses at most this) are
-  /// added without optimising; finish() optimises them all. Revisits of a closed area add many,
-  /// and optimising the whole graph for each makes the cost quadratic in the log
-  /// (intel-corrected x3: 74 of 131 s; 16 cut it to 4 s). Off (0) by default: on the sparse
-  /// orebro log with drift it raised ATE on two seeds of three (0.185 -> 0.595 m, 0.132 -> 0.605
-  /// m at 16; at 1 too), why is not yet known. For long logs of dense scans.
-  double optimise_chi2 = 0.0;
+  /// Closures that the graph already agrees with are added without optimising it, until the sum
+  /// of their chi2 (at the poses of the last optimisation) passes this; then the graph is
+  /// optimised and each checked (max_chi2). Revisits of a closed area add many closures, and
+  /// optimising the whole graph for each made the cost quadratic in the log (robotdata2 x10:
+  /// 236.7 s against 8.6 s; 134.7 s with 16). A bound on each closure alone (the rule before)
+  /// let small pulls pile up unoptimised until a sparse log's last scans drifted (csail, seed 1:
+  /// ATE 0.111 -> 0.158 m). 0: every closure is optimised at once.
+  double optimise_chi2 = 16.0;
 };
 
 /// \brief The pose graph's odometry model and edges.
@@ -230,6 +231,7 @@ class Slam2D {
   bool submap_stale_ = true;
   Pose2D last_odometry_, estimate_, last_keyframe_estimate_;
   double path_ = 0.0;
+  double pending_chi2_ = 0.0;          // of the closures added since the graph was last optimised
   double closed_path_ = 0.0;           // path_ at the keyframe of the last accepted loop closure
   std::vector<double> match_fitness_;  // of the accepted scan matches
   struct Recent {
