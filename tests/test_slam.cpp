@@ -528,8 +528,8 @@ TEST(SlamLoops, ALongPathWithoutAClosureWidensTheLoopSearch) {
 
 TEST(SlamLoops, ClosuresTheGraphAgreesWithWaitForOneOptimisation) {
   // intel-corrected with medium drift, seed 1, revisits its rooms: most closures agree with the
-  // graph, and optimising the whole graph for each made revisits quadratic in the log's length.
-  // They now wait until their summed chi2 passes --loop-optimise-chi2 (16).
+  // graph, and optimising the whole graph for each makes revisits quadratic in the log's length.
+  // With --loop-optimise-chi2 they wait until their summed chi2 passes it.
   NoisyCarmenLog intel("intel", 1);
   struct Run {
     double ate;
@@ -541,7 +541,7 @@ TEST(SlamLoops, ClosuresTheGraphAgreesWithWaitForOneOptimisation) {
     return Run{intel.ate(t), summary["loop_closures"]["optimisations"].get<int>(),
                summary["loop_closures"]["accepted"].get<int>()};
   };
-  const Run each = run("--loop-optimise-chi2 0"), batched = run("");
+  const Run each = run(""), batched = run("--loop-optimise-chi2 16");
   EXPECT_GT(each.accepted, 300);
   EXPECT_LT(2 * batched.optimisations, each.optimisations);
   EXPECT_LT(each.ate, 0.08);

@@ -108,12 +108,15 @@ struct LoopClosureParams {
   double max_chi2 = 16.0;           ///< a closure whose error after optimisation exceeds this is dropped
   /// Closures that the graph already agrees with are added without optimising it, until the sum
   /// of their chi2 (at the poses of the last optimisation) passes this; then the graph is
-  /// optimised and each checked (max_chi2). Revisits of a closed area add many closures, and
-  /// optimising the whole graph for each made the cost quadratic in the log (robotdata2 x10:
-  /// 236.7 s against 8.6 s; 134.7 s with 16). A bound on each closure alone (the rule before)
-  /// let small pulls pile up unoptimised until a sparse log's last scans drifted (csail, seed 1:
-  /// ATE 0.111 -> 0.158 m). 0: every closure is optimised at once.
-  double optimise_chi2 = 16.0;
+  /// optimised and the closures of that step checked (max_chi2). Revisits of a closed area add
+  /// many closures, and optimising the whole graph for each makes the cost quadratic in the log
+  /// (robotdata2 x10: 236.7 s against 8.6 s at 1x; 134.7 s at 16). A bound on each closure alone
+  /// (the rule before) let small pulls pile up unoptimised until a sparse log's last scans
+  /// drifted (csail, seed 1: ATE 0.111 -> 0.158 m; the sum: 0.125). Off (0) by default: at 16,
+  /// aces at full rate without the filter kept closures that slide 2.4-2.6 m along a corridor,
+  /// whose weak information there makes their chi2 cheap (relations 0.041 -> 0.061 m, maximum
+  /// 0.93 -> 1.94 m). 0: every closure is optimised at once.
+  double optimise_chi2 = 0.0;
 };
 
 /// \brief The pose graph's odometry model and edges.
