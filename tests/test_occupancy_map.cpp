@@ -135,8 +135,7 @@ TEST(OccupancyMap, TheBatchedMapIsPrunedAsOctoMapPrunesIt) {
     settings.clamping_min = settings.prob_miss;  // one pass-through clamps
     auto builder = std::make_unique<OccupancyMapBuilder>(settings);
     builder->insert(wall, {}, Eigen::Vector3f::Zero());
-    builder->tree();
-    return builder;
+    return builder;  // tree() flushes
   };
   const auto plain = build(MapInsertion::Plain), batched = build(MapInsertion::Batched);
   const std::size_t leaves = plain->tree().getNumLeafNodes();

@@ -453,7 +453,7 @@ class NoisyCarmenLog {
     EXPECT_EQ(noisy.exit_code, 0) << noisy.err;
   }
   const Trajectory& truth() const { return truth_; }
-  /// A file of the runs' folder (`run/summary.json`).
+  /// A file of the test's folder: `run/` holds the last slam() run (`run/summary.json`).
   std::string file(const std::string& name) const { return dir_.file(name); }
   /// `slam` with `options` on the noisy log; its trajectory (one pose per scan, as the truth).
   Trajectory slam(const std::string& options) {

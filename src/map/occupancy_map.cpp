@@ -147,9 +147,9 @@ void pruneBelow(octomap::OcTree& tree, octomap::OcTreeNode* node, unsigned level
   if (tree.isNodeCollapsible(node)) tree.pruneNode(node);
 }
 
-/// Every node whose eight children are equal leaves collapsed, bottom up, the root kept (as
-/// OcTreeBaseImpl::prune, which stops at the first level with nothing to prune: after the bricks'
-/// own pruning that is the lowest, and nothing above them would collapse).
+/// Every node whose eight children are equal leaves collapsed, bottom up, the root kept. Unlike
+/// OcTreeBaseImpl::prune, it does not stop at the first level with nothing to prune, which after
+/// the bricks' own pruning is the lowest one.
 void pruneFully(octomap::OcTree& tree) {
   octomap::OcTreeNode* root = tree.getRoot();
   if (!root || !tree.nodeHasChildren(root)) return;
