@@ -24,7 +24,7 @@ set(LANDSCAPE_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search filters registration io sample_consensus segmentation)
+find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search filters registration io sample_consensus)
 find_package(octomap REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
@@ -128,7 +128,7 @@ target_include_directories(landscape_slam_core PUBLIC
 # landscape_slamConfig.cmake finds the PCL components the public headers need (common, kdtree,
 # search, filters: no VTK, so a downstream project(app CXX) works) and adds their include dirs.
 set(LANDSCAPE_INSTALLED_LIBRARIES pcl_common pcl_kdtree pcl_octree pcl_search pcl_filters pcl_features
-  pcl_registration pcl_sample_consensus pcl_segmentation pcl_io octomap octomath)
+  pcl_registration pcl_sample_consensus pcl_io octomap octomath)
 target_include_directories(landscape_slam_core SYSTEM PUBLIC "$<BUILD_INTERFACE:${PCL_INCLUDE_DIRS};${OCTOMAP_INCLUDE_DIRS}>")
 target_link_libraries(landscape_slam_core
   PUBLIC "$<BUILD_INTERFACE:${PCL_LIBRARIES};${OCTOMAP_LIBRARIES}>"

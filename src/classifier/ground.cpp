@@ -1,10 +1,8 @@
 #include "landscape/classifier/ground.h"
 
-#include <pcl/ModelCoefficients.h>
 #include <pcl/point_types.h>
-#include <pcl/sample_consensus/method_types.h>
-#include <pcl/sample_consensus/model_types.h>
-#include <pcl/segmentation/sac_segmentation.h>
+#include <pcl/sample_consensus/ransac.h>
+#include <pcl/sample_consensus/sac_model_perpendicular_plane.h>
 
 #include <algorithm>
 #include <cmath>
@@ -39,21 +37,24 @@ std::vector<float> groundHeights(const std::vector<Eigen::Vector3f>& points, dou
   std::size_t seen = 0;
   for (const auto& p : points)
     if (p.z() < band && seen++ % step == 0) candidates->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
-  pcl::SACSegmentation<pcl::PointXYZ> segmentation;
-  segmentation.setOptimizeCoefficients(true);
-  segmentation.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
-  segmentation.setAxis(Eigen::Vector3f::UnitZ());
-  segmentation.setEpsAngle(15.0 * M_PI / 180.0);
-  segmentation.setMethodType(pcl::SAC_RANSAC);
-  segmentation.setMaxIterations(100);
-  segmentation.setDistanceThreshold(threshold);
-  segmentation.setInputCloud(candidates);
-  pcl::PointIndices inliers;
-  pcl::ModelCoefficients plane;
-  segmentation.segment(inliers, plane);
-  if (inliers.indices.size() < 30 || plane.values.size() != 4) return height;
-  Eigen::Vector3f n(plane.values[0], plane.values[1], plane.values[2]);
-  float offset = plane.values[3];
+  // RANSAC on PCL's perpendicular-plane model, then the plane refit to its inliers and the
+  // inliers taken again: what pcl::SACSegmentation does with setOptimizeCoefficients, without
+  // linking pcl_segmentation (which loads pcl_features and pcl_ml: 25 MB of every process's RSS)
+  auto model = std::make_shared<pcl::SampleConsensusModelPerpendicularPlane<pcl::PointXYZ>>(candidates);
+  model->setAxis(Eigen::Vector3f::UnitZ());
+  model->setEpsAngle(15.0 * M_PI / 180.0);
+  pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, threshold);
+  ransac.setMaxIterations(100);
+  if (!ransac.computeModel()) return height;
+  pcl::Indices inliers;
+  ransac.getInliers(inliers);
+  Eigen::VectorXf coarse, plane;
+  ransac.getModelCoefficients(coarse);
+  model->optimizeModelCoefficients(inliers, coarse, plane);
+  model->selectWithinDistance(plane, threshold, inliers);
+  if (inliers.size() < 30 || plane.size() != 4) return height;
+  Eigen::Vector3f n(plane[0], plane[1], plane[2]);
+  float offset = plane[3];
   const float norm = n.norm();
   if (!(norm > 0.0f)) return height;
   // oriented towards the sensor (the origin lies above the ground)
