@@ -79,7 +79,7 @@ set_target_properties(landscape_rosbag_reader PROPERTIES POSITION_INDEPENDENT_CO
 landscape_module(core
   SOURCES src/core/error.cpp src/core/line_source.cpp src/core/format.cpp src/core/atomic_output.cpp
           src/core/labels.cpp src/core/trajectory.cpp src/core/point_index.cpp src/core/voxel_nodes.cpp
-          src/core/progress.cpp
+          src/core/progress.cpp src/core/spool.cpp
   LIBRARIES ZLIB::ZLIB)
 landscape_module(io
   SOURCES src/io/log_readers.cpp src/io/cloud_io.cpp src/io/frame_reader.cpp src/io/cmu_writer.cpp

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "core/atomic_output.h"
+#include "core/spool.h"
 #include "landscape/classifier/scan_classifier.h"
 #include "landscape/core/error.h"
 #include "landscape/core/labels.h"
@@ -652,6 +653,29 @@ TEST(CliProbeFindings, NoEmptyFolderNoStaleStagingAndOneRunPerFolder) {
     EXPECT_NE(busy.err.find("another landscape run"), std::string::npos) << busy.err;
   }
   StagedFolder again(out);  // released with the first
+}
+
+// Issue #18: `map`'s second pass reads the filter's decisions back from disk, so that its memory
+// does not grow with the number of frames.
+TEST(CodeSpool, GivesBackEveryRecordInOrderAndLeavesNoFile) {
+  landscape::test::TempDir dir;
+  const std::vector<std::vector<std::uint8_t>> records = {
+      {}, {2}, {0, 1, 2, 3, 3}, std::vector<std::uint8_t>(1001, 1), {3, 0, 0, 0, 1, 2, 2, 1}};
+  {
+    CodeSpool spool(dir.path());
+    for (const auto& r : records) spool.write(r);
+    EXPECT_EQ(spool.records(), records.size());
+    EXPECT_TRUE(std::filesystem::is_empty(dir.path()));  // unlinked while open
+    spool.rewind();
+    std::vector<std::uint8_t> back;
+    for (const auto& r : records) {
+      ASSERT_TRUE(spool.read(back));
+      EXPECT_EQ(back, r);
+    }
+    EXPECT_FALSE(spool.read(back));
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+  EXPECT_THROW(CodeSpool(dir.file("missing")), OutputError);
 }
 
 // Issue #21, case 5: a full disk while writing a PCD was exit 1 ("internal error"), and messages

@@ -1,10 +1,13 @@
 // OctoMap insertion (three modes, one map), projection, file round trips, `landscape map`.
 #include <gtest/gtest.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -18,6 +21,7 @@
 #include "landscape/io/cloud_io.h"
 #include "landscape/io/log_reader.h"
 #include "landscape/map/occupancy_map.h"
+#include "landscape/pipeline/map_products.h"
 #include "landscape/sim/simulation3d.h"
 #include "test_support.h"
 
@@ -342,6 +346,32 @@ TEST(VoxelPoints, KeepsTheFirstPointOfEachVoxel) {
   for (int pass = 0; pass < 10; ++pass)
     for (int i = 0; i < 100; ++i) many.add({0.05f * static_cast<float>(i) + 0.01f, 0.0f, 0.0f});
   EXPECT_EQ(many.size(), 100u);
+}
+
+// writeMapPoints writes the PCD straight from the points (no copy into a pcl::PointCloud, issue
+// #18's memory): the bytes must stay those of PCL's own binary writer.
+TEST(VoxelPoints, AreWrittenAsPclWritesABinaryPcd) {
+  landscape::test::TempDir dir;
+  VoxelPoints points(0.02);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-20.0f, 20.0f);
+  for (int i = 0; i < 5000; ++i) points.add({u(rng), u(rng), 0.1f * u(rng)});
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  for (const auto& p : points.points()) cloud.push_back({p.x(), p.y(), p.z()});
+  ASSERT_EQ(pcl::io::savePCDFileBinary(dir.file("pcl.pcd"), cloud), 0);
+  writeMapPoints(dir.file("ours.pcd"), "ours.pcd", points);
+  const auto bytes = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(bytes(dir.file("ours.pcd")), bytes(dir.file("pcl.pcd")));
+  EXPECT_GT(bytes(dir.file("ours.pcd")).size(), 12u * 4000u);
+  // an empty set is still a PCD PCL reads
+  writeMapPoints(dir.file("empty.pcd"), "empty.pcd", VoxelPoints(0.02));
+  pcl::PointCloud<pcl::PointXYZ> back;
+  EXPECT_EQ(pcl::io::loadPCDFile(dir.file("empty.pcd"), back), 0);
+  EXPECT_TRUE(back.empty());
+  EXPECT_THROW(writeMapPoints(dir.file("missing/x.pcd"), "x.pcd", points), OutputError);
 }
 
 namespace {

@@ -17,6 +17,7 @@
 #include "landscape/core/point_index.h"
 #include "landscape/eval/evaluation.h"
 #include "landscape/map/occupancy_map.h"
+#include "landscape/pipeline/map_products.h"
 #include "landscape/sim/simulation3d.h"
 
 using namespace landscape;
@@ -71,7 +72,7 @@ struct MapPoint {
 /// ground-truth voxels as `eval dynamic-map` does, with the errors by class and evidence.
 void scoreCombinedMap(const std::vector<MapPoint>& points, OccupancyMapBuilder& builder) {
   octomap::OcTree& tree = builder.tree();
-  VoxelPoints kept(0.01), gt(0.1);
+  VoxelPoints kept(kMapPointsVoxel), gt(0.1);  // as `map`
   std::vector<std::size_t> gt_source;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const MapPoint& p = points[i];

@@ -1,11 +1,11 @@
 // The occupancy-map products of the pipelines (see map_products.h).
 #include "landscape/pipeline/map_products.h"
 
-#include <pcl/io/pcd_io.h>
-#include <pcl/point_types.h>
-
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <stdexcept>
 
 #include "core/atomic_output.h"
@@ -133,25 +133,28 @@ void drawMap(const std::string& path, const OccupancyGrid& grid, const Trajector
 }  // namespace
 
 void writeMapPoints(const std::string& path, const std::string& shown_as, const VoxelPoints& points) {
-  pcl::PointCloud<pcl::PointXYZ> cloud;
-  cloud.reserve(points.size());
-  for (const auto& p : points.points()) cloud.push_back({p.x(), p.y(), p.z()});
-  cloud.width = static_cast<std::uint32_t>(cloud.size());
-  cloud.height = 1;
-  if (cloud.empty()) {  // PCL refuses to write an empty cloud
+  const std::vector<Eigen::Vector3f>& xyz = points.points();
+  if (xyz.empty()) {  // PCL reads no binary cloud of 0 points
     writeTextAtomic(
         path,
         "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
         "COUNT 1 1 1\nWIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA ascii\n");
     return;
   }
-  int status = -1;
-  try {
-    status = pcl::io::savePCDFileBinary(path, cloud);
-  } catch (const std::exception& e) {  // PCL throws when the disk is full (raw_fallocate)
-    throw OutputError(shown_as, std::string("write failed (disk full?): ") + e.what());
-  }
-  if (status != 0) throw OutputError(shown_as, "write failed (disk full?)");
+  // the bytes pcl::io::savePCDFileBinary writes for a PointXYZ cloud (x y z, 12 bytes a point),
+  // written from the points as they are: a copy into a pcl::PointCloud (16 bytes a point) was
+  // the peak of a long 3D run (7M points at 600 frames of the hall)
+  static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "x y z packed");
+  const std::string n = std::to_string(xyz.size());
+  const std::string header =
+      "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\n"
+      "TYPE F F F\nCOUNT 1 1 1\nWIDTH " +
+      n + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + n + "\nDATA binary\n";
+  std::FILE* file = std::fopen(path.c_str(), "wb");
+  if (!file) throw OutputError(shown_as, std::string("cannot write: ") + std::strerror(errno));
+  const bool written = std::fwrite(header.data(), 1, header.size(), file) == header.size() &&
+                       std::fwrite(xyz.data(), sizeof(Eigen::Vector3f), xyz.size(), file) == xyz.size();
+  if (std::fclose(file) != 0 || !written) throw OutputError(shown_as, "write failed (disk full?)");
 }
 
 MapOutputSummary writeMapOutputs(StagedFolder& out, OccupancyMapBuilder& builder,

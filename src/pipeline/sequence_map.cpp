@@ -9,6 +9,7 @@
 
 #include "core/atomic_output.h"
 #include "core/name_table.h"
+#include "core/spool.h"
 #include "landscape/classifier/sequence_classifier.h"
 #include "landscape/core/error.h"
 #include "landscape/core/progress.h"
@@ -61,11 +62,13 @@ SequenceMapResult SequenceMapPipeline::run(const std::string& input, const std::
   Progress progress("map: frame", first_pass.knownFrameCount());
   std::size_t frames = 0, points = 0, filter_dynamic = 0;
   double classify_ms = 0.0, insert_ms = 0.0;
-  // the filter's decision on every point of every frame, 1 byte a point, for the second pass
+  // the filter's decision on every point of every frame, for the second pass: on disk, 2 bits a
+  // point (KITTI 00's 4541 frames of 124k points would hold 140 MB)
   enum Decision : std::uint8_t { kStatic, kDynamic, kGround };  // kStatic: the map decides
-  std::vector<std::vector<std::uint8_t>> decisions;
-  // thinned to 1 cm: memory follows the mapped area, and the benchmark's 5 cm rule cannot tell
-  const double thin = std::min(0.01, opt.map.map.resolution / 5.0);
+  CodeSpool decisions(out_folder);
+  std::vector<std::uint8_t> d;
+  // thinned (kMapPointsVoxel): memory follows the mapped area, and the benchmark cannot tell
+  const double thin = std::min(kMapPointsVoxel, opt.map.map.resolution / 5.0);
   VoxelPoints kept(thin), removed(thin);
   std::size_t kept_points = 0;
   std::vector<Eigen::Vector3f> path;  // the sensor's, for map.png
@@ -100,12 +103,12 @@ SequenceMapResult SequenceMapPipeline::run(const std::string& input, const std::
       classify_ms += c.milliseconds;
       insert(c.frame, &c.labels);
       if (!ray_cast_removal) return;
-      std::vector<std::uint8_t> d(c.labels.size());
+      d.resize(c.labels.size());
       for (std::size_t i = 0; i < d.size(); ++i)
         d[i] = c.labels[i] == Label::Dynamic       ? kDynamic
                : c.evidence[i] == Evidence::Ground ? kGround
                                                    : kStatic;
-      decisions.push_back(std::move(d));
+      decisions.write(d);
     });
   } else {
     while (first_pass.next(frame)) insert(frame, nullptr);
@@ -121,15 +124,15 @@ SequenceMapResult SequenceMapPipeline::run(const std::string& input, const std::
     FrameReader second_pass(input, format, opt.topics, opt.points_frame);
     Progress keep_progress("map: keep, frame", frames);
     std::size_t done = 0;
+    decisions.rewind();
     while (second_pass.next(frame)) {
       const std::vector<Eigen::Vector3f> world = worldPoints(frame.cloud);
-      if (classify && (done >= decisions.size() || decisions[done].size() != world.size()))
+      if (classify && (!decisions.read(d) || d.size() != world.size()))
         throw InputError(input, 0, "frame " + std::to_string(done) + " changed between the two passes");
       for (std::size_t i = 0; i < world.size(); ++i) {
         const Eigen::Vector3f& p = world[i];
         // the baseline: its own cell occupied
-        const bool keep = classify ? keptByCombinedRemoval(tree, p, decisions[done][i] == kDynamic,
-                                                           decisions[done][i] == kGround)
+        const bool keep = classify ? keptByCombinedRemoval(tree, p, d[i] == kDynamic, d[i] == kGround)
                                    : occupiedNear(tree, p, 0);
         kept_points += keep ? 1 : 0;
         (keep ? kept : removed).add(p);
