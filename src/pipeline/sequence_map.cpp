@@ -68,7 +68,7 @@ SequenceMapResult SequenceMapPipeline::run(const std::string& input, const std::
   CodeSpool decisions(out_folder);
   std::vector<std::uint8_t> d;
   // thinned (kMapPointsVoxel): memory follows the mapped area, and the benchmark cannot tell
-  const double thin = std::min(kMapPointsVoxel, opt.map.map.resolution / 5.0);
+  const double thin = std::min(kMapPointsVoxel, opt.map.map.resolution / 2.5);
   VoxelPoints kept(thin), removed(thin);
   std::size_t kept_points = 0;
   std::vector<Eigen::Vector3f> path;  // the sensor's, for map.png

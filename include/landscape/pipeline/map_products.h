@@ -63,10 +63,11 @@ ChosenBeams chooseBeams(const SequenceFilterParams& filter, const Cloud& first_f
 Cloud firstFrame(const std::string& input, Format format, PointsFrame points, const BagTopics& topics = {});
 
 /// m: the voxel that thins a 3D map's point clouds (static_points.pcd, removed_points.pcd) to
-/// one point each, at most a fifth of the map's resolution. Its diagonal (3.5 cm) stays inside
-/// the DynamicMap benchmark's 5 cm rule: on the simulated street and hall, seeds 1, 2, 3 and 7,
-/// SA and DA are those of 1 cm within 0.01, and hall's 600 frames keep 13.3M points at 1 cm.
-constexpr double kMapPointsVoxel = 0.02;
+/// one point each; at most the map's resolution / 2.5. The benchmark's 5 cm rule cannot tell it
+/// from 1 cm: on the simulated street and hall, seeds 1, 2, 3 and 7, SA is that of 1 cm within
+/// 0.01 and DA within +0.06; on the three real KITTI 00 frames SA 98.89 both ways. The cloud then
+/// follows the mapped area: 600 frames of the hall keep 2.6M points (13.3M at 1 cm, 7.0M at 2 cm).
+constexpr double kMapPointsVoxel = 0.04;
 
 /// What a mapping run gathered besides the tree: one point per map voxel (the first to reach
 /// it), so that memory grows with the mapped area, not with the log's length.
