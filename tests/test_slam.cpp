@@ -13,6 +13,7 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <set>
 #include <thread>
 
 #include "landscape/core/trajectory.h"
@@ -546,6 +547,17 @@ TEST(SlamLoops, ClosuresTheGraphAgreesWithWaitForOneOptimisation) {
   EXPECT_LT(2 * batched.optimisations, each.optimisations);
   EXPECT_LT(each.ate, 0.08);
   EXPECT_LT(batched.ate, 0.08);
+  // with no budget to speak of, only a keyframe whose closures move it farther than
+  // max_correction (0.3 m) optimises the graph: once, or twice when it drops a closure
+  run("--loop-optimise-chi2 1e12");
+  const auto summary = nlohmann::json::parse(std::ifstream(intel.file("run/summary.json")));
+  std::set<std::size_t> far_steps;
+  for (const auto& c : summary["loop_closures"]["closures"])
+    if (c["shift_m"].get<double>() > 0.3) far_steps.insert(c["to_scan"].get<std::size_t>());
+  const auto optimisations = summary["loop_closures"]["optimisations"].get<std::size_t>();
+  EXPECT_GE(far_steps.size(), 1u);
+  EXPECT_GE(optimisations, far_steps.size());
+  EXPECT_LE(optimisations, 2 * far_steps.size());
 }
 
 TEST(SlamFrontEnd, AMatchTheSubmapBarelySupportsDoesNotOverruleTheOdometry) {

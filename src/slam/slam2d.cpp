@@ -305,7 +305,7 @@ std::vector<std::size_t> Slam2D::loopCandidates(std::size_t k) const {
   return picked;
 }
 
-bool Slam2D::tryLoop(std::size_t k, std::size_t candidate) {
+Slam2D::LoopTry Slam2D::tryLoop(std::size_t k, std::size_t candidate, bool graph_stale) {
   const Keyframe& kf = keyframes_[k];
   const Pose2D here = graph_.poses()[static_cast<std::size_t>(kf.node)];
   const int best = static_cast<int>(candidate);
@@ -342,71 +342,88 @@ bool Slam2D::tryLoop(std::size_t k, std::size_t candidate) {
               local.end());
   const CorrelativeMatcher matcher(local, cs);
   const CorrelativeResult found = matcher.match(kf.points, sensor_start);
-  if (!found.found) return false;
+  if (!found.found) return LoopTry::Rejected;
   const RegistrationResult r =
       registerClouds(kf.points, local, params_.front_end.registration, iso(found.pose));
   const Pose2D closed = compose(planar(r.T_target_source), inverse(kf.mount));
+  const Pose2D moved = between(here, closed);
+  // closures wait unoptimised (optimise_chi2): one that would move the keyframe far was searched
+  // from poses they have not corrected yet (a corridor lets such a search slide along it)
+  if (graph_stale && std::hypot(moved.x, moved.y) > params_.loop.max_correction) return LoopTry::Stale;
   // ICP refines the correlative answer; it must not slide away from it (a corridor's axis)
   const Pose2D refined = between(found.pose, planar(r.T_target_source));
   const bool agrees = std::hypot(refined.x, refined.y) <= params_.loop.max_refinement &&
                       std::abs(refined.theta) <= 2 * params_.loop.max_refinement;
   const bool accepted =
       agrees && r.residual_fitness <= maxLoopFitness() && r.inlier_ratio >= params_.loop.min_inlier_ratio;
-  if (!accepted) return false;
+  if (!accepted) return LoopTry::Rejected;
   // verified on every return, the ones the filter removed too: a closure that only the kept
   // points support (a crowd, or the filter's false removals, left a few of them) is not taken
   if (overlap(kf.all.empty() ? kf.points : kf.all, local, r.T_target_source) < params_.loop.min_overlap)
-    return false;
+    return LoopTry::Rejected;
   const int node_j = keyframes_[candidate].node;
   graph_.addEdge({node_j, kf.node, between(graph_.poses()[static_cast<std::size_t>(node_j)], closed),
                   closureInformation(r, closed, params_.loop.sigma), true});
-  const Pose2D moved = between(here, closed);
   summary_.closures.push_back(
       {keyframes_[candidate].scan, kf.scan, std::hypot(moved.x, moved.y), std::abs(moved.theta), true});
-  return true;
+  return LoopTry::Added;
 }
 
 void Slam2D::closeLoops(std::size_t k) {
   const auto t0 = Clock::now();
-  const std::size_t first_new = graph_.edges().size();
-  std::size_t added = 0;
+  const double optimise_ms = summary_.optimise_ms;
+  const bool batched = params_.loop.optimise_chi2 > 0.0;
+  std::size_t fresh = unchecked_.size();  // this keyframe's closures not yet optimised
   for (std::size_t j : loopCandidates(k)) {
-    if (tryLoop(k, j)) {
-      ++added;
+    LoopTry tried = tryLoop(k, j, batched && !unchecked_.empty());
+    if (tried == LoopTry::Stale) {  // optimise what waits, then search again from its poses
+      optimiseAndCheck(k);
+      fresh = 0;
+      tried = tryLoop(k, j, false);
+    }
+    if (tried == LoopTry::Added) {
+      ++summary_.loops_accepted;
+      unchecked_.push_back({graph_.edges().size() - 1, summary_.closures.size() - 1});
     } else {
       ++summary_.loops_rejected;
     }
   }
-  summary_.loop_ms += msSince(t0);
-  if (added == 0) return;
+  summary_.loop_ms += msSince(t0) - (summary_.optimise_ms - optimise_ms);
+  if (fresh == unchecked_.size()) return;
   // closures the graph agrees with wait, until their summed chi2 passes optimise_chi2
   double added_chi2 = 0.0;
-  for (std::size_t e = first_new; e < graph_.edges().size(); ++e) added_chi2 += graph_.chi2(e);
+  for (std::size_t c = fresh; c < unchecked_.size(); ++c) added_chi2 += graph_.chi2(unchecked_[c].first);
   if (pending_chi2_ + added_chi2 <= params_.loop.optimise_chi2) {
     pending_chi2_ += added_chi2;
-    summary_.loops_accepted += added;
     closed_path_ = keyframes_[k].path;
     return;
   }
-  pending_chi2_ = 0.0;
-  // consistency with the other constraints: optimise, then drop the new closures the graph
-  // cannot agree with (chi2 beyond loop_max_chi2) and optimise again without them
+  optimiseAndCheck(k);
+}
+
+void Slam2D::optimiseAndCheck(std::size_t k) {
+  // consistency with the other constraints: optimise, then drop the closures added since the last
+  // optimisation that the graph cannot agree with (chi2 beyond loop_max_chi2) and optimise again
+  // without them
   const auto t1 = Clock::now();
+  pending_chi2_ = 0.0;
   const std::vector<Pose2D> before = graph_.poses();
   graph_.optimise(30, 1.0);
   ++summary_.optimisations;
   bool dropped = false;
-  for (std::size_t e = first_new; e < graph_.edges().size(); ++e) {
-    if (graph_.chi2(e) <= params_.loop.max_chi2) {
-      ++summary_.loops_accepted;
-      closed_path_ = keyframes_[k].path;
+  const std::size_t from_k = static_cast<std::size_t>(keyframes_[k].node);
+  for (const auto& [edge, closure] : unchecked_) {
+    if (graph_.chi2(edge) <= params_.loop.max_chi2) {
+      if (static_cast<std::size_t>(graph_.edges()[edge].to) == from_k) closed_path_ = keyframes_[k].path;
       continue;
     }
-    graph_.disableEdge(e);
+    graph_.disableEdge(edge);
+    --summary_.loops_accepted;
     ++summary_.loops_inconsistent;
-    summary_.closures[summary_.closures.size() - (graph_.edges().size() - e)].kept = false;
+    summary_.closures[closure].kept = false;
     dropped = true;
   }
+  unchecked_.clear();
   if (dropped) {
     graph_.setPoses(before);
     graph_.optimise(30, 1.0);

@@ -108,14 +108,18 @@ struct LoopClosureParams {
   double max_chi2 = 16.0;           ///< a closure whose error after optimisation exceeds this is dropped
   /// Closures that the graph already agrees with are added without optimising it, until the sum
   /// of their chi2 (at the poses of the last optimisation) passes this; then the graph is
-  /// optimised and the closures of that step checked (max_chi2). Revisits of a closed area add
+  /// optimised and every closure added since the last optimisation checked (max_chi2). A closure
+  /// that would move its keyframe more than max_correction is not added to a graph with waiting
+  /// closures: the graph is optimised first and the closure searched again. Revisits of a closed area add
   /// many closures, and optimising the whole graph for each makes the cost quadratic in the log
   /// (robotdata2 x10: 236.7 s against 8.6 s at 1x; 134.7 s at 16). A bound on each closure alone
   /// (the rule before) let small pulls pile up unoptimised until a sparse log's last scans
-  /// drifted (csail, seed 1: ATE 0.111 -> 0.158 m; the sum: 0.125). Off (0) by default: at 16,
-  /// aces at full rate without the filter kept closures that slide 2.4-2.6 m along a corridor,
-  /// whose weak information there makes their chi2 cheap (relations 0.041 -> 0.061 m, maximum
-  /// 0.93 -> 1.94 m). 0: every closure is optimised at once.
+  /// drifted (csail, seed 1: ATE 0.111 -> 0.158 m; the sum: 0.125). Without the max_correction
+  /// rule, aces at full rate without the filter kept closures that slide 2.4-2.6 m along a
+  /// corridor, whose weak information there makes their chi2 cheap (relations 0.041 -> 0.061 m,
+  /// maximum 0.93 -> 1.94 m): they were searched from poses the waiting closures had not yet
+  /// corrected, so such a closure is searched again after an optimisation. 0: every closure is
+  /// optimised at once.
   double optimise_chi2 = 0.0;
 };
 
@@ -191,10 +195,16 @@ class Slam2D {
   RegistrationResult matchScan(const std::vector<Eigen::Vector3f>& points, const Pose2D& predicted_sensor);
   /// Past keyframes close enough to keyframe k to be a loop's other end, nearest first.
   std::vector<std::size_t> loopCandidates(std::size_t k) const;
+  enum class LoopTry { Rejected, Added, Stale };
   /// Registers keyframe k against the map around keyframe j; adds the closure when it passes.
-  bool tryLoop(std::size_t k, std::size_t j);
-  /// Closes loops at keyframe k, optimises, then drops closures the other constraints disagree with.
+  /// Stale (nothing added): `graph_stale` (closures wait unoptimised) and the closure would move
+  /// the keyframe more than max_correction.
+  LoopTry tryLoop(std::size_t k, std::size_t j, bool graph_stale);
+  /// Closes loops at keyframe k; optimises and checks them, or lets them wait (optimise_chi2).
   void closeLoops(std::size_t k);
+  /// Optimises the graph, then drops the closures since the last optimisation that the other
+  /// constraints disagree with (max_chi2) and optimises again without them.
+  void optimiseAndCheck(std::size_t k);
   /// Path (m) over which keyframe k may have drifted from keyframe j: since j, or since the last
   /// accepted closure if that is more recent.
   double driftPath(std::size_t k, std::size_t j) const;
@@ -234,7 +244,9 @@ class Slam2D {
   bool submap_stale_ = true;
   Pose2D last_odometry_, estimate_, last_keyframe_estimate_;
   double path_ = 0.0;
-  double pending_chi2_ = 0.0;          // of the closures added since the graph was last optimised
+  double pending_chi2_ = 0.0;  // of the closures added since the graph was last optimised
+  /// the closures added since the graph was last optimised: (edge, index in summary_.closures)
+  std::vector<std::pair<std::size_t, std::size_t>> unchecked_;
   double closed_path_ = 0.0;           // path_ at the keyframe of the last accepted loop closure
   std::vector<double> match_fitness_;  // of the accepted scan matches
   struct Recent {
