@@ -8,12 +8,12 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <random>
-#include <set>
 #include <thread>
 
 #include "landscape/core/trajectory.h"
@@ -547,17 +547,15 @@ TEST(SlamLoops, ClosuresTheGraphAgreesWithWaitForOneOptimisation) {
   EXPECT_LT(2 * batched.optimisations, each.optimisations);
   EXPECT_LT(each.ate, 0.08);
   EXPECT_LT(batched.ate, 0.08);
-  // with no budget to speak of, only a keyframe whose closures move it farther than
-  // max_correction (0.3 m) optimises the graph: once, or twice when it drops a closure
-  run("--loop-optimise-chi2 1e12");
-  const auto summary = nlohmann::json::parse(std::ifstream(intel.file("run/summary.json")));
-  std::set<std::size_t> far_steps;
-  for (const auto& c : summary["loop_closures"]["closures"])
-    if (c["shift_m"].get<double>() > 0.3) far_steps.insert(c["to_scan"].get<std::size_t>());
-  const auto optimisations = summary["loop_closures"]["optimisations"].get<std::size_t>();
-  EXPECT_GE(far_steps.size(), 1u);
-  EXPECT_GE(optimisations, far_steps.size());
-  EXPECT_LE(optimisations, 2 * far_steps.size());
+  // with no budget to speak of, only a closure that would move its keyframe farther than
+  // max_correction while others wait optimises the graph (and is searched again from its poses)
+  const Run unlimited = run("--loop-optimise-chi2 1e12");
+  EXPECT_GT(unlimited.optimisations, 0);
+  EXPECT_LT(4 * unlimited.optimisations, each.optimisations);
+  EXPECT_LT(unlimited.ate, 0.08);
+  std::printf("optimisations: each %d, budget 16 %d, unlimited %d; ATE %.3f %.3f %.3f m\n",
+              each.optimisations, batched.optimisations, unlimited.optimisations, each.ate, batched.ate,
+              unlimited.ate);
 }
 
 TEST(SlamFrontEnd, AMatchTheSubmapBarelySupportsDoesNotOverruleTheOdometry) {
