@@ -118,8 +118,10 @@ struct LoopClosureParams {
   /// rule, aces at full rate without the filter kept closures that slide 2.4-2.6 m along a
   /// corridor, whose weak information there makes their chi2 cheap (relations 0.041 -> 0.061 m,
   /// maximum 0.93 -> 1.94 m): they were searched from poses the waiting closures had not yet
-  /// corrected, so such a closure is searched again after an optimisation. 0: every closure is
-  /// optimised at once.
+  /// corrected, so such a closure is searched again after an optimisation (aces: 0.0395 m, maximum
+  /// 0.31 m). Still off (0: every closure optimised at once) by default: at 16, infinite-corridor
+  /// with medium drift and the filter fails on two seeds of three (ATE 1.85 and 1.76 m against
+  /// 0.53 and 0.39 at 0), the other nine CARMEN logs within the filter bar.
   double optimise_chi2 = 0.0;
 };
 
