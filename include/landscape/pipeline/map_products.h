@@ -65,7 +65,8 @@ Cloud firstFrame(const std::string& input, Format format, PointsFrame points, co
 /// m: the voxel that thins a 3D map's point clouds (static_points.pcd, removed_points.pcd) to
 /// one point each; at most the map's resolution / 2.5. The benchmark's 5 cm rule cannot tell it
 /// from 1 cm: on the simulated street and hall, seeds 1, 2, 3 and 7, SA is that of 1 cm within
-/// 0.01 and DA within +0.06; on the three real KITTI 00 frames SA 98.89 both ways. The cloud then
+/// 0.01 and DA within +0.06 (the OctoMap baseline, whose kept points are sparser: street SA
+/// -0.26, DA +0.31, AA the same); on the three real KITTI 00 frames SA 98.89 both ways. The cloud then
 /// follows the mapped area: 600 frames of the hall keep 2.6M points (13.3M at 1 cm, 7.0M at 2 cm).
 constexpr double kMapPointsVoxel = 0.04;
 
