@@ -17,6 +17,12 @@ option(LANDSCAPE_SANITIZE "Build everything with AddressSanitizer + UndefinedBeh
 if(LANDSCAPE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # Under ASan, Eigen switches to its own aligned allocator (Memory.h: EIGEN_MALLOC_ALREADY_ALIGNED
+  # is 0 when __SANITIZE_ADDRESS__ is defined), while Debian's PCL, built without ASan, allocates
+  # with malloc: a VectorXf that PCL's RANSAC allocates and our code frees was then freed by the
+  # wrong allocator (a heap-buffer-overflow report). ASan's malloc is 16-byte aligned on x86-64,
+  # which is all Eigen asks of malloc here, so the instrumented build allocates as PCL does.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 set(LANDSCAPE_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of the real data sets used by tests and benchmarks")

@@ -368,9 +368,10 @@ TEST(VoxelPoints, AreWrittenAsPclWritesABinaryPcd) {
   EXPECT_GT(bytes(dir.file("ours.pcd")).size(), 12u * 4000u);
   // an empty set is still a PCD PCL reads
   writeMapPoints(dir.file("empty.pcd"), "empty.pcd", VoxelPoints(0.02));
-  pcl::PointCloud<pcl::PointXYZ> back;
+  pcl::PCLPointCloud2 back;  // (loadPCDFile<PointXYZ> indexes point 0 of an empty cloud: UBSan)
   EXPECT_EQ(pcl::io::loadPCDFile(dir.file("empty.pcd"), back), 0);
-  EXPECT_TRUE(back.empty());
+  EXPECT_EQ(back.width * back.height, 0u);
+  EXPECT_EQ(back.fields.size(), 3u);
   EXPECT_THROW(writeMapPoints(dir.file("missing/x.pcd"), "x.pcd", points), OutputError);
 }
 
