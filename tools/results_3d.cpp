@@ -72,7 +72,7 @@ struct MapPoint {
 /// ground-truth voxels as `eval dynamic-map` does, with the errors by class and evidence.
 void scoreCombinedMap(const std::vector<MapPoint>& points, OccupancyMapBuilder& builder) {
   octomap::OcTree& tree = builder.tree();
-  VoxelPoints kept(kMapPointsVoxel), gt(0.1);  // as `map`
+  VoxelPoints kept(mapPointsVoxel(0.1)), gt(0.1);  // as `map` at 0.1 m
   std::vector<std::size_t> gt_source;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const MapPoint& p = points[i];

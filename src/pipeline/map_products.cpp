@@ -130,26 +130,27 @@ void drawMap(const std::string& path, const OccupancyGrid& grid, const Trajector
   canvas.image().writePng(path);
 }
 
+/// The header of an x y z PCD of `n` points whose data is `data` (ascii, binary).
+std::string pcdHeader(std::size_t n, const char* data) {
+  const std::string count = std::to_string(n);
+  return "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+         "COUNT 1 1 1\nWIDTH " +
+         count + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + count + "\nDATA " + data + "\n";
+}
+
 }  // namespace
 
 void writeMapPoints(const std::string& path, const std::string& shown_as, const VoxelPoints& points) {
   const std::vector<Eigen::Vector3f>& xyz = points.points();
   if (xyz.empty()) {  // PCL reads no binary cloud of 0 points
-    writeTextAtomic(
-        path,
-        "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
-        "COUNT 1 1 1\nWIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA ascii\n");
+    writeTextAtomic(path, pcdHeader(0, "ascii"));
     return;
   }
   // the bytes pcl::io::savePCDFileBinary writes for a PointXYZ cloud (x y z, 12 bytes a point),
   // written from the points as they are: a copy into a pcl::PointCloud (16 bytes a point) was
   // the peak of a long 3D run (7M points at 600 frames of the hall)
   static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "x y z packed");
-  const std::string n = std::to_string(xyz.size());
-  const std::string header =
-      "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\n"
-      "TYPE F F F\nCOUNT 1 1 1\nWIDTH " +
-      n + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + n + "\nDATA binary\n";
+  const std::string header = pcdHeader(xyz.size(), "binary");
   std::FILE* file = std::fopen(path.c_str(), "wb");
   if (!file) throw OutputError(shown_as, std::string("cannot write: ") + std::strerror(errno));
   const bool written = std::fwrite(header.data(), 1, header.size(), file) == header.size() &&

@@ -67,8 +67,8 @@ SequenceMapResult SequenceMapPipeline::run(const std::string& input, const std::
   enum Decision : std::uint8_t { kStatic, kDynamic, kGround };  // kStatic: the map decides
   CodeSpool decisions(out_folder);
   std::vector<std::uint8_t> d;
-  // thinned (kMapPointsVoxel): memory follows the mapped area, and the benchmark cannot tell
-  const double thin = std::min(kMapPointsVoxel, opt.map.map.resolution / 2.5);
+  // thinned: memory follows the mapped area, and the benchmark cannot tell (kMapPointsVoxel)
+  const double thin = mapPointsVoxel(opt.map.map.resolution);
   VoxelPoints kept(thin), removed(thin);
   std::size_t kept_points = 0;
   std::vector<Eigen::Vector3f> path;  // the sensor's, for map.png

@@ -29,7 +29,7 @@ SequenceSlamResult SequenceSlamPipeline::run(const std::string& input, const std
   Slam3D slam(p.slam);
   resolveMaxRange(p.map, nullptr);
   OccupancyMapBuilder builder(p.map.map);
-  const double thin = std::min(kMapPointsVoxel, p.map.map.resolution / 2.5);  // as `map`
+  const double thin = mapPointsVoxel(p.map.map.resolution);
   VoxelPoints kept(thin), removed(thin);
   SequenceSlamResult r;
   Trajectory3& trajectory = r.trajectory;

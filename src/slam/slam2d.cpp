@@ -390,11 +390,11 @@ void Slam2D::closeLoops(std::size_t k) {
   }
   summary_.loop_ms += msSince(t0) - (summary_.optimise_ms - optimise_ms);
   if (fresh == unchecked_.size()) return;
-  // closures the graph agrees with wait, until their summed chi2 passes optimise_chi2
-  double added_chi2 = 0.0;
-  for (std::size_t c = fresh; c < unchecked_.size(); ++c) added_chi2 += graph_.chi2(unchecked_[c].first);
-  if (pending_chi2_ + added_chi2 <= params_.loop.optimise_chi2) {
-    pending_chi2_ += added_chi2;
+  // closures the graph agrees with wait, until their summed chi2 passes optimise_chi2 (their
+  // chi2 holds until the next optimisation: no pose they join moves before it)
+  double waiting_chi2 = 0.0;
+  for (const auto& waiting : unchecked_) waiting_chi2 += graph_.chi2(waiting.first);
+  if (waiting_chi2 <= params_.loop.optimise_chi2) {
     closed_path_ = keyframes_[k].path;
     return;
   }
@@ -406,15 +406,14 @@ void Slam2D::optimiseAndCheck(std::size_t k) {
   // optimisation that the graph cannot agree with (chi2 beyond loop_max_chi2) and optimise again
   // without them
   const auto t1 = Clock::now();
-  pending_chi2_ = 0.0;
   const std::vector<Pose2D> before = graph_.poses();
   graph_.optimise(30, 1.0);
   ++summary_.optimisations;
   bool dropped = false;
-  const std::size_t from_k = static_cast<std::size_t>(keyframes_[k].node);
+  const std::size_t node_k = static_cast<std::size_t>(keyframes_[k].node);
   for (const auto& [edge, closure] : unchecked_) {
     if (graph_.chi2(edge) <= params_.loop.max_chi2) {
-      if (static_cast<std::size_t>(graph_.edges()[edge].to) == from_k) closed_path_ = keyframes_[k].path;
+      if (static_cast<std::size_t>(graph_.edges()[edge].to) == node_k) closed_path_ = keyframes_[k].path;
       continue;
     }
     graph_.disableEdge(edge);

@@ -3,6 +3,7 @@
 /// (map.bt, map.ot, map.pgm + map.yaml, map.png, static_points.pcd) and what configures them.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <optional>
 #include <string>
 #include <vector>
@@ -63,12 +64,14 @@ ChosenBeams chooseBeams(const SequenceFilterParams& filter, const Cloud& first_f
 Cloud firstFrame(const std::string& input, Format format, PointsFrame points, const BagTopics& topics = {});
 
 /// m: the voxel that thins a 3D map's point clouds (static_points.pcd, removed_points.pcd) to
-/// one point each; at most the map's resolution / 2.5. The benchmark's 5 cm rule cannot tell it
-/// from 1 cm: on the simulated street and hall, seeds 1, 2, 3 and 7, SA is that of 1 cm within
-/// 0.01 and DA within +0.06 (the OctoMap baseline, whose kept points are sparser: street SA
-/// -0.26, DA +0.31, AA the same); on the three real KITTI 00 frames SA 98.89 both ways. The cloud then
-/// follows the mapped area: 600 frames of the hall keep 2.6M points (13.3M at 1 cm, 7.0M at 2 cm).
+/// one point each; at most the map's resolution / 2.5 (mapPointsVoxel). The benchmark's 5 cm rule cannot tell
+/// it from 1 cm: on the simulated street and hall, seeds 1, 2, 3 and 7, SA is that of 1 cm within 0.01 and DA
+/// within +0.06 (the OctoMap baseline, whose kept points are sparser: street SA -0.26, DA +0.31, AA the
+/// same); on the three real KITTI 00 frames SA 98.89 both ways. The cloud then follows the mapped area: 600
+/// frames of the hall keep 2.6M points (13.3M at 1 cm, 7.0M at 2 cm).
 constexpr double kMapPointsVoxel = 0.04;
+/// The thinning voxel of a 3D map of `resolution` (m): kMapPointsVoxel, or resolution / 2.5.
+inline double mapPointsVoxel(double resolution) { return std::min(kMapPointsVoxel, resolution / 2.5); }
 
 /// What a mapping run gathered besides the tree: one point per map voxel (the first to reach
 /// it), so that memory grows with the mapped area, not with the log's length.

@@ -246,7 +246,6 @@ class Slam2D {
   bool submap_stale_ = true;
   Pose2D last_odometry_, estimate_, last_keyframe_estimate_;
   double path_ = 0.0;
-  double pending_chi2_ = 0.0;  // of the closures added since the graph was last optimised
   /// the closures added since the graph was last optimised: (edge, index in summary_.closures)
   std::vector<std::pair<std::size_t, std::size_t>> unchecked_;
   double closed_path_ = 0.0;           // path_ at the keyframe of the last accepted loop closure
