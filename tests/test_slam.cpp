@@ -105,6 +105,31 @@ TEST(Registration, ResidualFitnessIgnoresTheGapsBetweenSparseSamplesOfAWall) {
   EXPECT_GT(r.inlier_ratio, 0.99);
 }
 
+TEST(Registration, APriorHoldsThePoseWhereThePointsLeaveItFree) {
+  // a corridor: two walls 2 m apart along x. Point-to-line residuals fix y and yaw, not x; the
+  // prior fixes x, and the walls overrule its wrong y
+  std::vector<Eigen::Vector3f> corridor;
+  for (double x = -10.0; x <= 10.0 + 1e-9; x += 0.05)
+    for (float y : {-1.0f, 1.0f}) corridor.emplace_back(static_cast<float>(x), y, 0.0f);
+  RegistrationParams st;
+  st.method = RegistrationMethod::Plane;
+  st.planar = true;
+  st.max_distance = 0.5;
+  st.neighbours = 8;
+  const Eigen::Isometry3d init(Eigen::Translation3d(0.3, 0.05, 0.0));
+  const RegistrationResult free = registerClouds(corridor, corridor, st, init);
+  EXPECT_NEAR(free.T_target_source.translation().x(), 0.3, 0.03);  // nothing moves it along the axis
+  EXPECT_NEAR(free.T_target_source.translation().y(), 0.0, 1e-3);
+  PlanarPrior prior;
+  prior.pose = Eigen::Translation3d(0.1, 0.2, 0.0) * Eigen::Isometry3d::Identity();
+  prior.information = Eigen::Vector3d(4.0, 4.0, 16.0).asDiagonal();
+  const RegistrationResult held = registerClouds(corridor, corridor, st, init, prior);
+  EXPECT_NEAR(held.T_target_source.translation().x(), 0.1, 0.01);
+  // 802 residuals against a prior of 4: y moves 0.2 * 4 / (802 + 4) = 1 mm toward the prior
+  EXPECT_NEAR(held.T_target_source.translation().y(), 0.0, 2e-3);
+  EXPECT_NEAR(Eigen::AngleAxisd(held.T_target_source.rotation()).angle(), 0.0, 1e-3);
+}
+
 TEST(SlamCli, WritesTrajectoryLabelsAndSummaryForTheSample) {
   landscape::test::TempDir dir;
   const auto sample = landscape::test::sourcePath("data/sample/sample");
@@ -490,6 +515,21 @@ TEST(SlamFrontEnd, AnOdometryWrongForOneStepDoesNotBendACorner) {
   const RelationMetrics m = slamSlice("aces", 0, 1900, SlamParams{});
   EXPECT_LT(m.rotation_deg.max, 3.0);
   EXPECT_LT(m.translation.mean, 0.05);
+}
+
+TEST(SlamBackEnd, EachScanRefinedOntoTheOptimisedKeyframesFitsTheRelationsBetter) {
+  // intel, scans 0-3000: a scan's pose from the front end rests on the keyframes before it, as
+  // they were then; registered again onto the optimised keyframes around it, after it too
+  SlamParams unrefined;
+  unrefined.back_end.refine_keyframes = 0;
+  const RelationMetrics before = slamSlice("intel", 0, 3000, unrefined);
+  const RelationMetrics after = slamSlice("intel", 0, 3000, SlamParams{});
+  std::printf("intel 0-3000: relations %.4f -> %.4f m, %.3f -> %.3f deg\n", before.translation.mean,
+              after.translation.mean, before.rotation_deg.mean, after.rotation_deg.mean);
+  // when written: 0.0167 -> 0.0162 m, 0.231 -> 0.209 deg (the whole log with the filter: 0.0158 ->
+  // 0.0144 m)
+  EXPECT_LT(after.translation.mean, before.translation.mean);
+  EXPECT_LT(after.rotation_deg.mean, 0.95 * before.rotation_deg.mean);
 }
 
 TEST(SlamFrontEnd, AMatchThatExplainsTheScanBeatsAWrongOdometry) {

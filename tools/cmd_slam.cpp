@@ -164,6 +164,19 @@ void addSlamCommand(CLI::App& app) {
          "optimised at once)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--loop-max-residual", opt->slam.loop.max_residual,
+                  "m: a closure the optimised graph leaves farther off than this is dropped")
+      ->capture_default_str();
+  cmd->add_option("--point-sigma", opt->slam.front_end.point_sigma,
+                  "m: a scan point's residual sigma when a scan match is weighed against the odometry's "
+                  "prediction (0: no prior)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option(
+         "--refine-keyframes", opt->slam.back_end.refine_keyframes,
+         "each scan registered again onto the optimised keyframes within this many of its own (0: off)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--odometry-sigma-translation", opt->slam.back_end.odometry_translation,
                   "odometry noise: sigma of translation, m per sqrt(m)")
       ->capture_default_str();

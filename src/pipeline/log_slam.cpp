@@ -84,6 +84,7 @@ nlohmann::json summaryJson(const std::string& input, const LogSlamParams& p, con
         {"match", s.match_ms},
         {"loops", s.loop_ms},
         {"optimise", s.optimise_ms},
+        {"refine", s.refine_ms},
         {"map", r.map_ms},
         {"total", r.total_ms}}},
       {"map", mapSummaryJson(r.map)},

@@ -100,9 +100,28 @@ LocalShape localShapes(const IndexedScan& cloud, int k, bool planar) {
   return s;
 }
 
+/// The prior's term in a planar step's normal equations h x = -g, x = (rz, tx, ty) of the left
+/// update T' = exp(x) T: the error e = (yaw - yaw0, t - t0) has de/dx = [1 0 0; -t_y 1 0; t_x 0 1]
+/// (rows yaw, x, y), so h += J^T P' J and g += J^T P' e with P' the information in that order.
+void addPrior(const PlanarPrior& prior, const Eigen::Isometry3d& T, Eigen::Matrix3d& h, Eigen::Vector3d& g) {
+  const auto yaw = [](const Eigen::Isometry3d& X) { return std::atan2(X.linear()(1, 0), X.linear()(0, 0)); };
+  const Eigen::Vector3d t = T.translation(), t0 = prior.pose.translation();
+  const double dyaw = std::remainder(yaw(T) - yaw(prior.pose), 2 * M_PI);
+  const Eigen::Vector3d e(dyaw, t.x() - t0.x(), t.y() - t0.y());
+  Eigen::Matrix3d J;
+  J << 1, 0, 0, -t.y(), 1, 0, t.x(), 0, 1;
+  Eigen::Matrix3d P;  // (x, y, yaw) -> (yaw, x, y)
+  const int o[3] = {2, 0, 1};
+  for (int u = 0; u < 3; ++u)
+    for (int v = 0; v < 3; ++v) P(u, v) = prior.information(o[u], o[v]);
+  h += J.transpose() * P * J;
+  g += J.transpose() * P * e;
+}
+
 /// One Gauss-Newton registration loop for the plane and GICP costs, and closed-form steps for ICP.
 RegistrationResult iterate(const std::vector<Eigen::Vector3f>& source, const IndexedScan& target,
-                           const RegistrationParams& st, const Eigen::Isometry3d& init) {
+                           const RegistrationParams& st, const Eigen::Isometry3d& init,
+                           const PlanarPrior* prior = nullptr) {
   RegistrationResult r;
   r.T_target_source = init;
   const auto& tp = target.odometryPoints();
@@ -192,6 +211,7 @@ RegistrationResult iterate(const std::vector<Eigen::Vector3f>& source, const Ind
           g(u) = b(idx[u]);
           for (int v = 0; v < 3; ++v) h(u, v) = H(idx[u], idx[v]);
         }
+        if (prior) addPrior(*prior, r.T_target_source, h, g);
         const Eigen::Vector3d x = h.ldlt().solve(-g);
         for (int u = 0; u < 3; ++u) xi(idx[u]) = x(u);
       } else {
@@ -337,6 +357,13 @@ RegistrationParams chooseRegistrationParams(RegistrationParams base, std::option
 RegistrationResult registerClouds(const std::vector<Eigen::Vector3f>& source,
                                   const std::vector<Eigen::Vector3f>& target,
                                   const RegistrationParams& settings, const Eigen::Isometry3d& init) {
+  return registerClouds(source, target, settings, init, PlanarPrior{});
+}
+
+RegistrationResult registerClouds(const std::vector<Eigen::Vector3f>& source,
+                                  const std::vector<Eigen::Vector3f>& target,
+                                  const RegistrationParams& settings, const Eigen::Isometry3d& init,
+                                  const PlanarPrior& prior) {
   const auto started = std::chrono::steady_clock::now();
   std::size_t no_returns = 0;
   const auto src = voxelDownsample(returnsOnly(source, no_returns), settings.voxel);
@@ -346,7 +373,8 @@ RegistrationResult registerClouds(const std::vector<Eigen::Vector3f>& source,
     r = ndt(src, dst, settings, init);
   } else {
     const IndexedScan target_index(dst, Eigen::Isometry3d::Identity());
-    r = iterate(src, target_index, settings, init);
+    const bool with_prior = settings.planar && !prior.information.isZero();
+    r = iterate(src, target_index, settings, init, with_prior ? &prior : nullptr);
   }
   r.source_points = src.size();
   r.target_points = dst.size();

@@ -63,6 +63,21 @@ double overlapShare(const std::vector<Eigen::Vector3f>& points, const IndexedSca
   return n ? static_cast<double>(in) / static_cast<double>(n) : 0.0;
 }
 
+std::vector<Eigen::Vector2f> planarPoints(const std::vector<Eigen::Vector3f>& pts) {
+  std::vector<Eigen::Vector2f> out;
+  out.reserve(pts.size());
+  for (const auto& p : pts) out.emplace_back(p.x(), p.y());
+  return out;
+}
+
+/// The translation (m) of an edge's residual z^-1 (+) P_from^-1 (+) P_to.
+double residualShift(const PoseGraph2D& graph, std::size_t e) {
+  const PoseEdge& edge = graph.edges()[e];
+  const Pose2D r = between(edge.measurement, between(graph.poses()[static_cast<std::size_t>(edge.from)],
+                                                     graph.poses()[static_cast<std::size_t>(edge.to)]));
+  return std::hypot(r.x, r.y);
+}
+
 std::vector<Eigen::Vector3f> transformed(const std::vector<Eigen::Vector3f>& pts, const Pose2D& pose) {
   const Eigen::Isometry3f T = iso(pose).cast<float>();
   std::vector<Eigen::Vector3f> out;
@@ -75,19 +90,23 @@ std::vector<Eigen::Vector3f> transformed(const std::vector<Eigen::Vector3f>& pts
 
 Slam2D::Slam2D(const SlamParams& params) : params_(params) {}
 
-const std::vector<Eigen::Vector3f>& Slam2D::submap() {
-  if (!submap_stale_) return submap_;
+std::vector<Eigen::Vector3f> Slam2D::keyframeMap(std::size_t first, std::size_t last) const {
   std::vector<Eigen::Vector3f> pts;
-  const std::size_t first = keyframes_.size() > static_cast<std::size_t>(params_.front_end.submap_keyframes)
-                                ? keyframes_.size() - params_.front_end.submap_keyframes
-                                : 0;
-  for (std::size_t k = first; k < keyframes_.size(); ++k) {
+  for (std::size_t k = first; k <= last && k < keyframes_.size(); ++k) {
     const Keyframe& kf = keyframes_[k];
     const auto moved =
         transformed(kf.points, compose(graph_.poses()[static_cast<std::size_t>(kf.node)], kf.mount));
     pts.insert(pts.end(), moved.begin(), moved.end());
   }
-  submap_ = voxelDownsample(pts, params_.front_end.submap_voxel);
+  return voxelDownsample(pts, params_.front_end.submap_voxel);
+}
+
+const std::vector<Eigen::Vector3f>& Slam2D::submap() {
+  if (!submap_stale_) return submap_;
+  const std::size_t first = keyframes_.size() > static_cast<std::size_t>(params_.front_end.submap_keyframes)
+                                ? keyframes_.size() - params_.front_end.submap_keyframes
+                                : 0;
+  submap_ = keyframeMap(first, keyframes_.size() - 1);
   submap_field_.reset();
   submap_index_.reset();
   if (params_.front_end.correlative && !submap_.empty()) {
@@ -107,14 +126,22 @@ const std::vector<Eigen::Vector3f>& Slam2D::submap() {
 }
 
 RegistrationResult Slam2D::matchScan(const std::vector<Eigen::Vector3f>& points,
-                                     const Pose2D& predicted_sensor) {
+                                     const Pose2D& predicted_sensor, const Pose2D& step) {
   const std::vector<Eigen::Vector3f>& target = submap();
   Pose2D start = predicted_sensor;
   if (submap_field_) {
     const CorrelativeResult seed = submap_field_->match(points, predicted_sensor);
     if (seed.found) start = seed.pose;
   }
-  return registerClouds(points, target, params_.front_end.registration, iso(start));
+  // the prediction as a prior: odometry noise of this step against points of point_sigma
+  PlanarPrior prior;
+  const double point_sigma = params_.front_end.point_sigma;
+  if (point_sigma > 0) {
+    const OdometrySigma sigma = odometrySigma(step);
+    prior.pose = iso(predicted_sensor);
+    prior.information = information(sigma.translation / point_sigma, sigma.rotation / point_sigma);
+  }
+  return registerClouds(points, target, params_.front_end.registration, iso(start), prior);
 }
 
 void Slam2D::add(const ClassifiedScan& c) {
@@ -139,7 +166,7 @@ void Slam2D::add(const ClassifiedScan& c) {
     submap_stale_ = true;
     last_keyframe_estimate_ = estimate_;
     last_odometry_ = c.scan.odometry;
-    scans_.push_back({c.scan.timestamp, 0, {}});
+    scans_.push_back({c.scan.timestamp, 0, {}, planarPoints(points), mount});
     recent_.assign(1, {c.scan.odometry, estimate_, path_});
     return;
   }
@@ -151,7 +178,7 @@ void Slam2D::add(const ClassifiedScan& c) {
   const auto t0 = Clock::now();
   bool matched = false;
   if (points.size() >= 20) {
-    const RegistrationResult r = matchScan(points, compose(predicted, mount));
+    const RegistrationResult r = matchScan(points, compose(predicted, mount), step);
     const Pose2D robot = compose(planar(r.T_target_source), inverse(mount));
     // kept when the odometry agrees and the submap supports it, or when it explains clearly more
     // of the scan than the prediction does
@@ -196,8 +223,10 @@ void Slam2D::add(const ClassifiedScan& c) {
     last_keyframe_estimate_ = estimate_;
   }
   const std::size_t kf = keyframes_.size() - 1;
-  scans_.push_back({c.scan.timestamp, static_cast<int>(kf),
-                    between(graph_.poses()[static_cast<std::size_t>(keyframes_[kf].node)], estimate_)});
+  scans_.push_back(
+      {c.scan.timestamp, static_cast<int>(kf),
+       between(graph_.poses()[static_cast<std::size_t>(keyframes_[kf].node)], estimate_),
+       params_.back_end.refine_keyframes > 0 ? planarPoints(points) : std::vector<Eigen::Vector2f>{}, mount});
 }
 
 Slam2D::OdometrySigma Slam2D::odometrySigma(const Pose2D& motion) const {
@@ -310,15 +339,9 @@ Slam2D::LoopTry Slam2D::tryLoop(std::size_t k, std::size_t candidate, bool graph
   const Pose2D here = graph_.poses()[static_cast<std::size_t>(kf.node)];
   const int best = static_cast<int>(candidate);
   // verify by registering the keyframe against the map around the candidate
-  std::vector<Eigen::Vector3f> local;
-  for (int j = std::max(0, best - 5);
-       j <= std::min(static_cast<int>(k) - params_.loop.min_separation, best + 5); ++j) {
-    const Keyframe& other = keyframes_[static_cast<std::size_t>(j)];
-    const auto moved =
-        transformed(other.points, compose(graph_.poses()[static_cast<std::size_t>(other.node)], other.mount));
-    local.insert(local.end(), moved.begin(), moved.end());
-  }
-  local = voxelDownsample(local, params_.front_end.submap_voxel);
+  std::vector<Eigen::Vector3f> local = keyframeMap(
+      static_cast<std::size_t>(std::max(0, best - 5)),
+      static_cast<std::size_t>(std::min(static_cast<int>(k) - params_.loop.min_separation, best + 5)));
   // global search within the pose uncertainty (correlative matching), then ICP from its answer
   const double path = driftPath(k, candidate);
   CorrelativeParams cs;
@@ -412,7 +435,8 @@ void Slam2D::optimiseAndCheck(std::size_t k) {
   bool dropped = false;
   const std::size_t node_k = static_cast<std::size_t>(keyframes_[k].node);
   for (const auto& [edge, closure] : unchecked_) {
-    if (graph_.chi2(edge) <= params_.loop.max_chi2) {
+    if (graph_.chi2(edge) <= params_.loop.max_chi2 &&
+        residualShift(graph_, edge) <= params_.loop.max_residual) {
       if (static_cast<std::size_t>(graph_.edges()[edge].to) == node_k) closed_path_ = keyframes_[k].path;
       continue;
     }
@@ -436,13 +460,51 @@ Trajectory Slam2D::finish() {
   graph_.optimise(50, 1.0);
   summary_.optimise_ms += msSince(t0);
   summary_.keyframes = keyframes_.size();
+  const auto t1 = Clock::now();
+  // each scan refined onto the optimised keyframes around its own (one map for each keyframe's scans)
+  const auto reach = static_cast<std::size_t>(std::max(0, params_.back_end.refine_keyframes));
+  std::vector<Eigen::Vector3f> map;
+  int map_of = -1;
   Trajectory out;
   for (const auto& s : scans_) {
     const Pose2D kf =
         graph_.poses()[static_cast<std::size_t>(keyframes_[static_cast<std::size_t>(s.keyframe)].node)];
-    out.push_back({s.t, compose(kf, s.offset)});
+    Pose2D pose = compose(kf, s.offset);
+    if (reach > 0 && s.points.size() >= 20) {
+      if (map_of != s.keyframe) {
+        const auto k = static_cast<std::size_t>(s.keyframe);
+        map = keyframeMap(k > reach ? k - reach : 0, k + reach);
+        map_of = s.keyframe;
+      }
+      pose = refine(s, pose, map);
+    }
+    out.push_back({s.t, pose});
   }
+  summary_.refine_ms += msSince(t1);
   return relativeToFirst(out);
+}
+
+Pose2D Slam2D::refine(const ScanRef& scan, const Pose2D& pose,
+                      const std::vector<Eigen::Vector3f>& map) const {
+  std::vector<Eigen::Vector3f> points;
+  points.reserve(scan.points.size());
+  for (const auto& p : scan.points) points.emplace_back(p.x(), p.y(), 0.0f);
+  const BackEndParams& b = params_.back_end;
+  // point_sigma 0 turns off the front end's prior, not the refinement's
+  const double point_sigma =
+      params_.front_end.point_sigma > 0 ? params_.front_end.point_sigma : FrontEndParams{}.point_sigma;
+  const Pose2D sensor = compose(pose, scan.mount);
+  PlanarPrior prior;
+  prior.pose = iso(sensor);
+  prior.information = information(b.refine_translation / point_sigma, b.refine_rotation / point_sigma);
+  const RegistrationResult r =
+      registerClouds(points, map, params_.front_end.registration, iso(sensor), prior);
+  if (r.inlier_ratio < params_.front_end.min_inlier_ratio) return pose;
+  const Pose2D refined = compose(planar(r.T_target_source), inverse(scan.mount));
+  const Pose2D moved = between(pose, refined);
+  const bool near =
+      std::hypot(moved.x, moved.y) <= b.refine_max_move && std::abs(moved.theta) <= b.refine_max_move;
+  return near ? refined : pose;
 }
 
 }  // namespace landscape

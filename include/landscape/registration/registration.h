@@ -87,6 +87,19 @@ RegistrationResult registerClouds(const std::vector<Eigen::Vector3f>& source,
                                   const RegistrationParams& settings,
                                   const Eigen::Isometry3d& init = Eigen::Isometry3d::Identity());
 
+/// \brief A prior on a planar registration's answer: the source's pose in the target frame is
+/// believed to be `pose` with `information` on (x, y, yaw), in the units of the registration's
+/// cost (m^2 of point-to-line residual per unit of the pose's squared error).
+struct PlanarPrior {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
+};
+/// registerClouds with a prior (planar plane-to-line only; other methods ignore it).
+RegistrationResult registerClouds(const std::vector<Eigen::Vector3f>& source,
+                                  const std::vector<Eigen::Vector3f>& target,
+                                  const RegistrationParams& settings, const Eigen::Isometry3d& init,
+                                  const PlanarPrior& prior);
+
 /// \brief Reads a rigid transform: 16 numbers of a row-major 4x4 matrix (whitespace or commas),
 /// e.g. T_target_source.txt. With `row`, only the line starting with it is read and its last 16
 /// numbers taken (a CSV list such as carCloudList.csv). \throws InputError naming file and line.

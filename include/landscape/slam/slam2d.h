@@ -31,6 +31,13 @@ struct FrontEndParams {
     return s;
   }();
   double min_inlier_ratio = 0.5;  ///< a scan match needs this share of points matched
+  /// m: the standard deviation given to each point's point-to-line residual when a scan match is
+  /// weighed against a pose prior, here the odometry's prediction with the odometry noise model
+  /// (BackEndParams), as Cartographer's scan matcher weighs its translation and rotation terms.
+  /// Along a corridor, where the points leave the pose free, the odometry holds it. Freiburg
+  /// relations (m): aces 0.0369 -> 0.0361, intel 0.0163 -> 0.0160, fr079 0.0436 either way; 0.1
+  /// broke fr079 (0.112), so the prior stays weak. 0: no prior.
+  double point_sigma = 0.03;
   /// Front end: a correlative search (Olson 2009) around the odometry prediction seeds the scan's
   /// ICP against the submap, so that ICP starts in the right basin (a wrong local minimum was the
   /// front end's largest error on intel). Off: ICP starts at the prediction.
@@ -106,6 +113,11 @@ struct LoopClosureParams {
   int candidates = 3;               ///< closures tried per keyframe (the nearest, spread along the path)
   int candidate_spacing = 10;       ///< keyframes between two candidates of one keyframe
   double max_chi2 = 16.0;           ///< a closure whose error after optimisation exceeds this is dropped
+  /// m: ... or whose translation residual does: a closure slid along a corridor is cheap in chi2
+  /// (its information is weak along the axis) yet the graph cannot follow it (fr079: four closures
+  /// of 2975-2984 to 4806-4815 kept 1.1-1.45 m off after optimisation, beside closures of the same
+  /// keyframes to scans 189-198 that agree within 2 cm).
+  double max_residual = 0.2;
   /// Closures that the graph already agrees with are added without optimising it, until the sum
   /// of their chi2 (at the poses of the last optimisation) passes this; then the graph is
   /// optimised and every closure added since the last optimisation checked (max_chi2). A closure
@@ -136,6 +148,16 @@ struct BackEndParams {
   bool odometry_constraint = false;
   double odometry_translation = 0.05;  ///< m per sqrt(m)
   double odometry_rotation = 0.05;     ///< rad per sqrt(m + rad)
+  /// finish(): every scan is registered again onto the keyframes within this many of its own, at
+  /// their optimised poses (the keyframes after it too, which the front end had not seen), with
+  /// its pose as a prior of refine_translation / refine_rotation against points of
+  /// FrontEndParams::point_sigma. Freiburg relations with the other changes of that commit: intel
+  /// 0.0158 -> 0.0144 m, aces 0.0361 -> 0.0352, fr079 0.0434 -> 0.0425. 0: off.
+  int refine_keyframes = 5;
+  double refine_translation = 0.015;  ///< m
+  double refine_rotation = 0.0075;    ///< rad
+  /// A refinement that moves a scan farther than this (m, and rad) is not taken.
+  double refine_max_move = 0.1;
 };
 
 struct SlamParams {
@@ -162,7 +184,7 @@ struct SlamSummary {
   std::size_t motion_checks_failed = 0, matches_unsupported = 0, motion_checks_overruled = 0;
   std::size_t loops_accepted = 0, loops_rejected = 0, loops_inconsistent = 0;
   std::size_t optimisations = 0;  ///< of the whole graph while closing loops (finish() adds one)
-  double classify_ms = 0, match_ms = 0, loop_ms = 0, optimise_ms = 0;
+  double classify_ms = 0, match_ms = 0, loop_ms = 0, optimise_ms = 0, refine_ms = 0;
   std::vector<LoopClosureRecord> closures;  ///< every closure that passed registration, in order
 };
 
@@ -187,14 +209,21 @@ class Slam2D {
   };
   struct ScanRef {
     double t;
-    int keyframe;   // index into keyframes_
-    Pose2D offset;  // robot pose relative to that keyframe's robot pose
+    int keyframe;                         // index into keyframes_
+    Pose2D offset;                        // robot pose relative to that keyframe's robot pose
+    std::vector<Eigen::Vector2f> points;  // static points in the sensor frame (refine_keyframes)
+    Pose2D mount;
   };
   /// The static points of the last submap_keyframes keyframes, in the map frame, downsampled;
   /// rebuilt (with its likelihood field) when a keyframe was added or the graph moved.
   const std::vector<Eigen::Vector3f>& submap();
   /// The scan-to-submap match of one scan's points from the odometry prediction.
-  RegistrationResult matchScan(const std::vector<Eigen::Vector3f>& points, const Pose2D& predicted_sensor);
+  RegistrationResult matchScan(const std::vector<Eigen::Vector3f>& points, const Pose2D& predicted_sensor,
+                               const Pose2D& step);
+  /// The static points of keyframes first..last at their optimised poses, downsampled.
+  std::vector<Eigen::Vector3f> keyframeMap(std::size_t first, std::size_t last) const;
+  /// A scan's pose registered again onto `map` from `pose` (BackEndParams::refine_keyframes).
+  Pose2D refine(const ScanRef& scan, const Pose2D& pose, const std::vector<Eigen::Vector3f>& map) const;
   /// Past keyframes close enough to keyframe k to be a loop's other end, nearest first.
   std::vector<std::size_t> loopCandidates(std::size_t k) const;
   enum class LoopTry { Rejected, Added, Stale };
