@@ -551,9 +551,12 @@ TEST(SlamFrontEnd, OnASparseLogTheSpanAdmitsNoDrift) {
   // unbounded, 0.19 m with the default, both without the support check)
   NoisyCarmenLog orebro("orebro", 2);
   auto ate = [&](const std::string& options) { return orebro.ate(orebro.slam("--no-filter " + options)); };
-  // the span alone: the support check (min_share) also keeps this run from breaking (0.13 m)
-  EXPECT_GT(ate("--motion-check-min-share 0 --motion-check-span-path 100"), 0.4);
-  EXPECT_LT(ate("--motion-check-min-share 0"), 0.25);
+  // the span alone: the support check (min_share) also keeps this run from breaking (0.13 m).
+  // Without the odometry prior (--point-sigma): with it, the support check off breaks this seed
+  // with either span (0.64 m, a 50 deg turn at scan 14 that ICP leaves unconverged either way)
+  const std::string span_alone = "--point-sigma 0 --motion-check-min-share 0";
+  EXPECT_GT(ate(span_alone + " --motion-check-span-path 100"), 0.4);
+  EXPECT_LT(ate(span_alone), 0.25);
   EXPECT_LT(ate(""), 0.25);
 }
 
@@ -563,7 +566,9 @@ TEST(SlamLoops, ALongPathWithoutAClosureWidensTheLoopSearch) {
   // after it (ATE 4.5 m). Widening the cap by the drift of the path since the last closure finds it
   NoisyCarmenLog campus("freiburg-campus", 3);
   auto ate = [&](const std::string& options) { return campus.ate(campus.slam(options)); };
-  EXPECT_GT(ate("--loop-max-open-window 4"), 1.0);
+  // (the front end without its odometry prior, as when this case was found: with it, the drift
+  // at scan 710 stays within 4 m on this seed, ATE 0.235 m at the 4 m cap)
+  EXPECT_GT(ate("--point-sigma 0 --loop-max-open-window 4"), 1.0);
   EXPECT_LT(ate(""), 0.4);
 }
 
