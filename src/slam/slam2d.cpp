@@ -6,8 +6,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
+#include <stdexcept>
 
+#include "core/spool.h"
 #include "landscape/core/point_index.h"
 
 namespace landscape {
@@ -63,12 +66,8 @@ double overlapShare(const std::vector<Eigen::Vector3f>& points, const IndexedSca
   return n ? static_cast<double>(in) / static_cast<double>(n) : 0.0;
 }
 
-std::vector<Eigen::Vector2f> planarPoints(const std::vector<Eigen::Vector3f>& pts) {
-  std::vector<Eigen::Vector2f> out;
-  out.reserve(pts.size());
-  for (const auto& p : pts) out.emplace_back(p.x(), p.y());
-  return out;
-}
+/// Enough static points for a scan match (the front end's and the refinement's rule).
+bool enoughPoints(const std::vector<Eigen::Vector3f>& points) { return points.size() >= 20; }
 
 /// The translation (m) of an edge's residual z^-1 (+) P_from^-1 (+) P_to.
 double residualShift(const PoseGraph2D& graph, std::size_t e) {
@@ -89,6 +88,20 @@ std::vector<Eigen::Vector3f> transformed(const std::vector<Eigen::Vector3f>& pts
 }  // namespace
 
 Slam2D::Slam2D(const SlamParams& params) : params_(params) {}
+Slam2D::~Slam2D() = default;
+
+bool Slam2D::spoolPoints(const std::vector<Eigen::Vector3f>& points) {
+  if (params_.back_end.refine_keyframes <= 0 || !enoughPoints(points)) return false;
+  if (!points_) points_ = std::make_unique<Spool>(std::filesystem::temp_directory_path().string());
+  std::vector<float> xy;
+  xy.reserve(2 * points.size());
+  for (const auto& p : points) {
+    xy.push_back(p.x());
+    xy.push_back(p.y());
+  }
+  points_->write(xy.data(), xy.size() * sizeof(float));
+  return true;
+}
 
 std::vector<Eigen::Vector3f> Slam2D::keyframeMap(std::size_t first, std::size_t last) const {
   std::vector<Eigen::Vector3f> pts;
@@ -166,7 +179,7 @@ void Slam2D::add(const ClassifiedScan& c) {
     submap_stale_ = true;
     last_keyframe_estimate_ = estimate_;
     last_odometry_ = c.scan.odometry;
-    scans_.push_back({c.scan.timestamp, 0, {}, planarPoints(points), mount});
+    scans_.push_back({c.scan.timestamp, 0, {}, spoolPoints(points), mount});
     recent_.assign(1, {c.scan.odometry, estimate_, path_});
     return;
   }
@@ -177,7 +190,7 @@ void Slam2D::add(const ClassifiedScan& c) {
   // scan-to-submap matching seeded by odometry, with a motion check against it
   const auto t0 = Clock::now();
   bool matched = false;
-  if (points.size() >= 20) {
+  if (enoughPoints(points)) {
     const RegistrationResult r = matchScan(points, compose(predicted, mount), step);
     const Pose2D robot = compose(planar(r.T_target_source), inverse(mount));
     // kept when the odometry agrees and the submap supports it, or when it explains clearly more
@@ -223,10 +236,9 @@ void Slam2D::add(const ClassifiedScan& c) {
     last_keyframe_estimate_ = estimate_;
   }
   const std::size_t kf = keyframes_.size() - 1;
-  scans_.push_back(
-      {c.scan.timestamp, static_cast<int>(kf),
-       between(graph_.poses()[static_cast<std::size_t>(keyframes_[kf].node)], estimate_),
-       params_.back_end.refine_keyframes > 0 ? planarPoints(points) : std::vector<Eigen::Vector2f>{}, mount});
+  scans_.push_back({c.scan.timestamp, static_cast<int>(kf),
+                    between(graph_.poses()[static_cast<std::size_t>(keyframes_[kf].node)], estimate_),
+                    spoolPoints(points), mount});
 }
 
 Slam2D::OdometrySigma Slam2D::odometrySigma(const Pose2D& motion) const {
@@ -463,20 +475,27 @@ Trajectory Slam2D::finish() {
   const auto t1 = Clock::now();
   // each scan refined onto the optimised keyframes around its own (one map for each keyframe's scans)
   const auto reach = static_cast<std::size_t>(std::max(0, params_.back_end.refine_keyframes));
-  std::vector<Eigen::Vector3f> map;
+  std::vector<Eigen::Vector3f> map, points;
+  std::vector<std::uint8_t> record;
   int map_of = -1;
+  if (points_) points_->rewind();
   Trajectory out;
   for (const auto& s : scans_) {
     const Pose2D kf =
         graph_.poses()[static_cast<std::size_t>(keyframes_[static_cast<std::size_t>(s.keyframe)].node)];
     Pose2D pose = compose(kf, s.offset);
-    if (reach > 0 && s.points.size() >= 20) {
+    if (s.refinable) {
+      if (!points_->read(record)) throw std::logic_error("Slam2D: the scan points spool ended early");
+      points.clear();
+      const auto* xy = reinterpret_cast<const float*>(record.data());
+      for (std::size_t i = 0; i + 1 < record.size() / sizeof(float); i += 2)
+        points.emplace_back(xy[i], xy[i + 1], 0.0f);
       if (map_of != s.keyframe) {
         const auto k = static_cast<std::size_t>(s.keyframe);
         map = keyframeMap(k > reach ? k - reach : 0, k + reach);
         map_of = s.keyframe;
       }
-      pose = refine(s, pose, map);
+      pose = refine(s, points, pose, map);
     }
     out.push_back({s.t, pose});
   }
@@ -484,11 +503,8 @@ Trajectory Slam2D::finish() {
   return relativeToFirst(out);
 }
 
-Pose2D Slam2D::refine(const ScanRef& scan, const Pose2D& pose,
+Pose2D Slam2D::refine(const ScanRef& scan, const std::vector<Eigen::Vector3f>& points, const Pose2D& pose,
                       const std::vector<Eigen::Vector3f>& map) const {
-  std::vector<Eigen::Vector3f> points;
-  points.reserve(scan.points.size());
-  for (const auto& p : scan.points) points.emplace_back(p.x(), p.y(), 0.0f);
   const BackEndParams& b = params_.back_end;
   // point_sigma 0 turns off the front end's prior, not the refinement's
   const double point_sigma =

@@ -14,6 +14,8 @@
 
 namespace landscape {
 
+class Spool;
+
 /// \brief SLAM's front end: keyframes, the submap and each scan's match onto it.
 struct FrontEndParams {
   double keyframe_distance = 0.3;  ///< m travelled before a new keyframe
@@ -193,6 +195,9 @@ struct SlamSummary {
 class Slam2D {
  public:
   explicit Slam2D(const SlamParams& params);
+  ~Slam2D();
+  Slam2D(const Slam2D&) = delete;
+  Slam2D& operator=(const Slam2D&) = delete;
   void add(const ClassifiedScan& scan);
   Trajectory finish();
   const SlamSummary& summary() const { return summary_; }
@@ -209,9 +214,9 @@ class Slam2D {
   };
   struct ScanRef {
     double t;
-    int keyframe;                         // index into keyframes_
-    Pose2D offset;                        // robot pose relative to that keyframe's robot pose
-    std::vector<Eigen::Vector2f> points;  // static points in the sensor frame (refine_keyframes)
+    int keyframe;    // index into keyframes_
+    Pose2D offset;   // robot pose relative to that keyframe's robot pose
+    bool refinable;  // enough static points to register (their x, y in the points spool)
     Pose2D mount;
   };
   /// The static points of the last submap_keyframes keyframes, in the map frame, downsampled;
@@ -223,7 +228,12 @@ class Slam2D {
   /// The static points of keyframes first..last at their optimised poses, downsampled.
   std::vector<Eigen::Vector3f> keyframeMap(std::size_t first, std::size_t last) const;
   /// A scan's pose registered again onto `map` from `pose` (BackEndParams::refine_keyframes).
-  Pose2D refine(const ScanRef& scan, const Pose2D& pose, const std::vector<Eigen::Vector3f>& map) const;
+  Pose2D refine(const ScanRef& scan, const std::vector<Eigen::Vector3f>& points, const Pose2D& pose,
+                const std::vector<Eigen::Vector3f>& map) const;
+  /// The scan's static points for the refinement, on disk (x, y floats), so that memory does not
+  /// grow with every scan of the log (robotdata2 x10: 128 MB in memory, as many as 8 B a point).
+  /// Whether the scan is refined (refine_keyframes, enough points), its points then spooled.
+  bool spoolPoints(const std::vector<Eigen::Vector3f>& points);
   /// Past keyframes close enough to keyframe k to be a loop's other end, nearest first.
   std::vector<std::size_t> loopCandidates(std::size_t k) const;
   enum class LoopTry { Rejected, Added, Stale };
@@ -269,6 +279,7 @@ class Slam2D {
   PoseGraph2D graph_;
   std::vector<Keyframe> keyframes_;
   std::vector<ScanRef> scans_;
+  std::unique_ptr<Spool> points_;  // refine_keyframes: each refinable scan's static points
   std::vector<Eigen::Vector3f> submap_;
   std::unique_ptr<CorrelativeMatcher> submap_field_;
   std::unique_ptr<IndexedScan> submap_index_;  // built when the motion check needs it
