@@ -43,12 +43,16 @@ int PoseGraph2D::addPose(const Pose2D& pose) {
 
 void PoseGraph2D::addEdge(const PoseEdge& edge) { edges_.push_back(edge); }
 
-double PoseGraph2D::chi2(std::size_t e) const {
+Pose2D PoseGraph2D::residual(std::size_t e) const {
   const PoseEdge& edge = edges_[e];
-  const Pose2D r = between(edge.measurement, between(poses_[static_cast<std::size_t>(edge.from)],
-                                                     poses_[static_cast<std::size_t>(edge.to)]));
+  return between(edge.measurement, between(poses_[static_cast<std::size_t>(edge.from)],
+                                           poses_[static_cast<std::size_t>(edge.to)]));
+}
+
+double PoseGraph2D::chi2(std::size_t e) const {
+  const Pose2D r = residual(e);
   const Eigen::Vector3d v(r.x, r.y, normalizeAngle(r.theta));
-  return v.dot(edge.information * v);
+  return v.dot(edges_[e].information * v);
 }
 
 double PoseGraph2D::optimise(int max_iterations, double huber) {

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <stdexcept>
@@ -68,14 +69,6 @@ double overlapShare(const std::vector<Eigen::Vector3f>& points, const IndexedSca
 
 /// Enough static points for a scan match (the front end's and the refinement's rule).
 bool enoughPoints(const std::vector<Eigen::Vector3f>& points) { return points.size() >= 20; }
-
-/// The translation (m) of an edge's residual z^-1 (+) P_from^-1 (+) P_to.
-double residualShift(const PoseGraph2D& graph, std::size_t e) {
-  const PoseEdge& edge = graph.edges()[e];
-  const Pose2D r = between(edge.measurement, between(graph.poses()[static_cast<std::size_t>(edge.from)],
-                                                     graph.poses()[static_cast<std::size_t>(edge.to)]));
-  return std::hypot(r.x, r.y);
-}
 
 std::vector<Eigen::Vector3f> transformed(const std::vector<Eigen::Vector3f>& pts, const Pose2D& pose) {
   const Eigen::Isometry3f T = iso(pose).cast<float>();
@@ -447,8 +440,8 @@ void Slam2D::optimiseAndCheck(std::size_t k) {
   bool dropped = false;
   const std::size_t node_k = static_cast<std::size_t>(keyframes_[k].node);
   for (const auto& [edge, closure] : unchecked_) {
-    if (graph_.chi2(edge) <= params_.loop.max_chi2 &&
-        residualShift(graph_, edge) <= params_.loop.max_residual) {
+    const Pose2D off = graph_.residual(edge);
+    if (graph_.chi2(edge) <= params_.loop.max_chi2 && std::hypot(off.x, off.y) <= params_.loop.max_residual) {
       if (static_cast<std::size_t>(graph_.edges()[edge].to) == node_k) closed_path_ = keyframes_[k].path;
       continue;
     }
@@ -475,8 +468,7 @@ Trajectory Slam2D::finish() {
   const auto t1 = Clock::now();
   // each scan refined onto the optimised keyframes around its own (one map for each keyframe's scans)
   const auto reach = static_cast<std::size_t>(std::max(0, params_.back_end.refine_keyframes));
-  std::vector<Eigen::Vector3f> map, points;
-  std::vector<std::uint8_t> record;
+  std::vector<Eigen::Vector3f> map;
   int map_of = -1;
   if (points_) points_->rewind();
   Trajectory out;
@@ -485,11 +477,7 @@ Trajectory Slam2D::finish() {
         graph_.poses()[static_cast<std::size_t>(keyframes_[static_cast<std::size_t>(s.keyframe)].node)];
     Pose2D pose = compose(kf, s.offset);
     if (s.refinable) {
-      if (!points_->read(record)) throw std::logic_error("Slam2D: the scan points spool ended early");
-      points.clear();
-      const auto* xy = reinterpret_cast<const float*>(record.data());
-      for (std::size_t i = 0; i + 1 < record.size() / sizeof(float); i += 2)
-        points.emplace_back(xy[i], xy[i + 1], 0.0f);
+      const std::vector<Eigen::Vector3f> points = spooledPoints();
       if (map_of != s.keyframe) {
         const auto k = static_cast<std::size_t>(s.keyframe);
         map = keyframeMap(k > reach ? k - reach : 0, k + reach);
@@ -501,6 +489,17 @@ Trajectory Slam2D::finish() {
   }
   summary_.refine_ms += msSince(t1);
   return relativeToFirst(out);
+}
+
+std::vector<Eigen::Vector3f> Slam2D::spooledPoints() {
+  std::vector<std::uint8_t> record;
+  if (!points_->read(record)) throw std::logic_error("Slam2D: the scan points spool ended early");
+  std::vector<float> xy(record.size() / sizeof(float));
+  std::memcpy(xy.data(), record.data(), xy.size() * sizeof(float));
+  std::vector<Eigen::Vector3f> points;
+  points.reserve(xy.size() / 2);
+  for (std::size_t i = 0; i + 1 < xy.size(); i += 2) points.emplace_back(xy[i], xy[i + 1], 0.0f);
+  return points;
 }
 
 Pose2D Slam2D::refine(const ScanRef& scan, const std::vector<Eigen::Vector3f>& points, const Pose2D& pose,

@@ -30,7 +30,9 @@ class PoseGraph2D {
   void disableEdge(std::size_t e) { edges_[e].enabled = false; }
 
   /// Squared Mahalanobis error of edge e at the current poses:
-  /// chi2 = r^T I r with r = z^-1 (+) P_from^-1 (+) P_to (the residual optimise() minimises).
+  /// Edge e's residual r = z^-1 (+) P_from^-1 (+) P_to at the current poses.
+  Pose2D residual(std::size_t e) const;
+  /// chi2 = r^T I r of residual(e) (the residual optimise() minimises).
   double chi2(std::size_t e) const;
 
   /// Minimises sum_e rho(|| sqrt(I_e) (z_e^-1 (+) P_from^-1 (+) P_to) ||^2) with a Huber loss

@@ -230,10 +230,12 @@ class Slam2D {
   /// A scan's pose registered again onto `map` from `pose` (BackEndParams::refine_keyframes).
   Pose2D refine(const ScanRef& scan, const std::vector<Eigen::Vector3f>& points, const Pose2D& pose,
                 const std::vector<Eigen::Vector3f>& map) const;
-  /// The scan's static points for the refinement, on disk (x, y floats), so that memory does not
-  /// grow with every scan of the log (robotdata2 x10: 128 MB in memory, as many as 8 B a point).
-  /// Whether the scan is refined (refine_keyframes, enough points), its points then spooled.
+  /// Whether the scan is refined (refine_keyframes, enough points); if so its static points go to
+  /// disk (x, y floats) until finish(), so that memory does not grow with every scan of the log
+  /// (robotdata2 x10: 128 MB with them in memory, 98 MB now).
   bool spoolPoints(const std::vector<Eigen::Vector3f>& points);
+  /// The next refinable scan's points from the spool, in order.
+  std::vector<Eigen::Vector3f> spooledPoints();
   /// Past keyframes close enough to keyframe k to be a loop's other end, nearest first.
   std::vector<std::size_t> loopCandidates(std::size_t k) const;
   enum class LoopTry { Rejected, Added, Stale };
