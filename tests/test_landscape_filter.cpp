@@ -226,7 +226,7 @@ TYPED_TEST(LandscapeFilterTest, WindowCloudMovedOrEditedInPlaceIsIndexedAgain) {
   filter.setInputCloud(w.cloud);
   filter.setWindow(window);
   const std::set<int> before = staticIndices(filter);
-  EXPECT_EQ(filter.getCacheSize(), window.size());
+  EXPECT_EQ(filter.getCacheSize(), window.size() + 1);  // the input is held too
   const auto fresh = [&] {
     LandscapeFilter<TypeParam> f(true);
     f.setInputCloud(w.cloud);
@@ -245,7 +245,7 @@ TYPED_TEST(LandscapeFilterTest, WindowCloudMovedOrEditedInPlaceIsIndexedAgain) {
   ASSERT_NE(edited, moved);
   EXPECT_EQ(staticIndices(filter), edited);
   // unchanged clouds are reused, and clearCache drops them
-  EXPECT_EQ(filter.getCacheSize(), window.size());
+  EXPECT_EQ(filter.getCacheSize(), window.size() + 1);
   filter.clearCache();
   EXPECT_EQ(filter.getCacheSize(), 0u);
   EXPECT_EQ(staticIndices(filter), edited);

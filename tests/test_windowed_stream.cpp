@@ -10,8 +10,8 @@ namespace landscape {
 namespace {
 
 /// "item: offset=item ..." for every hand-over of a stream of `n` integers.
-std::vector<std::string> handOvers(std::size_t window, bool online, int n) {
-  WindowedStream<int> stream(window, online);
+std::vector<std::string> handOvers(std::size_t window, bool online, int n, std::size_t stride = 1) {
+  WindowedStream<int> stream(window, online, stride);
   std::vector<std::string> out;
   auto record = [&](const int& item, const WindowedStream<int>::Window& w) {
     std::string line = std::to_string(item) + ":";
@@ -33,6 +33,20 @@ TEST(WindowedStream, OfflineTakesHalfBeforeAndTheRestAfterBorrowingAtTheEnd) {
       "4: -1=3 -2=2 -3=1 1=5",  // one after: three before
       "5: -1=4 -2=3 -3=2 -4=1"};
   EXPECT_EQ(handOvers(4, false, 6), expected);
+}
+
+TEST(WindowedStream, AStrideSpreadsTheSameNumberOfItemsOverItsMultipleOfTheSpan) {
+  const std::vector<std::string> expected = {"0: 2=2 4=4",
+                                             "1: 2=3 4=5",
+                                             "2: -2=0 2=4 4=6",
+                                             "3: -2=1 2=5 4=7",
+                                             "4: -2=2 -4=0 2=6 4=8",
+                                             "5: -2=3 -4=1 2=7",  // one after: borrows before
+                                             "6: -2=4 -4=2 -6=0 2=8",
+                                             "7: -2=5 -4=3 -6=1",
+                                             "8: -2=6 -4=4 -6=2 -8=0"};
+  EXPECT_EQ(handOvers(4, false, 9, 2), expected);
+  EXPECT_EQ(handOvers(2, true, 4, 2), (std::vector<std::string>{"0:", "1:", "2: -2=0", "3: -2=1"}));
 }
 
 TEST(WindowedStream, OnlineHandsEachItemOverAsItArrivesWithTheLastOnesNearestFirst) {

@@ -1,4 +1,5 @@
 // The `landscape` command line: one program, one subcommand per job (commands.h).
+#include <malloc.h>
 #include <pcl/console/print.h>
 
 #include <cerrno>
@@ -13,6 +14,11 @@
 int main(int argc, char** argv) {
   // PCL's readers print their own messages; the CLI prints one sentence per problem instead.
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  // The classifier's per-frame buffers (tracks, graph: megabytes each) are freed and taken again
+  // every frame; glibc would hand them back to the kernel each time and fault them in again
+  // (street, 60 frames: 8 % of the run's CPU time). Kept in the heap below these sizes instead.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
 
   CLI::App app{"landscape: SLAM among moving people and cars (landscape theory of aggregation)"};
   app.require_subcommand(1);

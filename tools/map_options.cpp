@@ -80,6 +80,10 @@ void addSequenceOptions(CLI::App& cmd, SequenceOptions& o) {
   SequenceClassifierParams& p = o.filter.sequence;
   cmd.add_option("--frame-window", p.window, "3D sequences: other frames in each filter window")
       ->capture_default_str();
+  cmd.add_option("--frame-stride", p.stride,
+                 "3D sequences: frames between two window frames (the window spans stride x "
+                 "--frame-window frames)")
+      ->capture_default_str();
   cmd.add_option("--node-voxel", p.node_voxel, "3D sequences: the filter's node voxel, m")
       ->capture_default_str();
   cmd.add_option("--ground", p.ground_threshold, "3D sequences: ground plane distance, m (0: no ground)")

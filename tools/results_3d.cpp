@@ -132,6 +132,7 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "random seed")->capture_default_str();
   app.add_option("--node-voxel", params.node_voxel, "the filter's node voxel, m")->capture_default_str();
   app.add_option("--window", params.window, "other frames in each window")->capture_default_str();
+  app.add_option("--stride", params.stride, "frames between two window frames")->capture_default_str();
   app.add_option("--floor", params.classifier.consistency_floor, "rigidity bound floor, m")
       ->capture_default_str();
   app.add_option("--gate", params.classifier.gate_radius, "correspondence gate radius, m")

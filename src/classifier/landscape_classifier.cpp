@@ -606,10 +606,19 @@ SignedGraph buildGraph(const Model& model, const std::vector<std::size_t>& nodes
     list.erase(std::unique(list.begin(), list.end(),
                            [](const auto& x, const auto& y) { return x.first == y.first; }),
                list.end());
-    for (auto& e : list)
-      e.second = w(std::min<std::size_t>(a, static_cast<std::size_t>(e.first)),
-                   std::max<std::size_t>(a, static_cast<std::size_t>(e.first)));
   }
+  // each pair's weight computed once, by its lower node; the higher one's list copies it
+  auto byNode = [](const std::pair<int, float>& e, int node) { return e.first < node; };
+  for (std::size_t a = 0; a < g.n; ++a)
+    for (auto& e : sym[a]) {
+      const auto b = static_cast<std::size_t>(e.first);
+      if (b > a) {
+        e.second = w(a, b);
+      } else {
+        const auto& other = sym[b];
+        e.second = std::lower_bound(other.begin(), other.end(), static_cast<int>(a), byNode)->second;
+      }
+    }
   g.adjacency = std::move(sym);
   return g;
 }

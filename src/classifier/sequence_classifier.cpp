@@ -23,8 +23,11 @@ ClassifierParams sequenceClassifierDefaults() {
 }
 
 FrameStreamClassifier::FrameStreamClassifier(const SequenceClassifierParams& params)
-    : params_(params), stream_(params.window, params.online) {
-  configureFilter(filter_, params);
+    : params_(params), stream_(params.window, params.online, params.stride) {
+  for (std::size_t r = 0; r < stream_.stride(); ++r) {
+    filters_.push_back(std::make_unique<LandscapeFilter<BeamPoint>>(true));
+    configureFilter(*filters_.back(), params);
+  }
 }
 
 void FrameStreamClassifier::push(Frame frame, std::vector<ClassifiedFrame>& ready) {
@@ -44,21 +47,22 @@ void FrameStreamClassifier::classify(const std::shared_ptr<Frame>& frame, const 
   std::vector<Cloud::ConstPtr> window;
   for (const auto* item : w.items) window.push_back(cloudOf(*item));
   const std::vector<int>& offsets = w.offsets;
-  filter_.setInputCloud(cloudOf(frame));
-  filter_.setWindow(window);
-  filter_.setWindowOffsets(offsets);
+  LandscapeFilter<BeamPoint>& filter = *filters_[classified_++ % filters_.size()];
+  filter.setInputCloud(cloudOf(frame));
+  filter.setWindow(window);
+  filter.setWindowOffsets(offsets);
   pcl::Indices kept;  // the indices overload: no copy of the static points (the labels are all we want)
-  filter_.filter(kept);
+  filter.filter(kept);
   ClassifiedFrame out;
   out.frame = *frame;
   out.labels.assign(out.frame.cloud.size(), Label::Static);
-  for (const auto i : *filter_.getRemovedIndices()) {
+  for (const auto i : *filter.getRemovedIndices()) {
     const BeamPoint& p = out.frame.cloud[static_cast<std::size_t>(i)];
     const bool finite = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
     out.labels[static_cast<std::size_t>(i)] = finite ? Label::Dynamic : Label::Invalid;
   }
-  out.evidence = filter_.getEvidence();
-  out.window = filter_.getWindowResult();
+  out.evidence = filter.getEvidence();
+  out.window = filter.getWindowResult();
   out.milliseconds =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
   ready.push_back(std::move(out));

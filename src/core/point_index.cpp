@@ -1,6 +1,7 @@
 #include "landscape/core/point_index.h"
 
 #include <cmath>
+#include <limits>
 #include <nanoflann.hpp>
 
 namespace landscape {
@@ -43,8 +44,11 @@ int IndexedScan::nearest(const Eigen::Vector3f& query, float radius) const {
   float distance_sq = 0.0f;
   nanoflann::KNNResultSet<float, std::uint32_t> result(1);
   result.init(&index, &distance_sq);
+  // the gate as the starting worst distance: the search prunes every branch beyond it (a point
+  // exactly at the gate still counts)
+  distance_sq = std::nextafter(radius * radius, std::numeric_limits<float>::infinity());
   tree_->index.findNeighbors(result, query.data(), nanoflann::SearchParams());
-  if (result.size() == 0 || distance_sq > radius * radius) return -1;
+  if (result.size() == 0) return -1;
   return static_cast<int>(index);
 }
 

@@ -20,6 +20,8 @@ namespace landscape {
 /// 1 m/s must leave its place for the free-space evidence to see through it (hall, per point:
 /// recall 81 % with 16 frames, 91 % with 24, 93 % with 32 at 1.2x the time).
 constexpr std::size_t kDefaultFrameWindow = 24;
+/// Default frames between two window frames of a 3D sequence (1: every frame).
+constexpr std::size_t kDefaultFrameStride = 1;
 /// Default node voxel of a 3D sequence (m): a 32 x 1024 street frame becomes about 5e3 nodes.
 constexpr double kDefaultNodeVoxel = 0.3;
 
@@ -30,6 +32,7 @@ ClassifierParams sequenceClassifierDefaults();
 struct SequenceClassifierParams {
   ClassifierParams classifier = sequenceClassifierDefaults();
   std::size_t window = kDefaultFrameWindow;           ///< other frames in each window
+  std::size_t stride = kDefaultFrameStride;           ///< frames between two window frames
   bool online = false;                                ///< earlier frames only
   double node_voxel = kDefaultNodeVoxel;              ///< m
   double ground_threshold = kDefaultGroundThreshold;  ///< m (0: no ground segmentation)
@@ -75,7 +78,10 @@ class FrameStreamClassifier {
 
   SequenceClassifierParams params_;
   Stream stream_;
-  LandscapeFilter<BeamPoint> filter_{true};
+  // one filter for each residue of the frame index modulo the stride: a window holds frames of
+  // its reference's residue only, so each filter's cache of indexed frames serves the next window
+  std::vector<std::unique_ptr<LandscapeFilter<BeamPoint>>> filters_;
+  std::size_t classified_ = 0;  ///< frames handed over so far
 };
 
 /// Streams every frame of `reader` through `classifier` (finishing at the end of the sequence)

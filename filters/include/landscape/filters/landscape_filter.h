@@ -184,7 +184,7 @@ class LandscapeFilter : public pcl::FilterIndices<PointT> {
 
   /** \brief Drop the indexed window clouds (they are indexed again when next used). */
   void clearCache() { cache_.clear(); }
-  /** \brief How many window clouds are held indexed for reuse. */
+  /** \brief How many clouds (the last input and its window) are held indexed for reuse. */
   std::size_t getCacheSize() const { return cache_.size(); }
 
   /** \brief What the last filter() call found (reliability, node counts, energy). */
@@ -206,11 +206,14 @@ class LandscapeFilter : public pcl::FilterIndices<PointT> {
  private:
   /// The cloud as the classifier sees it: its finite points (`cloud_index` maps them back to the
   /// cloud), or with a node voxel their voxel nodes (`node_of_point`: each finite point's node,
-  /// -1 for a ground point, which is no node; `ground_height`, when given: each finite point's
-  /// height above the ground plane).
-  std::shared_ptr<IndexedScan> index(const PointCloud& cloud, std::vector<int>& cloud_index,
-                                     std::vector<int>& node_of_point,
-                                     std::vector<float>* ground_height = nullptr) const;
+  /// -1 for a ground point, which is no node; `ground_height`, with ground segmentation: each
+  /// finite point's height above the ground plane).
+  struct Indexed {
+    std::shared_ptr<IndexedScan> scan;
+    std::vector<int> cloud_index, node_of_point;
+    std::vector<float> ground_height;
+  };
+  std::shared_ptr<const Indexed> index(const PointCloud& cloud) const;
   /// Whether a ground point (sensor frame) `height` above the plane is the foot or wheel of a
   /// mover: at least kGroundContactHeight high, its nearest node (within a voxel diagonal) dynamic.
   bool onDynamicNode(const IndexedScan& reference, const Eigen::Vector3f& sensor_point, float height,
@@ -242,8 +245,9 @@ class LandscapeFilter : public pcl::FilterIndices<PointT> {
     }
   };
   static CacheKey cacheKey(const PointCloud& cloud);
-  /// Window clouds already indexed, kept while they stay in the window (a stream reuses them).
-  mutable std::map<CacheKey, std::shared_ptr<IndexedScan>> cache_;
+  /// The clouds of the last call (its input and window) as indexed, kept while they stay in the
+  /// window (a stream reuses them, its input among the next window's clouds).
+  mutable std::map<CacheKey, std::shared_ptr<const Indexed>> cache_;
 };
 
 /** \brief Streaming helper: keeps the last `window` clouds of a sequence and filters each new

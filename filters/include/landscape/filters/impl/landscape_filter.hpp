@@ -31,13 +31,12 @@ typename LandscapeFilter<PointT>::CacheKey LandscapeFilter<PointT>::cacheKey(con
 }
 
 template <typename PointT>
-std::shared_ptr<IndexedScan> LandscapeFilter<PointT>::index(const PointCloud& cloud,
-                                                            std::vector<int>& cloud_index,
-                                                            std::vector<int>& node_of_point,
-                                                            std::vector<float>* ground_height) const {
+std::shared_ptr<const typename LandscapeFilter<PointT>::Indexed> LandscapeFilter<PointT>::index(
+    const PointCloud& cloud) const {
+  auto indexed = std::make_shared<Indexed>();
+  std::vector<int>& cloud_index = indexed->cloud_index;
+  std::vector<int>& node_of_point = indexed->node_of_point;
   std::vector<Eigen::Vector3f> points;
-  cloud_index.clear();
-  node_of_point.clear();
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const PointT& p = cloud[i];
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
@@ -63,7 +62,7 @@ std::shared_ptr<IndexedScan> LandscapeFilter<PointT>::index(const PointCloud& cl
       }
     points = std::move(above);
     node_of_point = std::move(position);
-    if (ground_height) *ground_height = std::move(height);
+    indexed->ground_height = std::move(height);
   } else {
     node_of_point.resize(points.size());
     for (std::size_t i = 0; i < points.size(); ++i) node_of_point[i] = static_cast<int>(i);
@@ -84,7 +83,8 @@ std::shared_ptr<IndexedScan> LandscapeFilter<PointT>::index(const PointCloud& cl
     scan->setSpacing(std::move(spacing));
   }
   if (!beams.ranges.empty()) scan->setBeams(std::move(beams));
-  return scan;
+  indexed->scan = std::move(scan);
+  return indexed;
 }
 
 template <typename PointT>
@@ -160,10 +160,19 @@ void LandscapeFilter<PointT>::applyFilter(pcl::Indices& indices) {
               offsets_.size(), window_.size());
     return;
   }
-  std::vector<int> reference_index, reference_node;
-  std::vector<float> reference_height;
-  const std::shared_ptr<IndexedScan> reference =
-      index(*input_, reference_index, reference_node, &reference_height);
+  // The input and the window, reusing the clouds indexed by the last call (same address, pose and
+  // points): a stream's input was in the last window, and its window is mostly the last one.
+  std::map<CacheKey, std::shared_ptr<const Indexed>> kept;
+  auto indexOf = [&](const PointCloud& cloud) {
+    const CacheKey key = cacheKey(cloud);
+    const auto found = cache_.find(key);
+    return kept[key] = found != cache_.end() ? found->second : index(cloud);
+  };
+  const std::shared_ptr<const Indexed> input = indexOf(*input_);
+  const IndexedScan* reference = input->scan.get();
+  const std::vector<int>& reference_index = input->cloud_index;
+  const std::vector<int>& reference_node = input->node_of_point;
+  const std::vector<float>& reference_height = input->ground_height;
   // cloud index -> its node (kNotFinite, kGround) and its height above the ground plane
   constexpr int kGround = -1, kNotFinite = -2;
   std::vector<int> node_of(input_->size(), kNotFinite);
@@ -184,19 +193,9 @@ void LandscapeFilter<PointT>::applyFilter(pcl::Indices& indices) {
       query.push_back(n);
     }
   }
-  // The window, reusing the clouds indexed by an earlier call (same address, pose and points).
-  std::map<CacheKey, std::shared_ptr<IndexedScan>> kept;
   std::vector<const IndexedScan*> window;
-  std::vector<int> unused, unused_nodes;
-  for (const auto& cloud : window_) {
-    if (!cloud) continue;
-    const CacheKey key = cacheKey(*cloud);
-    auto found = cache_.find(key);
-    std::shared_ptr<IndexedScan> scan =
-        found != cache_.end() ? found->second : index(*cloud, unused, unused_nodes);
-    kept[key] = scan;
-    window.push_back(scan.get());
-  }
+  for (const auto& cloud : window_)
+    if (cloud) window.push_back(indexOf(*cloud)->scan.get());
   cache_ = std::move(kept);
   std::vector<int> offsets = getWindowOffsets();
   offsets.resize(window.size());
