@@ -56,7 +56,8 @@ ChosenBeams chooseBeams(const SequenceFilterParams& filter, const Cloud& first_f
   if (p.window == 0 || p.stride == 0 || !(p.node_voxel > 0.0) || !(p.ground_threshold >= 0.0) ||
       (p.rings > 0 && (p.columns == 0 || !(p.elevation_max > p.elevation_min))))
     throw std::invalid_argument(
-        "--frame-window, --frame-stride and --node-voxel must be positive, --ground non-negative, and a range image "
+        "--frame-window, --frame-stride and --node-voxel must be positive, --ground non-negative, and a "
+        "range image "
         "needs --columns > 0 and --elevation-max above --elevation-min");
   return chosen;
 }
