@@ -57,8 +57,7 @@ ChosenBeams chooseBeams(const SequenceFilterParams& filter, const Cloud& first_f
       (p.rings > 0 && (p.columns == 0 || !(p.elevation_max > p.elevation_min))))
     throw std::invalid_argument(
         "--frame-window, --frame-stride and --node-voxel must be positive, --ground non-negative, and a "
-        "range image "
-        "needs --columns > 0 and --elevation-max above --elevation-min");
+        "range image needs --columns > 0 and --elevation-max above --elevation-min");
   return chosen;
 }
 
