@@ -147,6 +147,27 @@ LabelMetrics classifyScene(const std::string& name, std::size_t scans, Solver so
 }
 }  // namespace
 
+TEST(IndexedScan, AHintOnlySpeedsTheNearestPointSearchUp) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-5.0f, 5.0f);
+  std::vector<Eigen::Vector3f> points(1500);
+  for (auto& p : points) p = {u(rng), u(rng), 0.3f * u(rng)};
+  const IndexedScan scan(points, Eigen::Isometry3d::Identity());
+  const float gate = 0.5f;
+  int last = -1, found = 0;
+  for (int q = 0; q < 2000; ++q) {
+    const Eigen::Vector3f query(u(rng), u(rng), 0.3f * u(rng));
+    const int plain = scan.nearest(query, gate);
+    found += plain >= 0;
+    // hints: none, out of range, the last answer, a random point, the answer itself
+    for (const int hint : {-1, 1 << 20, last, static_cast<int>(rng() % points.size()), plain})
+      ASSERT_EQ(scan.nearest(query, gate, hint), plain) << "query " << q << ", hint " << hint;
+    if (plain >= 0) last = plain;
+  }
+  EXPECT_GT(found, 1000);  // the gate lets most queries find a point, and some not
+  EXPECT_LT(found, 2000);
+}
+
 TEST(Classifier, AWindowWithNobodyMovingHasAlmostNoDynamicPoints) {
   const LabelMetrics m = classifyScene("static", 150);
   EXPECT_LT(m.predicted_dynamic_rate, 0.005);  // the target: at most 0.5 % of beams

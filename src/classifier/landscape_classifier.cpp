@@ -387,6 +387,7 @@ Tracks findTracks(const IndexedScan& reference, const std::vector<const IndexedS
   for (std::size_t a = 0; a < t.scans; ++a) {
     const IndexedScan& scan = *window[a];
     const Eigen::Isometry3f sensor_from_odometry = scan.pose().inverse().cast<float>();
+    int last = -1;  // the last query's nearest point: the queries come in scan order, near each other
     for (std::size_t k = 0; k < P; ++k) {
       const Eigen::Vector3f seen_at = correction[a] * t.l0[k];
       const Sight sight = sightOf(scan, sensor_from_odometry, seen_at, offsets[a], params, sampling[k]);
@@ -396,8 +397,9 @@ Tracks findTracks(const IndexedScan& reference, const std::vector<const IndexedS
         continue;
       }
       ++t.visible[k];
-      const int j = scan.nearest(seen_at, gate);
+      const int j = scan.nearest(seen_at, gate, last);
       if (j < 0) continue;
+      last = j;
       t.valid[a * P + k] = 1;
       t.q[a * P + k] = scan.sensorPoints()[static_cast<std::size_t>(j)];
       t.l[a * P + k] = scan.odometryPoints()[static_cast<std::size_t>(j)];

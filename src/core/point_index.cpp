@@ -39,6 +39,10 @@ IndexedScan::IndexedScan(std::vector<Eigen::Vector3f> points, const Eigen::Isome
 IndexedScan::~IndexedScan() = default;
 
 int IndexedScan::nearest(const Eigen::Vector3f& query, float radius) const {
+  return nearest(query, radius, -1);
+}
+
+int IndexedScan::nearest(const Eigen::Vector3f& query, float radius, int hint) const {
   if (odometry_.empty()) return -1;
   std::uint32_t index = 0;
   float distance_sq = 0.0f;
@@ -46,7 +50,12 @@ int IndexedScan::nearest(const Eigen::Vector3f& query, float radius) const {
   result.init(&index, &distance_sq);
   // the gate as the starting worst distance: the search prunes every branch beyond it (a point
   // exactly at the gate still counts)
-  distance_sq = std::nextafter(radius * radius, std::numeric_limits<float>::infinity());
+  float bound = radius * radius;
+  if (hint >= 0 && static_cast<std::size_t>(hint) < odometry_.size())
+    // (a margin over the rounding of nanoflann's own sum: the hint itself must stay in the search)
+    bound =
+        std::min(bound, (odometry_[static_cast<std::size_t>(hint)] - query).squaredNorm() * 1.001f + 1e-12f);
+  distance_sq = std::nextafter(bound, std::numeric_limits<float>::infinity());
   tree_->index.findNeighbors(result, query.data(), nanoflann::SearchParams());
   if (result.size() == 0) return -1;
   return static_cast<int>(index);

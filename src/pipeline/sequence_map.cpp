@@ -153,6 +153,7 @@ SequenceMapResult SequenceMapPipeline::run(const std::string& input, const std::
     writeMapPoints(benchmark->temporaryPath(), benchmark->path(), kept);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const std::size_t leaves = tree.getNumLeafNodes();  // a walk over the whole tree: once
   nlohmann::json summary = {{"input", input},
                             {"removal", removalName(opt.removal)},
                             {"frames", frames},
@@ -166,7 +167,7 @@ SequenceMapResult SequenceMapPipeline::run(const std::string& input, const std::
                             {"ray_voxel_m", opt.map.map.ray_voxel},
                             {"prob_hit", opt.map.map.prob_hit},
                             {"prob_miss", opt.map.map.prob_miss},
-                            {"leaves", tree.getNumLeafNodes()},
+                            {"leaves", leaves},
                             {"classify_ms", classify_ms},
                             {"insert_ms", insert_ms},
                             {"total_ms", seconds * 1000.0}};
@@ -178,7 +179,7 @@ SequenceMapResult SequenceMapPipeline::run(const std::string& input, const std::
   r.filter_dynamic_points = filter_dynamic;
   r.static_points = kept.size();
   r.removed_points_thinned = removed.size();
-  r.leaves = tree.getNumLeafNodes();
+  r.leaves = leaves;
   r.classify_ms = classify_ms;
   r.insert_ms = insert_ms;
   r.total_ms = seconds * 1000.0;

@@ -37,6 +37,9 @@ class IndexedScan {
 
   /// Index of the nearest point (odometry frame) within `radius`, or -1.
   int nearest(const Eigen::Vector3f& query, float radius) const;
+  /// The same, with a point near `query` (`hint`, -1 for none, e.g. the last query's nearest
+  /// point): its distance bounds the search from the start, so less of the tree is visited.
+  int nearest(const Eigen::Vector3f& query, float radius, int hint) const;
   /// \brief The scan's beam geometry, for visibility tests. A planar scan (rows = 1): beam i points
   /// at angle_min + i * angle_increment in the sensor's x-y plane and measured `ranges[i]`
   /// (infinity for no return). A spinning 3D LiDAR (rows > 1): a range image, pixel (row, column)
@@ -84,28 +87,38 @@ class IndexedScan {
 
 /// A 64-bit fingerprint of float data (a cache key: clouds with the same bits get the same value,
 /// and any change of a coordinate changes it with probability 1 - 2^-64 for practical purposes).
-/// Each 32-bit word is mixed in as in MurmurHash3's 64-bit finaliser steps.
+/// Each pair of 32-bit words is mixed in as in MurmurHash3's 64-bit finaliser steps.
 class CloudFingerprint {
  public:
   void add(const float* values, std::size_t count) {
-    for (std::size_t i = 0; i < count; ++i) {
-      std::uint32_t word;
-      std::memcpy(&word, values + i, sizeof word);
-      add(word);
+    for (std::size_t i = 0; i < count; i += 2) {  // two 32-bit words to a 64-bit one
+      std::uint32_t word[2] = {0, 0};
+      std::memcpy(word, values + i, (i + 1 < count ? 2 : 1) * sizeof(std::uint32_t));
+      add(std::uint64_t{word[0]} | std::uint64_t{word[1]} << 32);
     }
   }
+  /// Word n goes into lane n % 4: four independent multiply chains, which the CPU overlaps (one
+  /// chain is bound by its multiplies' latency: a 64 x 2048 frame's window hashed 3 M points).
   void add(std::uint64_t word) {
-    h_ ^= word * 0x9e3779b97f4a7c15ULL;
-    h_ = (h_ << 31 | h_ >> 33) * 0xff51afd7ed558ccdULL;
+    std::uint64_t& h = h_[n_++ & 3];
+    h ^= word * 0x9e3779b97f4a7c15ULL;
+    h = (h << 31 | h >> 33) * 0xff51afd7ed558ccdULL;
   }
   std::uint64_t value() const {
-    std::uint64_t h = h_ ^ (h_ >> 33);
+    std::uint64_t h = n_;
+    for (const std::uint64_t lane : h_) {
+      h ^= lane;
+      h = (h << 31 | h >> 33) * 0xff51afd7ed558ccdULL;
+    }
+    h ^= h >> 33;
     h *= 0xc4ceb9fe1a85ec53ULL;
     return h ^ (h >> 33);
   }
 
  private:
-  std::uint64_t h_ = 0x243f6a8885a308d3ULL;
+  std::uint64_t h_[4] = {0x243f6a8885a308d3ULL, 0x13198a2e03707344ULL, 0xa4093822299f31d0ULL,
+                         0x082efa98ec4e6c89ULL};
+  std::uint64_t n_ = 0;
 };
 
 }  // namespace landscape
