@@ -232,9 +232,11 @@ Eigen::Isometry3f alignToWindowScan(const std::vector<Eigen::Vector3f>& referenc
   const std::size_t stride = (reference.size() + kAlignmentPoints - 1) / kAlignmentPoints;
   for (int iteration = 0; iteration < 3; ++iteration) {
     residual.clear();
+    int last = -1;  // the last point's match: the reference's points come in beam order
     for (std::size_t k = 0; k < reference.size(); k += stride) {
       const Eigen::Vector3f p = C * reference[k];
-      match[k] = scan.nearest(p, gate);
+      match[k] = scan.nearest(p, gate, last);
+      if (match[k] >= 0) last = match[k];
       if (match[k] >= 0)
         residual.push_back({(scan.odometryPoints()[static_cast<std::size_t>(match[k])] - p).norm(), k});
     }
@@ -251,8 +253,22 @@ Eigen::Isometry3f alignToWindowScan(const std::vector<Eigen::Vector3f>& referenc
   if (inlier_share) {
     // how much of the reference the aligned window scan explains (the static structure both see)
     std::size_t in = 0, n = 0;
-    for (std::size_t k = 0; k < reference.size(); k += stride, ++n)
-      in += scan.nearest(C * reference[k], inlier_distance) >= 0 ? 1 : 0;
+    const std::vector<Eigen::Vector3f>& points = scan.odometryPoints();
+    int last = -1;
+    for (std::size_t k = 0; k < reference.size(); k += stride, ++n) {
+      const Eigen::Vector3f p = C * reference[k];
+      // the last point's neighbour near enough answers without a search
+      if (last >= 0 &&
+          (points[static_cast<std::size_t>(last)] - p).squaredNorm() <= inlier_distance * inlier_distance) {
+        ++in;
+        continue;
+      }
+      const int j = scan.nearest(p, inlier_distance, last);
+      if (j >= 0) {
+        ++in;
+        last = j;
+      }
+    }
     *inlier_share = n ? static_cast<double>(in) / static_cast<double>(n) : 0.0;
   }
   return C;
