@@ -236,9 +236,9 @@ Eigen::Isometry3f alignToWindowScan(const std::vector<Eigen::Vector3f>& referenc
     for (std::size_t k = 0; k < reference.size(); k += stride) {
       const Eigen::Vector3f p = C * reference[k];
       match[k] = scan.nearest(p, gate, last);
-      if (match[k] >= 0) last = match[k];
-      if (match[k] >= 0)
-        residual.push_back({(scan.odometryPoints()[static_cast<std::size_t>(match[k])] - p).norm(), k});
+      if (match[k] < 0) continue;
+      last = match[k];
+      residual.push_back({(scan.odometryPoints()[static_cast<std::size_t>(match[k])] - p).norm(), k});
     }
     if (residual.size() < 10) break;
     std::sort(residual.begin(), residual.end());
